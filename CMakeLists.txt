@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(fivebar VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Verification framework for controllers of a planar five-bar parallel robot")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FIVEBAR_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(FIVEBAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FIVEBAR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FIVEBAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+
+include(cmake/warnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(model)
+add_subdirectory(app)
+
+if(FIVEBAR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FIVEBAR_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

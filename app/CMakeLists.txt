@@ -1,0 +1,7 @@
+add_library(fivebar_app STATIC model_command.cpp)
+target_link_libraries(fivebar_app PUBLIC fivebar_model nlohmann_json::nlohmann_json PRIVATE fivebar_flags)
+
+add_executable(fivebar main.cpp)
+target_link_libraries(fivebar PRIVATE fivebar_app CLI11::CLI11 fivebar_flags)
+# scripts/demo and the docs call build/fivebar: keep the executable at the top of the build tree.
+set_target_properties(fivebar PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

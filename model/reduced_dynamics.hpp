@@ -1,0 +1,50 @@
+#pragma once
+/// The reduced 2-DOF model (5)-(7) in the actuated coordinates q = (q1, q2):
+///
+///     D(q) ddq + C(q, dq) dq + g(q) = u,   q' = sigma(q),   dq' = rho(q) dq
+///
+/// with (16)-(18):  D = rho^T D' rho,  C = rho^T C' rho + rho^T D' rho_dot,
+/// g = rho^T g'. This is the constrained model with the Lagrange multipliers
+/// eliminated: rho spans the null space of Phi_q, so rho^T Phi_q^T lambda = 0.
+/// Units: D [kg m^2], C [kg m^2/s], g, u and C dq [N m].
+
+#include "model/kinematics.hpp"
+#include "model/parameters.hpp"
+#include "model/types.hpp"
+
+namespace fivebar::model {
+
+/// All terms of (5) at one (q, dq), computed together (one sigma, one rho).
+struct ReducedTerms {
+  /// kinematics of the closed chain at (q, dq)
+  ChainState chain;
+  /// D(q) in R^{2x2}, reduced inertia [kg m^2]
+  Mat2 mass = Mat2::Zero();
+  /// C(q, dq) dq in R^2, reduced Coriolis/centrifugal torque [N m]
+  Vec2 coriolis_torque = Vec2::Zero();
+  /// g(q) in R^2, reduced gravity torque [N m]
+  Vec2 gravity = Vec2::Zero();
+};
+
+/// Fills *terms at q [rad], dq [rad/s]. Throws AssemblyError or SingularityError.
+void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, ReducedTerms* terms);
+
+/// D(q) = rho^T D' rho of (16) [kg m^2]
+Mat2 calc_reduced_mass_matrix(const Parameters& p, const Vec2& q);
+
+/// C(q, dq) of (17), the 2x2 matrix [kg m^2/s]
+Mat2 calc_reduced_coriolis_matrix(const Parameters& p, const Vec2& q, const Vec2& dq);
+
+/// g(q) = rho^T g' of (18) [N m]
+Vec2 calc_reduced_gravity(const Parameters& p, const Vec2& q);
+
+/// ddq = D^{-1} (u - C dq - g), the reduced acceleration from (5) [rad/s^2]
+Vec2 calc_reduced_acceleration(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u);
+
+/// Same, from terms already computed at (q, dq) [rad/s^2]
+Vec2 calc_reduced_acceleration(const ReducedTerms& terms, const Vec2& u);
+
+/// Total mechanical energy of the closed chain, T(sigma(q), rho dq) + V(sigma(q)) [J]
+double calc_reduced_energy(const Parameters& p, const Vec2& q, const Vec2& dq);
+
+}  // namespace fivebar::model

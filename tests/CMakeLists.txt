@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(fivebar_tests
+  model/parameters_test.cpp
+  model/serial_dynamics_test.cpp
+  model/constraint_test.cpp
+  model/kinematics_test.cpp
+  model/reduced_dynamics_test.cpp
+  app/model_command_test.cpp)
+target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
+gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
+
+# The command line is tested end to end through its exit codes and output.
+add_test(NAME cli.model_default_prints_table COMMAND fivebar model)
+set_tests_properties(cli.model_default_prints_table PROPERTIES
+  PASS_REGULAR_EXPRESSION "sigma\\(q\\).*singularity margin")
+add_test(NAME cli.model_json COMMAND fivebar model --q-deg 120,130 --dq 0.5,-0.3 --json)
+set_tests_properties(cli.model_json PROPERTIES PASS_REGULAR_EXPRESSION "\"reduced_mass_matrix\"")
+set(expect_exit ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh)
+function(fivebar_cli_rejects name pattern)
+  add_test(NAME cli.${name} COMMAND ${expect_exit} 2 "${pattern}" -- $<TARGET_FILE:fivebar> ${ARGN})
+endfunction()
+fivebar_cli_rejects(model_rejects_three_angles "--q-deg takes exactly two" model --q-deg 1,2,3)
+fivebar_cli_rejects(model_rejects_text "q-deg" model --q-deg abc,1)
+fivebar_cli_rejects(model_rejects_nan_velocity "--dq must be finite" model --dq nan,0)
+fivebar_cli_rejects(model_rejects_unassemblable "cannot assemble.*exceeds a3 \\+ a4" model --q-deg 180,0)
+fivebar_cli_rejects(model_rejects_unknown_option "bogus" model --bogus)
+fivebar_cli_rejects(rejects_missing_subcommand "subcommand" )

@@ -1,0 +1,95 @@
+#include "model/constraint.hpp"
+
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "model/kinematics.hpp"
+#include "support/eigen_compare.hpp"
+
+namespace fivebar::model {
+namespace {
+
+using fivebar::testing::matrices_near;
+
+struct State {
+  Vec4 q;
+  Vec4 dq;
+};
+
+/// phi and its derivatives are defined for any q' (on or off the manifold).
+std::vector<State> states(int count) {
+  std::mt19937 rng(11u);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  std::uniform_real_distribution<double> rate(-3.0, 3.0);
+  std::vector<State> out(static_cast<std::size_t>(count));
+  for (State& s : out) {
+    for (int k = 0; k < 4; ++k) {
+      s.q(k) = angle(rng);
+      s.dq(k) = rate(rng);
+    }
+  }
+  return out;
+}
+
+// Central differences, h = 1e-5, on phi of size ~1 m: truncation ~ h^2/6 ~
+// 2e-11, round-off ~ eps / h ~ 2e-11; 1e-9 bounds both.
+constexpr double kH = 1e-5;
+constexpr double kTol = 1e-9;
+
+TEST(Constraint, JacobianMatchesFiniteDifferences) {
+  const Parameters p;
+  for (const State& s : states(100)) {
+    Mat24 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 qp = s.q, qm = s.q;
+      qp(i) += kH;
+      qm(i) -= kH;
+      fd.col(i) = (calc_constraint(p, qp) - calc_constraint(p, qm)) / (2.0 * kH);
+    }
+    EXPECT_TRUE(matrices_near(calc_constraint_jacobian(p, s.q), fd, kTol));
+  }
+}
+
+TEST(Constraint, JacobianRateMatchesFiniteDifferenceAlongTheMotion) {
+  const Parameters p;
+  // d/dt Phi_q(q' + t dq') at t = 0; |dq'| <= 3 rad/s scales the tolerance by 3.
+  for (const State& s : states(100)) {
+    const Mat24 fd = (calc_constraint_jacobian(p, s.q + kH * s.dq) -
+                      calc_constraint_jacobian(p, s.q - kH * s.dq)) / (2.0 * kH);
+    EXPECT_TRUE(matrices_near(calc_constraint_jacobian_dot(p, s.q, s.dq), fd, 9.0 * kTol));
+  }
+}
+
+TEST(Constraint, BiasIsSecondDerivativeOfPhiAtZeroAcceleration) {
+  const Parameters p;
+  // Along q'(t) = q' + t dq' (ddq' = 0), d^2 phi/dt^2 = gamma. Second central
+  // difference with h = 1e-4: truncation ~ h^2/12 |phi''''| |dq'|^4 ~ 1e-7,
+  // round-off ~ 4 eps / h^2 ~ 1e-7; 1e-6 bounds both.
+  const double h = 1e-4;
+  for (const State& s : states(100)) {
+    const Vec2 fd = (calc_constraint(p, s.q + h * s.dq) - 2.0 * calc_constraint(p, s.q) +
+                     calc_constraint(p, s.q - h * s.dq)) / (h * h);
+    EXPECT_TRUE(matrices_near(calc_constraint_bias(p, s.q, s.dq), fd, 1e-6));
+  }
+}
+
+TEST(Constraint, BiasIsJacobianRateTimesVelocity) {
+  const Parameters p;
+  for (const State& s : states(100)) {
+    const Vec2 product = calc_constraint_jacobian_dot(p, s.q, s.dq) * s.dq;
+    EXPECT_TRUE(matrices_near(calc_constraint_bias(p, s.q, s.dq), product, 1e-13));
+  }
+}
+
+TEST(Constraint, ResidualIsDifferenceOfTheTwoArmEnds) {
+  const Parameters p;
+  for (const State& s : states(50)) {
+    const Vec2 gap = calc_effector_position(p, s.q, Arm::a) - calc_effector_position(p, s.q, Arm::b);
+    EXPECT_TRUE(matrices_near(calc_constraint(p, s.q), gap, 1e-15));
+  }
+}
+
+}  // namespace
+}  // namespace fivebar::model
