@@ -40,7 +40,8 @@ json to_json(const Eigen::MatrixBase<Derived>& m) {
 /// vector or matrix).
 void print_entry(std::ostream& os, const std::string& label, const std::string& unit,
                  const json& value) {
-  const auto number = [&os](double x) { os << std::setw(13) << x; };
+  // adding +0.0 prints a negative zero as 0
+  const auto number = [&os](double x) { os << std::setw(13) << (x + 0.0); };
   os << "  " << std::left << std::setw(34) << (label + " [" + unit + "]") << std::right;
   if (value.is_number()) {
     number(value.get<double>());

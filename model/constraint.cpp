@@ -1,64 +1,70 @@
 #include "model/constraint.hpp"
 
-#include <cmath>
-
 namespace fivebar::model {
 namespace {
 
-/// Link lengths and the four absolute link angles' sines and cosines.
-struct Chain {
+struct Lengths {
   double a1, a2, a3, a4;
-  double c1, s1, c2, s2, c13, s13, c24, s24;
 };
-
-Chain make_chain(const Parameters& p, const Vec4& q) {
-  const double t13 = q(0) + q(2);
-  const double t24 = q(1) + q(3);
-  return {p.links[0].length, p.links[1].length, p.links[2].length, p.links[3].length,
-          std::cos(q(0)),    std::sin(q(0)),    std::cos(q(1)),    std::sin(q(1)),
-          std::cos(t13),     std::sin(t13),     std::cos(t24),     std::sin(t24)};
+Lengths lengths(const Parameters& p) {
+  return {p.links[0].length, p.links[1].length, p.links[2].length, p.links[3].length};
 }
+
+/// Absolute angular rates of the four links: q1, q2, q1+q3, q2+q4 [rad/s].
+struct Rates {
+  double w1, w2, w13, w24;
+};
+Rates rates(const Vec4& dq) { return {dq(0), dq(1), dq(0) + dq(2), dq(1) + dq(3)}; }
 
 }  // namespace
 
-Vec2 calc_constraint(const Parameters& p, const Vec4& q_full) {
-  const Chain k = make_chain(p, q_full);
-  return {k.a1 * k.c1 + k.a3 * k.c13 - p.base_distance - k.a2 * k.c2 - k.a4 * k.c24,
-          k.a1 * k.s1 + k.a3 * k.s13 - k.a2 * k.s2 - k.a4 * k.s24};
+Vec2 calc_constraint(const Parameters& p, const JointTrig& t) {
+  const Lengths a = lengths(p);
+  return {a.a1 * t.c1 + a.a3 * t.c13 - p.base_distance - a.a2 * t.c2 - a.a4 * t.c24,
+          a.a1 * t.s1 + a.a3 * t.s13 - a.a2 * t.s2 - a.a4 * t.s24};
 }
 
-Mat24 calc_constraint_jacobian(const Parameters& p, const Vec4& q_full) {
-  const Chain k = make_chain(p, q_full);
+Vec2 calc_constraint(const Parameters& p, const Vec4& q_full) {
+  return calc_constraint(p, calc_joint_trig(q_full));
+}
+
+Mat24 calc_constraint_jacobian(const Parameters& p, const JointTrig& t) {
+  const Lengths a = lengths(p);
   Mat24 j;
-  j << -k.a1 * k.s1 - k.a3 * k.s13, k.a2 * k.s2 + k.a4 * k.s24, -k.a3 * k.s13, k.a4 * k.s24,
-      k.a1 * k.c1 + k.a3 * k.c13, -k.a2 * k.c2 - k.a4 * k.c24, k.a3 * k.c13, -k.a4 * k.c24;
+  j << -a.a1 * t.s1 - a.a3 * t.s13, a.a2 * t.s2 + a.a4 * t.s24, -a.a3 * t.s13, a.a4 * t.s24,
+      a.a1 * t.c1 + a.a3 * t.c13, -a.a2 * t.c2 - a.a4 * t.c24, a.a3 * t.c13, -a.a4 * t.c24;
   return j;
 }
 
+Mat24 calc_constraint_jacobian(const Parameters& p, const Vec4& q_full) {
+  return calc_constraint_jacobian(p, calc_joint_trig(q_full));
+}
+
 Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
-  const Chain k = make_chain(p, q_full);
-  const double w1 = dq_full(0);
-  const double w2 = dq_full(1);
-  const double w13 = dq_full(0) + dq_full(2);
-  const double w24 = dq_full(1) + dq_full(3);
+  const Lengths a = lengths(p);
+  const JointTrig t = calc_joint_trig(q_full);
+  const Rates w = rates(dq_full);
   Mat24 jd;
-  jd << -k.a1 * k.c1 * w1 - k.a3 * k.c13 * w13, k.a2 * k.c2 * w2 + k.a4 * k.c24 * w24,
-      -k.a3 * k.c13 * w13, k.a4 * k.c24 * w24,
-      -k.a1 * k.s1 * w1 - k.a3 * k.s13 * w13, k.a2 * k.s2 * w2 + k.a4 * k.s24 * w24,
-      -k.a3 * k.s13 * w13, k.a4 * k.s24 * w24;
+  jd << -a.a1 * t.c1 * w.w1 - a.a3 * t.c13 * w.w13, a.a2 * t.c2 * w.w2 + a.a4 * t.c24 * w.w24,
+      -a.a3 * t.c13 * w.w13, a.a4 * t.c24 * w.w24,
+      -a.a1 * t.s1 * w.w1 - a.a3 * t.s13 * w.w13, a.a2 * t.s2 * w.w2 + a.a4 * t.s24 * w.w24,
+      -a.a3 * t.s13 * w.w13, a.a4 * t.s24 * w.w24;
   return jd;
 }
 
+Vec2 calc_constraint_bias(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
+  const Lengths a = lengths(p);
+  const Rates w = rates(dq_full);
+  const double k1 = a.a1 * w.w1 * w.w1;
+  const double k2 = a.a2 * w.w2 * w.w2;
+  const double k3 = a.a3 * w.w13 * w.w13;
+  const double k4 = a.a4 * w.w24 * w.w24;
+  return {-k1 * t.c1 - k3 * t.c13 + k2 * t.c2 + k4 * t.c24,
+          -k1 * t.s1 - k3 * t.s13 + k2 * t.s2 + k4 * t.s24};
+}
+
 Vec2 calc_constraint_bias(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
-  const Chain k = make_chain(p, q_full);
-  const double w1 = dq_full(0);
-  const double w2 = dq_full(1);
-  const double w13 = dq_full(0) + dq_full(2);
-  const double w24 = dq_full(1) + dq_full(3);
-  return {-k.a1 * k.c1 * w1 * w1 - k.a3 * k.c13 * w13 * w13 + k.a2 * k.c2 * w2 * w2 +
-              k.a4 * k.c24 * w24 * w24,
-          -k.a1 * k.s1 * w1 * w1 - k.a3 * k.s13 * w13 * w13 + k.a2 * k.s2 * w2 * w2 +
-              k.a4 * k.s24 * w24 * w24};
+  return calc_constraint_bias(p, calc_joint_trig(q_full), dq_full);
 }
 
 }  // namespace fivebar::model

@@ -8,6 +8,7 @@
 /// psi(2,3) entry corrected to a3 cos(q1+q3) (docs/paper-erratum.md).
 
 #include "model/parameters.hpp"
+#include "model/trig.hpp"
 #include "model/types.hpp"
 
 namespace fivebar::model {
@@ -24,5 +25,10 @@ Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, cons
 /// gamma = (d/dt Phi_q) dq' in R^2, the velocity-quadratic part of d^2 phi / dt^2,
 /// so that d^2 phi/dt^2 = Phi_q ddq' + gamma [m/s^2]
 Vec2 calc_constraint_bias(const Parameters& p, const Vec4& q_full, const Vec4& dq_full);
+
+/// The same terms from precomputed trigonometry (the integrators' fast path).
+Vec2 calc_constraint(const Parameters& p, const JointTrig& t);
+Mat24 calc_constraint_jacobian(const Parameters& p, const JointTrig& t);
+Vec2 calc_constraint_bias(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
 
 }  // namespace fivebar::model

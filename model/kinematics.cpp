@@ -14,8 +14,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-double wrap_angle(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
-
 /// The 2x2 block d phi / d(q3, q4) of the constraint Jacobian.
 Mat2 distal_block(const Mat24& jacobian) { return jacobian.rightCols<2>(); }
 
@@ -35,8 +33,10 @@ Assembly try_assemble(const Parameters& p, const Vec2& q) noexcept {
   const double a2 = p.links[1].length;
   const double a3 = p.links[2].length;
   const double a4 = p.links[3].length;
-  const Vec2 e1(a1 * std::cos(q(0)), a1 * std::sin(q(0)));
-  const Vec2 e2(p.base_distance + a2 * std::cos(q(1)), a2 * std::sin(q(1)));
+  const double c1 = std::cos(q(0)), s1 = std::sin(q(0));
+  const double c2 = std::cos(q(1)), s2 = std::sin(q(1));
+  const Vec2 e1(a1 * c1, a1 * s1);
+  const Vec2 e2(p.base_distance + a2 * c2, a2 * s2);
   const Vec2 e12 = e2 - e1;
 
   Assembly out;
@@ -59,10 +59,17 @@ Assembly try_assemble(const Parameters& p, const Vec2& q) noexcept {
   const double x = (d * d + a3 * a3 - a4 * a4) / (2.0 * d);
   const double h = std::sqrt(std::max(0.0, a3 * a3 - x * x));
   const Vec2 effector = e1 + x * e + h * n;
-  const Vec2 r3 = effector - e1;
-  const Vec2 r4 = effector - e2;
-  out.q_full << q(0), q(1), wrap_angle(std::atan2(r3(1), r3(0)) - q(0)),
-      wrap_angle(std::atan2(r4(1), r4(0)) - q(1));
+  const Vec2 r3 = effector - e1;  // along link 3, length a3
+  const Vec2 r4 = effector - e2;  // along link 4, length a4
+
+  JointTrig& t = out.trig;
+  t.c1 = c1, t.s1 = s1, t.c2 = c2, t.s2 = s2;
+  t.c13 = r3(0) / a3, t.s13 = r3(1) / a3;
+  t.c24 = r4(0) / a4, t.s24 = r4(1) / a4;
+  // relative angles q3 = (q1 + q3) - q1 by the subtraction theorem
+  t.c3 = t.c13 * c1 + t.s13 * s1, t.s3 = t.s13 * c1 - t.c13 * s1;
+  t.c4 = t.c24 * c2 + t.s24 * s2, t.s4 = t.s24 * c2 - t.c24 * s2;
+  out.q_full << q(0), q(1), std::atan2(t.s3, t.c3), std::atan2(t.s4, t.c4);
   out.p_world_effector = effector;
   return out;
 }
@@ -130,18 +137,21 @@ Mat42 calc_rho_dot(const Parameters& p, const Vec4& q_full, const Vec2& dq) {
 
 void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainState* state) {
   FIVEBAR_DEMAND(state != nullptr, "calc_chain_state needs an output");
-  state->q_full = calc_sigma(p, q);
-  state->margin = calc_singularity_margin(p, state->q_full);
-  check_singularity(p, state->q_full);
-  state->jacobian = calc_constraint_jacobian(p, state->q_full);
+  const Assembly a = try_assemble(p, q);
+  if (a.status != AssemblyStatus::ok) calc_sigma(p, q);  // throws the detailed AssemblyError
+  state->q_full = a.q_full;
+  state->trig = a.trig;
+  // margin = |sin((q1 + q3) - (q2 + q4))|, from the absolute angles' trig
+  state->margin = std::abs(a.trig.s13 * a.trig.c24 - a.trig.c13 * a.trig.s24);
+  if (state->margin < p.singularity_threshold) check_singularity(p, state->q_full);
+  state->jacobian = calc_constraint_jacobian(p, state->trig);
   Mat2 phi_d_inv;
   state->rho = rho_from_jacobian(state->jacobian, &phi_d_inv);
   state->dq_full = state->rho * dq;
   // rho_dot dq = [0; -Phi_d^{-1} (Phi_q_dot dq')]: the bias gamma is exactly
   // Phi_q_dot dq', so no 2x4 matrix product is needed here.
   state->rho_dot_dq.topRows<2>().setZero();
-  state->rho_dot_dq.bottomRows<2>() =
-      -phi_d_inv * calc_constraint_bias(p, state->q_full, state->dq_full);
+  state->rho_dot_dq.bottomRows<2>() = -phi_d_inv * calc_constraint_bias(p, state->trig, state->dq_full);
 }
 
 }  // namespace fivebar::model

@@ -8,6 +8,7 @@
 /// angles q3 and q4 are returned wrapped to [-pi, pi].
 
 #include "model/parameters.hpp"
+#include "model/trig.hpp"
 #include "model/types.hpp"
 
 namespace fivebar::model {
@@ -29,6 +30,9 @@ struct Assembly {
   Vec2 p_world_effector = Vec2::Zero();
   /// |E1 - E2|, distance between the elbows [m]
   double elbow_distance = 0.0;
+  /// cos/sin of the joint angles of q_full, taken from the geometry (no
+  /// further trigonometric calls); identity angles unless status == ok
+  JointTrig trig;
 };
 
 /// sigma(q) of (6) in closed form, without throwing (for callers inside
@@ -69,6 +73,8 @@ Mat42 calc_rho_dot(const Parameters& p, const Vec4& q_full, const Vec2& dq);
 struct ChainState {
   /// q' = sigma(q) [rad]
   Vec4 q_full = Vec4::Zero();
+  /// cos/sin of the joint angles of q_full
+  JointTrig trig;
   /// dq' = rho dq [rad/s]
   Vec4 dq_full = Vec4::Zero();
   /// Phi_q(q') [m/rad]

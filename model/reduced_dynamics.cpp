@@ -11,14 +11,14 @@ void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, Redu
   FIVEBAR_DEMAND(terms != nullptr, "calc_reduced_terms needs an output");
   ChainState& chain = terms->chain;
   calc_chain_state(p, q, dq, &chain);
-  const Mat4 d_serial = calc_serial_mass_matrix(p, chain.q_full);
+  const Mat4 d_serial = calc_serial_mass_matrix(p, chain.trig);
   const Mat42 d_rho = d_serial * chain.rho;
   terms->mass.noalias() = chain.rho.transpose() * d_rho;
   // C dq = rho^T C' dq' + rho^T D' (rho_dot dq), the product form of (17).
   const Vec4 serial_torque =
-      calc_serial_coriolis_torque(p, chain.q_full, chain.dq_full) + d_serial * chain.rho_dot_dq;
+      calc_serial_coriolis_torque(p, chain.trig, chain.dq_full) + d_serial * chain.rho_dot_dq;
   terms->coriolis_torque.noalias() = chain.rho.transpose() * serial_torque;
-  terms->gravity.noalias() = chain.rho.transpose() * calc_serial_gravity(p, chain.q_full);
+  terms->gravity.noalias() = chain.rho.transpose() * calc_serial_gravity(p, chain.trig);
 }
 
 Mat2 calc_reduced_mass_matrix(const Parameters& p, const Vec2& q) {

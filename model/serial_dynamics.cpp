@@ -5,51 +5,72 @@
 namespace fivebar::model {
 namespace {
 
-/// Index of each arm's coordinates and links in q' and Parameters::links.
-struct ArmIndex {
-  int proximal;  // q' index and link index of the proximal link (q1 or q2)
-  int distal;    // q' index and link index of the distal link (q3 or q4)
+/// One serial arm: its links and the trigonometry of its two joints.
+struct ArmView {
+  int proximal;  ///< q' index and link index of the proximal link (q1 or q2)
+  int distal;    ///< q' index and link index of the distal link (q3 or q4)
+  const Link& lp;
+  const Link& ld;
+  double c_theta;  ///< cos of the proximal angle
+  double c_alpha;  ///< cos of the relative distal angle
+  double s_alpha;  ///< sin of the relative distal angle
+  double c_sum;    ///< cos of the absolute distal angle
 };
-constexpr ArmIndex kArms[2] = {{0, 2}, {1, 3}};
 
-const Link& link_at(const Parameters& p, int i) { return p.links[static_cast<std::size_t>(i)]; }
-
-/// 2x2 inertia matrix of one serial arm in its own (theta, alpha) coordinates.
-Mat2 arm_mass_matrix(const Link& lp, const Link& ld, double alpha) {
-  const double k = ld.mass * lp.length * ld.com * std::cos(alpha);
-  const double m22 = ld.mass * ld.com * ld.com + ld.inertia;
-  Mat2 m;
-  m(0, 0) = lp.mass * lp.com * lp.com + lp.inertia + ld.mass * lp.length * lp.length + m22 + 2.0 * k;
-  m(0, 1) = m22 + k;
-  m(1, 0) = m(0, 1);
-  m(1, 1) = m22;
-  return m;
+ArmView arm_a(const Parameters& p, const JointTrig& t) {
+  return {0, 2, p.links[0], p.links[2], t.c1, t.c3, t.s3, t.c13};
+}
+ArmView arm_b(const Parameters& p, const JointTrig& t) {
+  return {1, 3, p.links[1], p.links[3], t.c2, t.c4, t.s4, t.c24};
 }
 
 /// h = -m_d a_p l_d sin(alpha), the one Coriolis coefficient of a two-link arm.
-double arm_coriolis_coefficient(const Link& lp, const Link& ld, double alpha) {
-  return -ld.mass * lp.length * ld.com * std::sin(alpha);
+double coriolis_coefficient(const ArmView& arm) {
+  return -arm.ld.mass * arm.lp.length * arm.ld.com * arm.s_alpha;
+}
+
+void add_arm_mass(const ArmView& arm, Mat4* d) {
+  const double k = arm.ld.mass * arm.lp.length * arm.ld.com * arm.c_alpha;
+  const double m22 = arm.ld.mass * arm.ld.com * arm.ld.com + arm.ld.inertia;
+  (*d)(arm.proximal, arm.proximal) = arm.lp.mass * arm.lp.com * arm.lp.com + arm.lp.inertia +
+                                     arm.ld.mass * arm.lp.length * arm.lp.length + m22 + 2.0 * k;
+  (*d)(arm.proximal, arm.distal) = m22 + k;
+  (*d)(arm.distal, arm.proximal) = m22 + k;
+  (*d)(arm.distal, arm.distal) = m22;
+}
+
+void add_arm_coriolis_torque(const ArmView& arm, const Vec4& dq, Vec4* tau) {
+  const double h = coriolis_coefficient(arm);
+  const double dtheta = dq(arm.proximal);
+  const double dalpha = dq(arm.distal);
+  (*tau)(arm.proximal) = h * dalpha * (2.0 * dtheta + dalpha);
+  (*tau)(arm.distal) = -h * dtheta * dtheta;
+}
+
+void add_arm_gravity(const ArmView& arm, double g0, Vec4* g) {
+  const double distal = g0 * arm.ld.mass * arm.ld.com * arm.c_sum;
+  (*g)(arm.proximal) = g0 * (arm.lp.mass * arm.lp.com + arm.ld.mass * arm.lp.length) * arm.c_theta + distal;
+  (*g)(arm.distal) = distal;
 }
 
 }  // namespace
 
-Mat4 calc_serial_mass_matrix(const Parameters& p, const Vec4& q_full) {
+Mat4 calc_serial_mass_matrix(const Parameters& p, const JointTrig& t) {
   Mat4 d = Mat4::Zero();
-  for (const ArmIndex& arm : kArms) {
-    const Mat2 m = arm_mass_matrix(link_at(p, arm.proximal), link_at(p, arm.distal), q_full(arm.distal));
-    d(arm.proximal, arm.proximal) = m(0, 0);
-    d(arm.proximal, arm.distal) = m(0, 1);
-    d(arm.distal, arm.proximal) = m(1, 0);
-    d(arm.distal, arm.distal) = m(1, 1);
-  }
+  add_arm_mass(arm_a(p, t), &d);
+  add_arm_mass(arm_b(p, t), &d);
   return d;
 }
 
+Mat4 calc_serial_mass_matrix(const Parameters& p, const Vec4& q_full) {
+  return calc_serial_mass_matrix(p, calc_joint_trig(q_full));
+}
+
 Mat4 calc_serial_coriolis_matrix(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+  const JointTrig t = calc_joint_trig(q_full);
   Mat4 c = Mat4::Zero();
-  for (const ArmIndex& arm : kArms) {
-    const double h = arm_coriolis_coefficient(link_at(p, arm.proximal), link_at(p, arm.distal),
-                                              q_full(arm.distal));
+  for (const ArmView& arm : {arm_a(p, t), arm_b(p, t)}) {
+    const double h = coriolis_coefficient(arm);
     const double dtheta = dq_full(arm.proximal);
     const double dalpha = dq_full(arm.distal);
     c(arm.proximal, arm.proximal) = h * dalpha;
@@ -59,30 +80,26 @@ Mat4 calc_serial_coriolis_matrix(const Parameters& p, const Vec4& q_full, const 
   return c;
 }
 
-Vec4 calc_serial_coriolis_torque(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+Vec4 calc_serial_coriolis_torque(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
   Vec4 tau;
-  for (const ArmIndex& arm : kArms) {
-    const double h = arm_coriolis_coefficient(link_at(p, arm.proximal), link_at(p, arm.distal),
-                                              q_full(arm.distal));
-    const double dtheta = dq_full(arm.proximal);
-    const double dalpha = dq_full(arm.distal);
-    tau(arm.proximal) = h * dalpha * (2.0 * dtheta + dalpha);
-    tau(arm.distal) = -h * dtheta * dtheta;
-  }
+  add_arm_coriolis_torque(arm_a(p, t), dq_full, &tau);
+  add_arm_coriolis_torque(arm_b(p, t), dq_full, &tau);
   return tau;
 }
 
-Vec4 calc_serial_gravity(const Parameters& p, const Vec4& q_full) {
+Vec4 calc_serial_coriolis_torque(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+  return calc_serial_coriolis_torque(p, calc_joint_trig(q_full), dq_full);
+}
+
+Vec4 calc_serial_gravity(const Parameters& p, const JointTrig& t) {
   Vec4 g;
-  for (const ArmIndex& arm : kArms) {
-    const Link& lp = link_at(p, arm.proximal);
-    const Link& ld = link_at(p, arm.distal);
-    const double theta = q_full(arm.proximal);
-    const double distal = p.gravity * ld.mass * ld.com * std::cos(theta + q_full(arm.distal));
-    g(arm.proximal) = p.gravity * (lp.mass * lp.com + ld.mass * lp.length) * std::cos(theta) + distal;
-    g(arm.distal) = distal;
-  }
+  add_arm_gravity(arm_a(p, t), p.gravity, &g);
+  add_arm_gravity(arm_b(p, t), p.gravity, &g);
   return g;
+}
+
+Vec4 calc_serial_gravity(const Parameters& p, const Vec4& q_full) {
+  return calc_serial_gravity(p, calc_joint_trig(q_full));
 }
 
 double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
@@ -90,16 +107,15 @@ double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& 
 }
 
 double calc_potential_energy(const Parameters& p, const Vec4& q_full) {
-  double v = 0.0;
-  for (const ArmIndex& arm : kArms) {
-    const Link& lp = link_at(p, arm.proximal);
-    const Link& ld = link_at(p, arm.distal);
-    const double theta = q_full(arm.proximal);
-    const double y_proximal = lp.com * std::sin(theta);
-    const double y_distal = lp.length * std::sin(theta) + ld.com * std::sin(theta + q_full(arm.distal));
-    v += p.gravity * (lp.mass * y_proximal + ld.mass * y_distal);
-  }
-  return v;
+  const JointTrig t = calc_joint_trig(q_full);
+  const Link& l1 = p.links[0];
+  const Link& l2 = p.links[1];
+  const Link& l3 = p.links[2];
+  const Link& l4 = p.links[3];
+  const double y = l1.mass * l1.com * t.s1 + l2.mass * l2.com * t.s2 +
+                   l3.mass * (l1.length * t.s1 + l3.com * t.s13) +
+                   l4.mass * (l2.length * t.s2 + l4.com * t.s24);
+  return p.gravity * y;
 }
 
 double calc_total_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {

@@ -21,6 +21,7 @@
 /// Units: D' [kg m^2], C' [kg m^2/s], C' dq' and g' [N m].
 
 #include "model/parameters.hpp"
+#include "model/trig.hpp"
 #include "model/types.hpp"
 
 namespace fivebar::model {
@@ -37,6 +38,12 @@ Vec4 calc_serial_coriolis_torque(const Parameters& p, const Vec4& q_full, const 
 
 /// g'(q') in R^4, gravity torques, the gradient of the potential energy [N m]
 Vec4 calc_serial_gravity(const Parameters& p, const Vec4& q_full);
+
+/// The same three terms from precomputed trigonometry (the allocation-free
+/// fast path the integrators use): D', C' dq' and g' at q' with JointTrig t.
+Mat4 calc_serial_mass_matrix(const Parameters& p, const JointTrig& t);
+Vec4 calc_serial_coriolis_torque(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
+Vec4 calc_serial_gravity(const Parameters& p, const JointTrig& t);
 
 /// T = 1/2 dq'^T D'(q') dq', kinetic energy of the four links [J]
 double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/LU>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -113,16 +115,22 @@ TEST(Kinematics, RhoDotIsTimeDerivativeOfRhoAlongTheMotion) {
 }
 
 TEST(Kinematics, ChainStateGathersTheSameQuantities) {
+  // calc_chain_state takes the distal links' sines and cosines from the
+  // geometry instead of from q3, q4: the two routes differ by round-off,
+  // ~10 eps times the size of each quantity.
   const Parameters p;
   for (const Sample& s : sample_states(50)) {
     ChainState c;
     calc_chain_state(p, s.q, s.dq, &c);
     const Vec4 qf = calc_sigma(p, s.q);
+    const Mat42 rho = calc_rho(p, qf);
+    const double scale = 1e-14 * (1.0 + rho.cwiseAbs().maxCoeff());
     EXPECT_TRUE(matrices_near(c.q_full, qf, 0.0));
-    EXPECT_TRUE(matrices_near(c.rho, calc_rho(p, qf), 0.0));
-    EXPECT_TRUE(matrices_near(c.dq_full, calc_rho(p, qf) * s.dq, 0.0));
-    EXPECT_TRUE(matrices_near(c.rho_dot_dq, calc_rho_dot(p, qf, s.dq) * s.dq, 1e-12));
-    EXPECT_DOUBLE_EQ(c.margin, calc_singularity_margin(p, qf));
+    EXPECT_TRUE(matrices_near(c.rho, rho, 10.0 * scale));
+    EXPECT_TRUE(matrices_near(c.dq_full, rho * s.dq, 30.0 * scale));
+    const Vec4 rho_dot_dq = calc_rho_dot(p, qf, s.dq) * s.dq;
+    EXPECT_TRUE(matrices_near(c.rho_dot_dq, rho_dot_dq, 10.0 * scale * (1.0 + rho_dot_dq.cwiseAbs().maxCoeff())));
+    EXPECT_NEAR(c.margin, calc_singularity_margin(p, qf), 1e-14);
   }
 }
 
