@@ -19,6 +19,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(model)
+add_subdirectory(controller)
+add_subdirectory(dae)
 add_subdirectory(app)
 
 if(FIVEBAR_BUILD_TESTS)

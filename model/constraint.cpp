@@ -40,9 +40,8 @@ Mat24 calc_constraint_jacobian(const Parameters& p, const Vec4& q_full) {
   return calc_constraint_jacobian(p, calc_joint_trig(q_full));
 }
 
-Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+Mat24 calc_constraint_jacobian_dot(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
   const Lengths a = lengths(p);
-  const JointTrig t = calc_joint_trig(q_full);
   const Rates w = rates(dq_full);
   Mat24 jd;
   jd << -a.a1 * t.c1 * w.w1 - a.a3 * t.c13 * w.w13, a.a2 * t.c2 * w.w2 + a.a4 * t.c24 * w.w24,
@@ -50,6 +49,40 @@ Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, cons
       -a.a1 * t.s1 * w.w1 - a.a3 * t.s13 * w.w13, a.a2 * t.s2 * w.w2 + a.a4 * t.s24 * w.w24,
       -a.a3 * t.s13 * w.w13, a.a4 * t.s24 * w.w24;
   return jd;
+}
+
+Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+  return calc_constraint_jacobian_dot(p, calc_joint_trig(q_full), dq_full);
+}
+
+Mat4 calc_constraint_hessian(const Parameters& p, const JointTrig& t, const Vec2& w) {
+  // Each arm's block of d^2 phi / dq'^2 is [[x_p + x_d, x_d], [x_d, x_d]]
+  // with x = -(position of the link's far end relative to its joint),
+  // signed + for arm A and - for arm B (phi = end of arm A - end of arm B).
+  const Lengths a = lengths(p);
+  const double xa1 = -(w(0) * a.a1 * t.c1 + w(1) * a.a1 * t.s1);
+  const double xa3 = -(w(0) * a.a3 * t.c13 + w(1) * a.a3 * t.s13);
+  const double xb2 = w(0) * a.a2 * t.c2 + w(1) * a.a2 * t.s2;
+  const double xb4 = w(0) * a.a4 * t.c24 + w(1) * a.a4 * t.s24;
+  Mat4 h = Mat4::Zero();
+  h(0, 0) = xa1 + xa3;
+  h(0, 2) = h(2, 0) = h(2, 2) = xa3;
+  h(1, 1) = xb2 + xb4;
+  h(1, 3) = h(3, 1) = h(3, 3) = xb4;
+  return h;
+}
+
+Mat24 calc_constraint_bias_jacobian_q(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
+  const Lengths a = lengths(p);
+  const Rates w = rates(dq_full);
+  const double k1 = a.a1 * w.w1 * w.w1;
+  const double k2 = a.a2 * w.w2 * w.w2;
+  const double k3 = a.a3 * w.w13 * w.w13;
+  const double k4 = a.a4 * w.w24 * w.w24;
+  Mat24 j;
+  j << k1 * t.s1 + k3 * t.s13, -k2 * t.s2 - k4 * t.s24, k3 * t.s13, -k4 * t.s24,
+      -k1 * t.c1 - k3 * t.c13, k2 * t.c2 + k4 * t.c24, -k3 * t.c13, k4 * t.c24;
+  return j;
 }
 
 Vec2 calc_constraint_bias(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {

@@ -26,6 +26,16 @@ Mat24 calc_constraint_jacobian_dot(const Parameters& p, const Vec4& q_full, cons
 /// so that d^2 phi/dt^2 = Phi_q ddq' + gamma [m/s^2]
 Vec2 calc_constraint_bias(const Parameters& p, const Vec4& q_full, const Vec4& dq_full);
 
+/// sum_r w_r d^2 phi_r / dq'^2 in R^{4x4}, the constraint Hessian weighted by
+/// w (a multiplier): d/dq' (Phi_q^T w) [m w / rad^2]
+Mat4 calc_constraint_hessian(const Parameters& p, const JointTrig& t, const Vec2& w);
+
+/// d/dq' (Phi_q(q') v) at fixed v in R^{2x4}; equals (d/dt Phi_q) along v [m/(rad s)]
+Mat24 calc_constraint_jacobian_dot(const Parameters& p, const JointTrig& t, const Vec4& v);
+
+/// d gamma / dq' at fixed dq' in R^{2x4} [m/(rad s^2)]
+Mat24 calc_constraint_bias_jacobian_q(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
+
 /// The same terms from precomputed trigonometry (the integrators' fast path).
 Vec2 calc_constraint(const Parameters& p, const JointTrig& t);
 Mat24 calc_constraint_jacobian(const Parameters& p, const JointTrig& t);

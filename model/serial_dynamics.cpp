@@ -11,18 +11,20 @@ struct ArmView {
   int distal;    ///< q' index and link index of the distal link (q3 or q4)
   const Link& lp;
   const Link& ld;
-  double c_theta;  ///< cos of the proximal angle
-  double c_alpha;  ///< cos of the relative distal angle
-  double s_alpha;  ///< sin of the relative distal angle
-  double c_sum;    ///< cos of the absolute distal angle
+  double c_theta, s_theta;  ///< cos, sin of the proximal angle
+  double c_alpha, s_alpha;  ///< cos, sin of the relative distal angle
+  double c_sum, s_sum;      ///< cos, sin of the absolute distal angle
 };
 
 ArmView arm_a(const Parameters& p, const JointTrig& t) {
-  return {0, 2, p.links[0], p.links[2], t.c1, t.c3, t.s3, t.c13};
+  return {0, 2, p.links[0], p.links[2], t.c1, t.s1, t.c3, t.s3, t.c13, t.s13};
 }
 ArmView arm_b(const Parameters& p, const JointTrig& t) {
-  return {1, 3, p.links[1], p.links[3], t.c2, t.c4, t.s4, t.c24};
+  return {1, 3, p.links[1], p.links[3], t.c2, t.s2, t.c4, t.s4, t.c24, t.s24};
 }
+
+/// K = m_d a_p l_d, the coupling coefficient of a two-link arm [kg m^2].
+double coupling(const ArmView& arm) { return arm.ld.mass * arm.lp.length * arm.ld.com; }
 
 /// h = -m_d a_p l_d sin(alpha), the one Coriolis coefficient of a two-link arm.
 double coriolis_coefficient(const ArmView& arm) {
@@ -100,6 +102,42 @@ Vec4 calc_serial_gravity(const Parameters& p, const JointTrig& t) {
 
 Vec4 calc_serial_gravity(const Parameters& p, const Vec4& q_full) {
   return calc_serial_gravity(p, calc_joint_trig(q_full));
+}
+
+Mat4 calc_serial_dynamics_jacobian_q(const Parameters& p, const JointTrig& t, const Vec4& v, const Vec4& a) {
+  Mat4 j = Mat4::Zero();
+  for (const ArmView& arm : {arm_a(p, t), arm_b(p, t)}) {
+    const int i = arm.proximal;
+    const int k = arm.distal;
+    const double kk = coupling(arm);
+    const double b = p.gravity * arm.ld.mass * arm.ld.com;
+    const double g_prox = p.gravity * (arm.lp.mass * arm.lp.com + arm.ld.mass * arm.lp.length);
+    // D' a depends on alpha through cos alpha only
+    j(i, k) += -kk * arm.s_alpha * (2.0 * a(i) + a(k));
+    j(k, k) += -kk * arm.s_alpha * a(i);
+    // C' v v through h = -K sin alpha, dh/dalpha = -K cos alpha
+    j(i, k) += -kk * arm.c_alpha * v(k) * (2.0 * v(i) + v(k));
+    j(k, k) += kk * arm.c_alpha * v(i) * v(i);
+    // g'
+    j(i, i) += -g_prox * arm.s_theta - b * arm.s_sum;
+    j(i, k) += -b * arm.s_sum;
+    j(k, i) += -b * arm.s_sum;
+    j(k, k) += -b * arm.s_sum;
+  }
+  return j;
+}
+
+Mat4 calc_serial_coriolis_jacobian_v(const Parameters& p, const JointTrig& t, const Vec4& v) {
+  Mat4 j = Mat4::Zero();
+  for (const ArmView& arm : {arm_a(p, t), arm_b(p, t)}) {
+    const int i = arm.proximal;
+    const int k = arm.distal;
+    const double h = coriolis_coefficient(arm);
+    j(i, i) = 2.0 * h * v(k);
+    j(i, k) = 2.0 * h * (v(i) + v(k));
+    j(k, i) = -2.0 * h * v(i);
+  }
+  return j;
 }
 
 double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {

@@ -45,6 +45,14 @@ Mat4 calc_serial_mass_matrix(const Parameters& p, const JointTrig& t);
 Vec4 calc_serial_coriolis_torque(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
 Vec4 calc_serial_gravity(const Parameters& p, const JointTrig& t);
 
+/// d/dq' [D'(q') a + C'(q', v) v + g'(q')] in R^{4x4} at fixed a and v: the
+/// position Jacobian of the serial dynamics, used by the DAE's analytic
+/// Jacobian. a [rad/s^2], v [rad/s]; result [N m/rad].
+Mat4 calc_serial_dynamics_jacobian_q(const Parameters& p, const JointTrig& t, const Vec4& v, const Vec4& a);
+
+/// d/dv [C'(q', v) v] in R^{4x4}, the velocity Jacobian of the Coriolis torque [N m s/rad]
+Mat4 calc_serial_coriolis_jacobian_v(const Parameters& p, const JointTrig& t, const Vec4& v);
+
 /// T = 1/2 dq'^T D'(q') dq', kinetic energy of the four links [J]
 double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full);
 

@@ -83,6 +83,51 @@ TEST(Constraint, BiasIsJacobianRateTimesVelocity) {
   }
 }
 
+TEST(Constraint, WeightedHessianMatchesFiniteDifferencesOfJacobian) {
+  const Parameters p;
+  const Vec2 w(0.7, -1.3);
+  for (const State& s : states(100)) {
+    Mat4 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 qp = s.q, qm = s.q;
+      qp(i) += kH;
+      qm(i) -= kH;
+      fd.col(i) = (calc_constraint_jacobian(p, qp).transpose() * w - calc_constraint_jacobian(p, qm).transpose() * w) / (2.0 * kH);
+    }
+    EXPECT_TRUE(matrices_near(calc_constraint_hessian(p, calc_joint_trig(s.q), w), fd, 2.0 * kTol));
+  }
+}
+
+TEST(Constraint, VelocityConstraintJacobianIsJacobianRate) {
+  // d/dq' (Phi_q v) at fixed v, by finite differences, equals Phi_q_dot along v.
+  const Parameters p;
+  for (const State& s : states(100)) {
+    Mat24 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 qp = s.q, qm = s.q;
+      qp(i) += kH;
+      qm(i) -= kH;
+      fd.col(i) = (calc_constraint_jacobian(p, qp) * s.dq - calc_constraint_jacobian(p, qm) * s.dq) / (2.0 * kH);
+    }
+    EXPECT_TRUE(matrices_near(calc_constraint_jacobian_dot(p, calc_joint_trig(s.q), s.dq), fd, 9.0 * kTol));
+  }
+}
+
+TEST(Constraint, BiasPositionJacobianMatchesFiniteDifferences) {
+  const Parameters p;
+  for (const State& s : states(100)) {
+    Mat24 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 qp = s.q, qm = s.q;
+      qp(i) += kH;
+      qm(i) -= kH;
+      fd.col(i) = (calc_constraint_bias(p, qp, s.dq) - calc_constraint_bias(p, qm, s.dq)) / (2.0 * kH);
+    }
+    // gamma up to ~4 * 0.46 * 36 ~ 70 m/s^2: scale the tolerance by 70.
+    EXPECT_TRUE(matrices_near(calc_constraint_bias_jacobian_q(p, calc_joint_trig(s.q), s.dq), fd, 70.0 * kTol));
+  }
+}
+
 TEST(Constraint, ResidualIsDifferenceOfTheTwoArmEnds) {
   const Parameters p;
   for (const State& s : states(50)) {

@@ -154,6 +154,45 @@ TEST(SerialDynamics, GravityIsGradientOfPotential) {
   }
 }
 
+/// D'(q') a + C'(q', v) v + g'(q'), the serial dynamics at fixed a and v.
+Vec4 serial_dynamics(const Parameters& p, const Vec4& q, const Vec4& v, const Vec4& a) {
+  return calc_serial_mass_matrix(p, q) * a + calc_serial_coriolis_torque(p, q, v) + calc_serial_gravity(p, q);
+}
+
+TEST(SerialDynamics, PositionJacobianMatchesFiniteDifferences) {
+  const Parameters p;
+  const std::vector<SerialState> states = serial_states(60);
+  for (std::size_t n = 0; n + 1 < states.size(); ++n) {
+    const Vec4& q = states[n].q;
+    const Vec4& v = states[n].dq;
+    const Vec4 a = 10.0 * states[n + 1].dq;  // accelerations up to 30 rad/s^2
+    Mat4 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 qp = q, qm = q;
+      qp(i) += kFdStep;
+      qm(i) -= kFdStep;
+      fd.col(i) = (serial_dynamics(p, qp, v, a) - serial_dynamics(p, qm, v, a)) / (2.0 * kFdStep);
+    }
+    // terms up to ~10 N m: scale the FD tolerance by 10.
+    EXPECT_TRUE(matrices_near(calc_serial_dynamics_jacobian_q(p, calc_joint_trig(q), v, a), fd, 10.0 * kFdTol));
+  }
+}
+
+TEST(SerialDynamics, VelocityJacobianOfCoriolisTorqueMatchesFiniteDifferences) {
+  const Parameters p;
+  for (const SerialState& s : serial_states(60)) {
+    Mat4 fd;
+    for (int i = 0; i < 4; ++i) {
+      Vec4 vp = s.dq, vm = s.dq;
+      vp(i) += kFdStep;
+      vm(i) -= kFdStep;
+      fd.col(i) = (calc_serial_coriolis_torque(p, s.q, vp) - calc_serial_coriolis_torque(p, s.q, vm)) / (2.0 * kFdStep);
+    }
+    // quadratic in v: central differences are exact up to round-off.
+    EXPECT_TRUE(matrices_near(calc_serial_coriolis_jacobian_v(p, calc_joint_trig(s.q), s.dq), fd, kFdTol));
+  }
+}
+
 TEST(SerialDynamics, KineticEnergyOfAPureRotationIsHalfInertiaAboutTheJoint) {
   // Limiting case: arm A rigid (dq3 = 0) spinning about O1 at w. Then
   // T = 1/2 w^2 (I1 + m1 l1^2 + I3 + m3 |O1 - com3|^2) by the parallel-axis theorem.

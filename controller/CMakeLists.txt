@@ -1,0 +1,2 @@
+add_library(fivebar_controller controller.cpp baselines.cpp)
+target_link_libraries(fivebar_controller PUBLIC fivebar_model PRIVATE fivebar_flags)

@@ -1,0 +1,52 @@
+#include "controller/baselines.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "model/reduced_dynamics.hpp"
+
+namespace fivebar::controller {
+namespace {
+
+void require_nonnegative(const char* field, const Vec2& v) {
+  for (int i = 0; i < 2; ++i) {
+    if (std::isfinite(v(i)) && v(i) >= 0.0) continue;
+    std::ostringstream os;
+    os << "PdGravityGains::" << field << "[" << i << "] = " << v(i) << ": must be finite and >= 0";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+}  // namespace
+
+Vec2 NoTorque::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& /*y*/) const {
+  return Vec2::Zero();
+}
+
+ConstantTorque::ConstantTorque(const Vec2& u) : u_(u) {
+  if (!u.allFinite()) throw std::invalid_argument("ConstantTorque: torque must be finite");
+}
+
+Vec2 ConstantTorque::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& /*y*/) const {
+  return u_;
+}
+
+void PdGravityGains::validate() const {
+  require_nonnegative("kp", kp);
+  require_nonnegative("kd", kd);
+}
+
+PdGravity::PdGravity(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains)
+    : params_(p), qd_(qd), gains_(gains) {
+  params_.validate();
+  gains_.validate();
+  if (!qd.allFinite()) throw std::invalid_argument("PdGravity: set point must be finite");
+}
+
+Vec2 PdGravity::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& y) const {
+  const Vec2 pd = -gains_.kp.cwiseProduct(y.q - qd_) - gains_.kd.cwiseProduct(y.dq);
+  return pd + model::calc_reduced_gravity(params_, y.q);
+}
+
+}  // namespace fivebar::controller

@@ -1,0 +1,61 @@
+#pragma once
+/// The controller interface every plant closes its loop with (DESIGN.md).
+///
+/// A controller has a state xi in R^n (n = state_size(), possibly 0), sees the
+/// measured actuated angles y = q = (q1, q2) and, only when it declares
+/// reads_velocity(), the actuated velocities dq as well. A continuous-time
+/// controller's state is integrated by the plant's own solver, in the same
+/// system as the plant:
+///
+///     dxi/dt = derivative(t, xi, y),   u = torque(t, xi, y).
+///
+/// Implementations must be deterministic and allocation-free in derivative()
+/// and torque(): the integrators call them inside residuals and right-hand
+/// sides. One controller type, two instances: each plant owns a clone().
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "model/types.hpp"
+
+namespace fivebar::controller {
+
+/// What a controller may measure at one instant.
+struct Measurement {
+  /// q = (q1, q2), actuated joint angles [rad]
+  Vec2 q = Vec2::Zero();
+  /// dq = (dq1, dq2), actuated joint velocities [rad/s]; zero (not measured)
+  /// unless the controller's reads_velocity() is true
+  Vec2 dq = Vec2::Zero();
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+
+  /// Short type name as used in scenario files, e.g. "pd_gravity".
+  virtual std::string name() const = 0;
+  /// n, the dimension of the controller state xi (0 for a static law).
+  virtual int state_size() const { return 0; }
+  /// Name of state component i, for output columns (e.g. "z1hat_1").
+  virtual std::string state_name(int i) const { return "xi" + std::to_string(i + 1); }
+  /// Whether torque() and derivative() read Measurement::dq (state feedback).
+  virtual bool reads_velocity() const { return false; }
+  /// xi(0) from the first measurement; xi.size() == state_size().
+  virtual void initial_state(const Measurement& y0, std::span<double> xi) const;
+  /// dxi/dt at (t, xi, y) into dxi; sizes == state_size().
+  virtual void derivative(double t, std::span<const double> xi, const Measurement& y,
+                          std::span<double> dxi) const;
+  /// u = (u1, u2), motor torques at joints 1 and 2 [N m].
+  virtual Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const = 0;
+  /// An independent instance with the same configuration and no shared state.
+  virtual std::unique_ptr<Controller> clone() const = 0;
+
+ protected:
+  Controller() = default;
+  Controller(const Controller&) = default;
+  Controller& operator=(const Controller&) = default;
+};
+
+}  // namespace fivebar::controller

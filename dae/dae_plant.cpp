@@ -1,0 +1,216 @@
+#include "dae/dae_plant.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <sstream>
+
+#include <ida/ida_ls.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "model/constraint.hpp"
+#include "model/errors.hpp"
+#include "model/serial_dynamics.hpp"
+
+namespace fivebar::dae {
+
+/// The C callbacks IDA calls. They never throw: an exception is stored in
+/// the plant and rethrown after IDASolve returns. Model errors (a state the
+/// chain cannot take, hit by a trial step) are recoverable (+1: IDA retries
+/// with a smaller step); anything else is fatal (-1).
+struct IdaCallbacks {
+  static int store(DaePlant* plant) {
+    try {
+      throw;
+    } catch (const model::AssemblyError&) {
+      plant->callback_error_ = std::current_exception();
+      return 1;
+    } catch (const model::SingularityError&) {
+      plant->callback_error_ = std::current_exception();
+      return 1;
+    } catch (...) {
+      plant->callback_error_ = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+    auto* plant = static_cast<DaePlant*>(user);
+    try {
+      plant->system_.residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+      return 0;
+    } catch (...) {
+      return store(plant);
+    }
+  }
+
+  static int jacobian(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector /*r*/, SUNMatrix jac,
+                      void* user, N_Vector, N_Vector, N_Vector) {
+    auto* plant = static_cast<DaePlant*>(user);
+    try {
+      const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(jac));
+      plant->system_.jacobian(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
+                              MatMap(SUNDenseMatrix_Data(jac), n, n));
+      return 0;
+    } catch (...) {
+      return store(plant);
+    }
+  }
+
+  /// g = margin - threshold: IDA locates its zero crossing.
+  static int singularity(sunrealtype /*t*/, N_Vector y, N_Vector /*yp*/, sunrealtype* g, void* user) {
+    auto* plant = static_cast<DaePlant*>(user);
+    g[0] = plant->system_.singularity_margin(N_VGetArrayPointer(y)) -
+           plant->system_.parameters().singularity_threshold;
+    return 0;
+  }
+
+  static void error_handler(int /*code*/, const char* module, const char* function, char* msg, void* user) {
+    auto* plant = static_cast<DaePlant*>(user);
+    plant->last_message_ = std::string(module) + "/" + function + ": " + msg;
+  }
+};
+
+DaePlant::DaePlant(const model::Parameters& p, const DaeOptions& options,
+                   std::unique_ptr<controller::Controller> c)
+    : controller_(std::move(c)),
+      options_(options),
+      system_(p, options, *(controller_ ? controller_ : throw std::invalid_argument("DaePlant: no controller"))),
+      ws_(system_.layout().size) {}
+
+DaePlant::~DaePlant() = default;
+
+void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
+  if (!q.allFinite() || !dq.allFinite() || !std::isfinite(t0)) {
+    throw std::invalid_argument("DaePlant::reset: q, dq and t0 must be finite");
+  }
+  const Layout& l = system_.layout();
+  double* y = N_VGetArrayPointer(ws_.y.get());
+  double* yp = N_VGetArrayPointer(ws_.yp.get());
+  system_.consistent_initial_values(t0, q, dq, y, yp);
+
+  double* id = N_VGetArrayPointer(ws_.id.get());
+  for (int i = 0; i < l.size; ++i) id[i] = 1.0;
+  for (int i = 0; i < 2; ++i) id[l.lambda + i] = 0.0;
+  if (l.mu >= 0) {
+    for (int i = 0; i < 2; ++i) id[l.mu + i] = 0.0;
+  }
+  if (l.formulation == Formulation::index3) {
+    // In the index-3 form the velocities are index-2 variables: their local
+    // error estimate is as meaningless as lambda's, and IDA fails at the first
+    // step unless they leave the error test too. id is read only by
+    // IDACalcIC (never called here) and by the error-test suppression, so
+    // marking them 0 changes nothing else (docs/dae.md).
+    for (int i = 0; i < 4; ++i) id[l.v + i] = 0.0;
+  }
+
+  void* mem = ws_.ida.get();
+  if (!initialised_) {
+    check_ida(IDAInit(mem, &IdaCallbacks::residual, t0, ws_.y.get(), ws_.yp.get()), "IDAInit");
+    check_ida(IDASetUserData(mem, this), "IDASetUserData");
+    check_ida(IDASetErrHandlerFn(mem, &IdaCallbacks::error_handler, this), "IDASetErrHandlerFn");
+    check_ida(IDASetLinearSolver(mem, ws_.linear_solver.get(), ws_.jacobian.get()), "IDASetLinearSolver");
+    if (options_.analytic_jacobian) check_ida(IDASetJacFn(mem, &IdaCallbacks::jacobian), "IDASetJacFn");
+    check_ida(IDARootInit(mem, 1, &IdaCallbacks::singularity), "IDARootInit");
+    initialised_ = true;
+  } else {
+    check_ida(IDAReInit(mem, t0, ws_.y.get(), ws_.yp.get()), "IDAReInit");
+  }
+  double* atol = N_VGetArrayPointer(ws_.atol.get());
+  for (int i = 0; i < l.size; ++i) atol[i] = id[i] > 0.5 ? options_.atol : options_.algebraic_atol;
+  check_ida(IDASVtolerances(mem, options_.rtol, ws_.atol.get()), "IDASVtolerances");
+  check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
+  check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
+  check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
+  // A start exactly at the threshold would be a root at t0; reset refused it
+  // already through rho, so the margin is above the threshold here.
+  t_ = t0;
+  stopped_singular_ = false;
+  callback_error_ = nullptr;
+  last_message_.clear();
+}
+
+PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
+  if (!initialised_) throw std::logic_error("DaePlant::advance_to before reset");
+  if (stopped_singular_) return PlantStatus::singular;
+  if (!(t > t_)) {
+    if (t == t_) return PlantStatus::ok;
+    throw std::invalid_argument("DaePlant::advance_to: t must not be before time()");
+  }
+  void* mem = ws_.ida.get();
+  if (stop_exactly) check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
+  callback_error_ = nullptr;
+  sunrealtype t_reached = t_;
+  const auto start = std::chrono::steady_clock::now();
+  const int flag = IDASolve(mem, t, &t_reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
+  wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // IDA disables the stop time once it has returned there (IDA guide,
+  // IDASetStopTime), so a later advance_to without stop_exactly runs free.
+
+  if (flag == IDA_ROOT_RETURN) {
+    t_ = t_reached;
+    stopped_singular_ = true;
+    return PlantStatus::singular;
+  }
+  if (flag < 0) {
+    // IDA leaves y at the last successful step; the stored exception, if a
+    // callback threw, is the root cause.
+    if (callback_error_ && flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) std::rethrow_exception(callback_error_);
+    sunrealtype t_last = t_;
+    IDAGetCurrentTime(mem, &t_last);
+    const char* name = IDAGetReturnFlagName(flag);
+    const std::string flag_name = name ? name : "unknown";
+    std::free(const_cast<char*>(name));
+    std::ostringstream os;
+    os << "DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ") failed at t = "
+       << t_last << " s on the way to " << t << " s: " << flag_name;
+    if (!last_message_.empty()) os << " (" << last_message_ << ")";
+    if (callback_error_) {
+      try {
+        std::rethrow_exception(callback_error_);
+      } catch (const std::exception& e) {
+        os << "; last model error: " << e.what();
+      }
+    }
+    const double* y = N_VGetArrayPointer(ws_.y.get());
+    throw SolverError(os.str(), flag_name, t_last, std::vector<double>(y, y + system_.layout().size));
+  }
+  t_ = t_reached;
+  return PlantStatus::ok;
+}
+
+DaeSample DaePlant::sample() const {
+  const Layout& l = system_.layout();
+  const double* y = N_VGetArrayPointer(ws_.y.get());
+  const model::Parameters& p = system_.parameters();
+  DaeSample s;
+  s.t = t_;
+  s.q = Eigen::Map<const Vec4>(y + l.q);
+  s.dq = Eigen::Map<const Vec4>(y + l.v);
+  s.u = system_.torque(t_, y);
+  s.lambda = Eigen::Map<const Vec2>(y + l.lambda);
+  s.phi = model::calc_constraint(p, s.q);
+  s.dphi = model::calc_constraint_jacobian(p, s.q) * s.dq;
+  s.energy = model::calc_total_energy(p, s.q, s.dq);
+  s.work = y[l.work];
+  s.margin = system_.singularity_margin(y);
+  s.controller_state.assign(y + l.xi, y + l.xi + l.n_xi);
+  return s;
+}
+
+SolverStats DaePlant::stats() const {
+  SolverStats s;
+  if (!initialised_) return s;
+  void* mem = ws_.ida.get();
+  long res = 0, lin_res = 0;
+  check_ida(IDAGetNumSteps(mem, &s.steps), "IDAGetNumSteps");
+  check_ida(IDAGetNumResEvals(mem, &res), "IDAGetNumResEvals");
+  check_ida(IDAGetNumLinResEvals(mem, &lin_res), "IDAGetNumLinResEvals");
+  check_ida(IDAGetNumJacEvals(mem, &s.jacobian_evals), "IDAGetNumJacEvals");
+  check_ida(IDAGetNumErrTestFails(mem, &s.error_test_failures), "IDAGetNumErrTestFails");
+  check_ida(IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures), "IDAGetNumNonlinSolvConvFails");
+  s.residual_evals = res + lin_res;
+  s.wall_time_s = wall_time_s_;
+  return s;
+}
+
+}  // namespace fivebar::dae

@@ -1,0 +1,49 @@
+#include "dae/options.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace fivebar::dae {
+namespace {
+
+template <typename T>
+void require(bool ok, const char* field, T value, const char* condition) {
+  if (ok) return;
+  std::ostringstream os;
+  os << "DaeOptions::" << field << " = " << value << ": must be " << condition;
+  throw std::invalid_argument(os.str());
+}
+
+}  // namespace
+
+std::string to_string(Formulation f) {
+  switch (f) {
+    case Formulation::ggl: return "ggl";
+    case Formulation::index1: return "index1";
+    case Formulation::index3: return "index3";
+  }
+  return "unknown";
+}
+
+Formulation parse_formulation(const std::string& name) {
+  if (name == "ggl") return Formulation::ggl;
+  if (name == "index1") return Formulation::index1;
+  if (name == "index3") return Formulation::index3;
+  throw std::invalid_argument("unknown DAE formulation '" + name + "': expected ggl, index1 or index3");
+}
+
+void DaeOptions::validate() const {
+  require(std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
+  require(std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
+  require(std::isfinite(algebraic_atol) && algebraic_atol > 0.0, "algebraic_atol", algebraic_atol, "finite and > 0");
+  require(std::isfinite(baumgarte_alpha) && baumgarte_alpha >= 0.0, "baumgarte_alpha", baumgarte_alpha,
+          "finite and >= 0");
+  require(std::isfinite(baumgarte_beta) && baumgarte_beta >= 0.0, "baumgarte_beta", baumgarte_beta,
+          "finite and >= 0");
+  require(formulation == Formulation::index1 || (baumgarte_alpha == 0.0 && baumgarte_beta == 0.0),
+          "baumgarte_alpha", baumgarte_alpha, "0 unless formulation is index1 (Baumgarte terms apply to index1 only)");
+  require(max_steps > 0, "max_steps", max_steps, "> 0");
+}
+
+}  // namespace fivebar::dae

@@ -1,0 +1,53 @@
+#pragma once
+/// Options of the DAE plant: formulation, tolerances, limits.
+
+#include <string>
+
+namespace fivebar::dae {
+
+/// How the closure constraint enters the DAE (docs/dae.md).
+enum class Formulation {
+  ggl,     ///< stabilised index 2 (Gear-Gupta-Leimkuhler): phi = 0 and Phi_q v = 0, multipliers lambda, mu
+  index1,  ///< acceleration level: Phi_q dv + gamma = 0 (+ optional Baumgarte terms), multiplier lambda
+  index3,  ///< position level: phi = 0 only, multiplier lambda
+};
+
+/// "ggl", "index1", "index3".
+std::string to_string(Formulation f);
+/// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
+Formulation parse_formulation(const std::string& name);
+
+struct DaeOptions {
+  /// Constraint formulation; ggl by default, the one that keeps both phi and
+  /// Phi_q dq' on the manifold without tuning (docs/dae.md).
+  Formulation formulation = Formulation::ggl;
+  /// IDA relative tolerance [-]. 1e-8 keeps the trajectory error ~1e-7 rad,
+  /// below the default model-agreement check of the validation runner.
+  double rtol = 1e-8;
+  /// IDA absolute tolerance, all differential components [rad, rad/s, J, controller units].
+  /// 1e-10 is below rtol times the smallest non-zero state scale (~0.01 rad).
+  double atol = 1e-10;
+  /// Absolute tolerance, in IDA's Newton convergence test, of the components
+  /// outside the local error test: lambda and mu (and v' in index3). Their
+  /// Newton corrections carry round-off amplified like 1/h (index 2) or
+  /// 1/h^2 (index 3); with a differential-size atol Newton fails at the first
+  /// step (measured: ggl fails at rtol 1e-12 with 1, at 1e-10 with 1e-3).
+  /// 1e3 leaves their convergence to that of q' and v'. See docs/dae.md.
+  double algebraic_atol = 1e3;
+  /// Baumgarte damping alpha [1/s] of index1: Phi_q dv + gamma + 2 alpha dphi + beta^2 phi = 0.
+  /// 0 (off) by default, so the drift of the plain index-1 form stays visible.
+  double baumgarte_alpha = 0.0;
+  /// Baumgarte stiffness beta [1/s] of index1; 0 (off) by default.
+  double baumgarte_beta = 0.0;
+  /// Largest number of IDA steps in one advance_to(); a step-size collapse
+  /// ends as a SolverError at that count instead of running on. 1e5 is two
+  /// orders above what a second of the stiffest shipped scenario needs.
+  long max_steps = 100000;
+  /// Use the analytic Jacobian (true) or IDA's internal difference quotients.
+  bool analytic_jacobian = true;
+
+  /// Throws std::invalid_argument naming the field ("DaeOptions::rtol = -1: must be > 0").
+  void validate() const;
+};
+
+}  // namespace fivebar::dae

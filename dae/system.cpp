@@ -1,0 +1,236 @@
+#include "dae/system.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
+
+#include "model/constraint.hpp"
+#include "model/kinematics.hpp"
+#include "model/serial_dynamics.hpp"
+#include "model/trig.hpp"
+
+namespace fivebar::dae {
+namespace {
+
+using controller::Measurement;
+using CMap4 = Eigen::Map<const Vec4>;
+using CMap2 = Eigen::Map<const Vec2>;
+
+Vec4 actuated(const Vec2& u) { return Vec4(u(0), u(1), 0.0, 0.0); }
+
+/// Number of controller inputs z = (q'1, q'2, v'1, v'2, xi).
+int input_count(const Layout& l) { return 4 + l.n_xi; }
+
+}  // namespace
+
+Layout::Layout(Formulation f, int controller_states) : formulation(f), n_xi(controller_states) {
+  int next = 10;
+  if (f == Formulation::ggl) {
+    mu = next;
+    next += 2;
+  }
+  xi = next;
+  work = xi + n_xi;
+  size = work + 1;
+}
+
+DaeSystem::DaeSystem(const model::Parameters& p, const DaeOptions& options, const controller::Controller& c)
+    : params_(p),
+      options_(options),
+      controller_(c),
+      layout_(options.formulation, c.state_size()),
+      xi_scratch_(static_cast<std::size_t>(layout_.n_xi)),
+      f0_scratch_(static_cast<std::size_t>(layout_.n_xi)),
+      f1_scratch_(static_cast<std::size_t>(layout_.n_xi)),
+      du_dz_(2, input_count(layout_)),
+      df_dz_(layout_.n_xi, input_count(layout_)) {
+  params_.validate();
+  options_.validate();
+}
+
+Measurement DaeSystem::measure(const double* y) const {
+  Measurement m;
+  m.q = CMap2(y + layout_.q);
+  if (controller_.reads_velocity()) m.dq = CMap2(y + layout_.v);
+  return m;
+}
+
+Vec2 DaeSystem::torque(double t, const double* y) const {
+  return controller_.torque(t, {y + layout_.xi, static_cast<std::size_t>(layout_.n_xi)}, measure(y));
+}
+
+double DaeSystem::singularity_margin(const double* y) const {
+  const model::JointTrig tr = model::calc_joint_trig(CMap4(y + layout_.q));
+  return std::abs(tr.s13 * tr.c24 - tr.c13 * tr.s24);
+}
+
+void DaeSystem::residual(double t, const double* y, const double* yp, double* r) const {
+  const Layout& l = layout_;
+  const CMap4 q(y + l.q), v(y + l.v), qd(yp + l.q), vd(yp + l.v);
+  const CMap2 lambda(y + l.lambda);
+  const model::JointTrig tr = model::calc_joint_trig(q);
+  const Mat24 phi_q = model::calc_constraint_jacobian(params_, tr);
+  const Measurement m = measure(y);
+  const auto n = static_cast<std::size_t>(l.n_xi);
+  const std::span<const double> xi(y + l.xi, n);
+  const Vec2 u = controller_.torque(t, xi, m);
+
+  Eigen::Map<Vec4> r_q(r + l.q), r_v(r + l.v);
+  Eigen::Map<Vec2> r_lambda(r + l.lambda);
+  r_q = qd - v;
+  if (l.mu >= 0) r_q.noalias() += phi_q.transpose() * CMap2(y + l.mu);
+  r_v.noalias() = model::calc_serial_mass_matrix(params_, tr) * vd;
+  r_v += model::calc_serial_coriolis_torque(params_, tr, v) + model::calc_serial_gravity(params_, tr) -
+         actuated(u);
+  r_v.noalias() -= phi_q.transpose() * lambda;
+
+  switch (l.formulation) {
+    case Formulation::ggl:
+      r_lambda = model::calc_constraint(params_, tr);
+      Eigen::Map<Vec2>(r + l.mu).noalias() = phi_q * v;
+      break;
+    case Formulation::index1:
+      r_lambda.noalias() = phi_q * vd;
+      r_lambda += model::calc_constraint_bias(params_, tr, v);
+      r_lambda.noalias() += (2.0 * options_.baumgarte_alpha) * (phi_q * v);
+      r_lambda += options_.baumgarte_beta * options_.baumgarte_beta * model::calc_constraint(params_, tr);
+      break;
+    case Formulation::index3:
+      r_lambda = model::calc_constraint(params_, tr);
+      break;
+  }
+
+  if (n > 0) {
+    const std::span<double> r_xi(r + l.xi, n);
+    controller_.derivative(t, xi, m, r_xi);
+    for (std::size_t i = 0; i < n; ++i) r_xi[i] = yp[static_cast<std::size_t>(l.xi) + i] - r_xi[i];
+  }
+  r[l.work] = yp[l.work] - u.dot(v.head<2>());
+}
+
+void DaeSystem::controller_sensitivities(double t, const double* y) const {
+  const Layout& l = layout_;
+  const auto n = static_cast<std::size_t>(l.n_xi);
+  std::copy(y + l.xi, y + l.xi + l.n_xi, xi_scratch_.begin());
+  Measurement m = measure(y);
+  const Vec2 u0 = controller_.torque(t, xi_scratch_, m);
+  if (n > 0) controller_.derivative(t, xi_scratch_, m, f0_scratch_);
+  const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
+  for (int j = 0; j < input_count(l); ++j) {
+    if ((j == 2 || j == 3) && !controller_.reads_velocity()) {
+      du_dz_.col(j).setZero();
+      df_dz_.col(j).setZero();
+      continue;
+    }
+    double* input = j < 2 ? &m.q(j) : j < 4 ? &m.dq(j - 2) : &xi_scratch_[static_cast<std::size_t>(j - 4)];
+    const double saved = *input;
+    const double h = sqrt_eps * std::max(1.0, std::abs(saved));
+    *input = saved + h;
+    du_dz_.col(j) = (controller_.torque(t, xi_scratch_, m) - u0) / h;
+    if (n > 0) {
+      controller_.derivative(t, xi_scratch_, m, f1_scratch_);
+      for (std::size_t i = 0; i < n; ++i) {
+        df_dz_(static_cast<Eigen::Index>(i), j) = (f1_scratch_[i] - f0_scratch_[i]) / h;
+      }
+    }
+    *input = saved;
+  }
+}
+
+void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp, MatMap jac) const {
+  const Layout& l = layout_;
+  const CMap4 q(y + l.q), v(y + l.v), vd(yp + l.v);
+  const model::JointTrig tr = model::calc_joint_trig(q);
+  const Mat24 phi_q = model::calc_constraint_jacobian(params_, tr);
+  const Mat24 phi_q_dot = model::calc_constraint_jacobian_dot(params_, tr, v);
+  jac.setZero();
+
+  // q' rows: q'dot - v' (+ Phi_q^T mu)
+  jac.block<4, 4>(l.q, l.q).diagonal().setConstant(cj);
+  jac.block<4, 4>(l.q, l.v).diagonal().setConstant(-1.0);
+  if (l.mu >= 0) {
+    jac.block<4, 4>(l.q, l.q) += model::calc_constraint_hessian(params_, tr, CMap2(y + l.mu));
+    jac.block<4, 2>(l.q, l.mu) = phi_q.transpose();
+  }
+  // v' rows: D' v'dot + C' v' + g' - u' - Phi_q^T lambda
+  jac.block<4, 4>(l.v, l.q) = model::calc_serial_dynamics_jacobian_q(params_, tr, v, vd) -
+                              model::calc_constraint_hessian(params_, tr, CMap2(y + l.lambda));
+  jac.block<4, 4>(l.v, l.v) = model::calc_serial_coriolis_jacobian_v(params_, tr, v) +
+                              cj * model::calc_serial_mass_matrix(params_, tr);
+  jac.block<4, 2>(l.v, l.lambda) = -phi_q.transpose();
+  // constraint rows
+  switch (l.formulation) {
+    case Formulation::ggl:
+      jac.block<2, 4>(l.lambda, l.q) = phi_q;
+      jac.block<2, 4>(l.mu, l.q) = phi_q_dot;
+      jac.block<2, 4>(l.mu, l.v) = phi_q;
+      break;
+    case Formulation::index1: {
+      const double alpha = options_.baumgarte_alpha;
+      const double beta_sq = options_.baumgarte_beta * options_.baumgarte_beta;
+      jac.block<2, 4>(l.lambda, l.q) = model::calc_constraint_jacobian_dot(params_, tr, vd) +
+                                       model::calc_constraint_bias_jacobian_q(params_, tr, v) +
+                                       2.0 * alpha * phi_q_dot + beta_sq * phi_q;
+      jac.block<2, 4>(l.lambda, l.v) = 2.0 * phi_q_dot + 2.0 * alpha * phi_q + cj * phi_q;
+      break;
+    }
+    case Formulation::index3:
+      jac.block<2, 4>(l.lambda, l.q) = phi_q;
+      break;
+  }
+  // controller and work rows
+  for (int i = 0; i < l.n_xi; ++i) jac(l.xi + i, l.xi + i) = cj;
+  jac(l.work, l.work) = cj;
+  controller_sensitivities(t, y);
+  const Vec2 u = torque(t, y);
+  const Vec2 v_a = v.head<2>();
+  for (int j = 0; j < input_count(l); ++j) {
+    const int col = j < 2 ? l.q + j : j < 4 ? l.v + j - 2 : l.xi + j - 4;
+    jac.block<2, 1>(l.v, col) -= du_dz_.col(j);
+    if (l.n_xi > 0) jac.block(l.xi, col, l.n_xi, 1) -= df_dz_.col(j);
+    jac(l.work, col) -= du_dz_.col(j).dot(v_a);
+  }
+  jac(l.work, l.v + 0) -= u(0);
+  jac(l.work, l.v + 1) -= u(1);
+}
+
+void DaeSystem::consistent_initial_values(double t0, const Vec2& q, const Vec2& dq, double* y,
+                                          double* yp) const {
+  const Layout& l = layout_;
+  std::fill(y, y + l.size, 0.0);
+  std::fill(yp, yp + l.size, 0.0);
+  const Vec4 q_full = model::calc_sigma(params_, q);
+  const Vec4 v = model::calc_rho(params_, q_full) * dq;  // throws near the singularity
+  Eigen::Map<Vec4>(y + l.q) = q_full;
+  Eigen::Map<Vec4>(y + l.v) = v;
+  const auto n = static_cast<std::size_t>(l.n_xi);
+  const std::span<double> xi(y + l.xi, n);
+  controller_.initial_state(measure(y), xi);
+  const Vec2 u = torque(t0, y);
+
+  const model::JointTrig tr = model::calc_joint_trig(q_full);
+  const Mat24 phi_q = model::calc_constraint_jacobian(params_, tr);
+  Eigen::Matrix<double, 6, 6> kkt = Eigen::Matrix<double, 6, 6>::Zero();
+  kkt.topLeftCorner<4, 4>() = model::calc_serial_mass_matrix(params_, tr);
+  kkt.topRightCorner<4, 2>() = -phi_q.transpose();
+  kkt.bottomLeftCorner<2, 4>() = phi_q;
+  Eigen::Matrix<double, 6, 1> rhs;
+  rhs.head<4>() = actuated(u) - model::calc_serial_coriolis_torque(params_, tr, v) -
+                  model::calc_serial_gravity(params_, tr);
+  rhs.tail<2>() = -model::calc_constraint_bias(params_, tr, v);
+  if (l.formulation == Formulation::index1) {
+    // the Baumgarte terms vanish on the manifold; keep them so F = 0 exactly
+    rhs.tail<2>() -= 2.0 * options_.baumgarte_alpha * (phi_q * v) +
+                     options_.baumgarte_beta * options_.baumgarte_beta * model::calc_constraint(params_, tr);
+  }
+  const Eigen::Matrix<double, 6, 1> sol = kkt.partialPivLu().solve(rhs);
+
+  Eigen::Map<Vec2>(y + l.lambda) = sol.tail<2>();
+  Eigen::Map<Vec4>(yp + l.q) = v;  // mu = 0
+  Eigen::Map<Vec4>(yp + l.v) = sol.head<4>();
+  if (n > 0) controller_.derivative(t0, xi, measure(y), {yp + l.xi, n});
+  yp[l.work] = u.dot(v.head<2>());
+}
+
+}  // namespace fivebar::dae
