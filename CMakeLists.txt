@@ -20,7 +20,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(model)
 add_subdirectory(controller)
+add_subdirectory(plant)
 add_subdirectory(dae)
+add_subdirectory(ode)
 add_subdirectory(app)
 
 if(FIVEBAR_BUILD_TESTS)

@@ -44,7 +44,7 @@ void BM_DaeOneSecond(benchmark::State& bench) {
     benchmark::DoNotOptimize(plant.sample());
   }
   bench.counters["steps"] = static_cast<double>(stats.steps);
-  bench.counters["res_evals"] = static_cast<double>(stats.residual_evals);
+  bench.counters["res_evals"] = static_cast<double>(stats.rhs_evals);
   bench.counters["jac_evals"] = static_cast<double>(stats.jacobian_evals);
   bench.SetLabel(std::string(scenario == Scenario::free_fall ? "free_fall " : "pd_move ") +
                  dae::to_string(o.formulation));

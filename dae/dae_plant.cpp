@@ -208,7 +208,7 @@ SolverStats DaePlant::stats() const {
   check_ida(IDAGetNumJacEvals(mem, &s.jacobian_evals), "IDAGetNumJacEvals");
   check_ida(IDAGetNumErrTestFails(mem, &s.error_test_failures), "IDAGetNumErrTestFails");
   check_ida(IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures), "IDAGetNumNonlinSolvConvFails");
-  s.residual_evals = res + lin_res;
+  s.rhs_evals = res + lin_res;
   s.wall_time_s = wall_time_s_;
   return s;
 }

@@ -7,7 +7,6 @@
 
 #include <exception>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,34 +16,13 @@
 #include "dae/system.hpp"
 #include "model/parameters.hpp"
 #include "model/types.hpp"
+#include "plant/plant.hpp"
 
 namespace fivebar::dae {
 
-/// IDA could not continue (error-test or convergence failures, too many
-/// steps, a fatal residual error): carries IDA's flag name, the time reached
-/// and the last good state.
-class SolverError : public std::runtime_error {
- public:
-  SolverError(const std::string& what, std::string flag_name, double t, std::vector<double> last_state)
-      : std::runtime_error(what), flag_name_(std::move(flag_name)), t_(t), last_state_(std::move(last_state)) {}
-  /// IDAGetReturnFlagName of the failing IDASolve, e.g. "IDA_CONV_FAIL"
-  const std::string& flag_name() const { return flag_name_; }
-  /// time of the last successful step [s]
-  double time() const { return t_; }
-  /// y at that time (layout of DaeSystem)
-  const std::vector<double>& last_state() const { return last_state_; }
-
- private:
-  std::string flag_name_;
-  double t_;
-  std::vector<double> last_state_;
-};
-
-/// How a call to advance_to ended.
-enum class PlantStatus {
-  ok,        ///< the requested time was reached
-  singular,  ///< the singularity margin fell to the threshold; the plant stopped there
-};
+using plant::SolverError;
+using plant::SolverStats;
+using PlantStatus = plant::Status;
 
 /// One output row of the DAE plant.
 struct DaeSample {
@@ -59,16 +37,6 @@ struct DaeSample {
   double work = 0.0;             ///< W = integral of u . dq dt [J]
   double margin = 0.0;           ///< singularity margin [-]
   std::vector<double> controller_state;  ///< xi
-};
-
-/// Counters of one plant's integration so far.
-struct SolverStats {
-  long steps = 0;                  ///< accepted steps
-  long residual_evals = 0;         ///< F evaluations (including difference-quotient Jacobians)
-  long jacobian_evals = 0;         ///< Jacobian evaluations
-  long error_test_failures = 0;    ///< rejected steps
-  long nonlinear_failures = 0;     ///< Newton convergence failures
-  double wall_time_s = 0.0;        ///< wall time inside the integrator [s]
 };
 
 class DaePlant {

@@ -1,0 +1,71 @@
+// Compiled as C++17: see dense_stepper.hpp.
+#include "ode/dense_stepper.hpp"
+
+#include <algorithm>
+#include <utility>
+
+#include <boost/numeric/odeint.hpp>
+#include <boost/numeric/odeint/stepper/rosenbrock4.hpp>
+#include <boost/numeric/odeint/stepper/rosenbrock4_controller.hpp>
+#include <boost/numeric/odeint/stepper/rosenbrock4_dense_output.hpp>
+#include <boost/numeric/odeint/util/ublas_wrapper.hpp>
+
+namespace fivebar::ode {
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+using State = boost::numeric::ublas::vector<double>;
+using Matrix = boost::numeric::ublas::matrix<double>;
+
+/// x' = f(t, x) in odeint's calling convention.
+struct Rhs {
+  const OdeFunctions* f;
+  void operator()(const State& x, State& dxdt, double t) const { f->rhs(t, &x[0], &dxdt[0]); }
+};
+
+/// df/dx into odeint's row-major uBLAS matrix, and df/dt.
+struct Jacobian {
+  const OdeFunctions* f;
+  void operator()(const State& x, Matrix& jac, const double& t, State& dfdt) const {
+    f->jacobian(t, &x[0], &jac.data()[0], &dfdt[0]);
+  }
+};
+
+template <typename Dense, typename System>
+class Impl final : public DenseStepper {
+ public:
+  Impl(Dense dense, System system, int size)
+      : dense_(std::move(dense)), system_(std::move(system)), scratch_(static_cast<std::size_t>(size)) {}
+  void initialize(const double* x, double t, double dt) override {
+    std::copy(x, x + scratch_.size(), scratch_.begin());
+    dense_.initialize(scratch_, t, dt);
+  }
+  void do_step() override { dense_.do_step(system_); }
+  void calc_state(double t, double* x) override {
+    dense_.calc_state(t, scratch_);
+    std::copy(scratch_.begin(), scratch_.end(), x);
+  }
+  const double* current_state() const override { return &dense_.current_state()[0]; }
+  double current_time() const override { return dense_.current_time(); }
+  double current_time_step() const override { return dense_.current_time_step(); }
+
+ private:
+  Dense dense_;
+  System system_;
+  State scratch_;
+};
+
+}  // namespace
+
+std::unique_ptr<DenseStepper> DenseStepper::make(DenseStepperKind kind, double atol, double rtol, int size,
+                                                 const OdeFunctions* functions) {
+  if (kind == DenseStepperKind::rosenbrock4) {
+    auto dense = odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double>());
+    auto system = std::make_pair(Rhs{functions}, Jacobian{functions});
+    return std::make_unique<Impl<decltype(dense), decltype(system)>>(std::move(dense), system, size);
+  }
+  auto dense = odeint::make_dense_output(atol, rtol, odeint::runge_kutta_dopri5<State>());
+  return std::make_unique<Impl<decltype(dense), Rhs>>(std::move(dense), Rhs{functions}, size);
+}
+
+}  // namespace fivebar::ode

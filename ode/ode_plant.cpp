@@ -1,0 +1,132 @@
+#include "ode/ode_plant.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "model/errors.hpp"
+#include "model/serial_dynamics.hpp"
+
+namespace fivebar::ode {
+namespace {
+
+bool all_finite(const double* x, int n) {
+  return std::all_of(x, x + n, [](double v) { return std::isfinite(v); });
+}
+
+DenseStepperKind kind_of(Stepper s) {
+  return s == Stepper::rosenbrock4 ? DenseStepperKind::rosenbrock4 : DenseStepperKind::dopri5;
+}
+
+}  // namespace
+
+OdePlant::OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c)
+    : controller_(std::move(c)),
+      options_(options),
+      system_(p, *(controller_ ? controller_ : throw std::invalid_argument("OdePlant: no controller"))),
+      x_(static_cast<std::size_t>(system_.layout().size)),
+      scratch_(x_.size()) {
+  options_.validate();
+}
+
+OdePlant::~OdePlant() = default;
+
+void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
+  if (!q.allFinite() || !dq.allFinite() || !std::isfinite(t0)) {
+    throw std::invalid_argument("OdePlant::reset: q, dq and t0 must be finite");
+  }
+  system_.initial_state(q, dq, x_.data());
+  stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
+  stepper_->initialize(x_.data(), t0, options_.initial_dt);
+  system_.reset_counters();
+  t_ = t0;
+  initialised_ = true;
+  stopped_singular_ = false;
+  steps_ = 0;
+  wall_time_s_ = 0.0;
+}
+
+PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
+  if (!initialised_) throw std::logic_error("OdePlant::advance_to before reset");
+  if (stopped_singular_) return PlantStatus::singular;
+  if (!(t >= t_)) throw std::invalid_argument("OdePlant::advance_to: t must not be before time()");
+  const double threshold = system_.parameters().singularity_threshold;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto fail = [&](const std::string& flag, const std::string& why) {
+    wall_time_s_ += elapsed();
+    const double* last = stepper_->current_state();
+    std::ostringstream os;
+    os << "ODE plant (" << to_string(options_.stepper) << ", rtol " << options_.rtol << ") failed at t = "
+       << stepper_->current_time() << " s on the way to " << t << " s: " << flag << " (" << why << ")";
+    throw SolverError(os.str(), flag, stepper_->current_time(), std::vector<double>(last, last + x_.size()));
+  };
+
+  std::vector<double>& x = scratch_;
+  long steps_here = 0;
+  while (stepper_->current_time() < t) {
+    if (++steps_here > options_.max_steps) fail("ODE_TOO_MANY_STEPS", "more than OdeOptions::max_steps steps");
+    const double t_before = stepper_->current_time();
+    try {
+      stepper_->do_step();
+    } catch (const model::AssemblyError& e) {
+      // a trial stage left the workspace: only next to the singularity
+      fail("ODE_LEFT_WORKSPACE", e.what());
+    } catch (const model::SingularityError& e) {
+      fail("ODE_LEFT_WORKSPACE", e.what());
+    } catch (const std::runtime_error& e) {  // odeint's step_adjustment_error after repeated rejections
+      fail("ODE_STEP_ADJUSTMENT", e.what());
+    }
+    ++steps_;
+    if (!all_finite(stepper_->current_state(), system_.layout().size)) fail("ODE_NONFINITE", "the state became NaN or infinite");
+    if (system_.singularity_margin(stepper_->current_state()) >= threshold) continue;
+    // The margin crossed the threshold inside [t_before, t_after]: bisect on
+    // the dense output (its error is the step's local error).
+    double lo = t_before, hi = stepper_->current_time();
+    for (int i = 0; i < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++i) {
+      const double mid = 0.5 * (lo + hi);
+      stepper_->calc_state(mid, x.data());
+      (system_.singularity_margin(x.data()) >= threshold ? lo : hi) = mid;
+    }
+    if (hi > t) break;  // the crossing lies beyond t: deliver t, stop next time
+    stepper_->calc_state(hi, x_.data());
+    t_ = hi;
+    stopped_singular_ = true;
+    wall_time_s_ += elapsed();
+    return PlantStatus::singular;
+  }
+  stepper_->calc_state(t, x_.data());
+  t_ = t;
+  if (stop_exactly && stepper_->current_time() > t) stepper_->initialize(x_.data(), t, stepper_->current_time_step());
+  wall_time_s_ += elapsed();
+  return PlantStatus::ok;
+}
+
+OdeSample OdePlant::sample() const {
+  const Layout& l = system_.layout();
+  model::ChainState chain;
+  system_.chain_state(x_.data(), &chain);
+  OdeSample s;
+  s.t = t_;
+  s.q = chain.q_full;
+  s.dq = chain.dq_full;
+  s.u = system_.torque(t_, x_.data());
+  s.energy = model::calc_total_energy(system_.parameters(), chain.q_full, chain.dq_full);
+  s.work = x_[static_cast<std::size_t>(l.work)];
+  s.margin = chain.margin;
+  s.controller_state.assign(x_.begin() + l.xi, x_.begin() + l.xi + l.n_xi);
+  return s;
+}
+
+SolverStats OdePlant::stats() const {
+  SolverStats s;
+  s.steps = steps_;
+  s.rhs_evals = system_.rhs_evals();
+  s.jacobian_evals = system_.jacobian_evals();
+  s.wall_time_s = wall_time_s_;
+  return s;
+}
+
+}  // namespace fivebar::ode

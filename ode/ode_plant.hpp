@@ -1,0 +1,81 @@
+#pragma once
+/// The ODE plant: the reduced closed loop of OdeSystem integrated by a
+/// Boost.Odeint dense-output stepper (rosenbrock4 or dopri5).
+///
+/// Same interface as the DAE plant (DESIGN.md): reset(q, dq),
+/// advance_to(t), sample(), stats(). The odeint types stay in the .cpp.
+
+#include <memory>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "model/parameters.hpp"
+#include "model/types.hpp"
+#include "ode/dense_stepper.hpp"
+#include "ode/options.hpp"
+#include "ode/system.hpp"
+#include "plant/plant.hpp"
+
+namespace fivebar::ode {
+
+using plant::SolverError;
+using plant::SolverStats;
+using PlantStatus = plant::Status;
+
+/// One output row of the ODE plant.
+struct OdeSample {
+  double t = 0.0;          ///< time [s]
+  Vec4 q = Vec4::Zero();   ///< q' = sigma(q) [rad]
+  Vec4 dq = Vec4::Zero();  ///< dq' = rho dq [rad/s]
+  Vec2 u = Vec2::Zero();   ///< motor torques [N m]
+  double energy = 0.0;     ///< T + V [J]
+  double work = 0.0;       ///< W = integral of u . dq dt [J]
+  double margin = 0.0;     ///< singularity margin [-]
+  std::vector<double> controller_state;  ///< xi
+};
+
+class OdePlant {
+ public:
+  /// Owns its controller instance. Validates p and options.
+  OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c);
+  ~OdePlant();
+  OdePlant(const OdePlant&) = delete;
+  OdePlant& operator=(const OdePlant&) = delete;
+
+  /// Starts at t0 from q [rad], dq [rad/s]. Throws AssemblyError or
+  /// SingularityError for an impossible start.
+  void reset(const Vec2& q, const Vec2& dq, double t0 = 0.0);
+
+  /// Integrates to t (>= time()), the output by dense-output interpolation.
+  /// With stop_exactly the stepper restarts at t (for an input that jumps
+  /// there). Returns singular, at the crossing time found by bisection on the
+  /// dense output, when the margin falls to the threshold at the end of a
+  /// step; the plant then refuses to advance. Throws SolverError after
+  /// max_steps steps in one call or on a non-finite state.
+  PlantStatus advance_to(double t, bool stop_exactly = false);
+
+  /// The current state as one output row.
+  OdeSample sample() const;
+  /// Integration counters so far (rejected steps are not counted by odeint:
+  /// error_test_failures stays 0).
+  SolverStats stats() const;
+  /// Current time [s].
+  double time() const { return t_; }
+  const OdeSystem& system() const { return system_; }
+  const OdeOptions& options() const { return options_; }
+
+ private:
+  std::unique_ptr<controller::Controller> controller_;
+  OdeOptions options_;
+  OdeSystem system_;
+  std::unique_ptr<DenseStepper> stepper_;
+  std::vector<double> x_;        ///< state at t_
+  std::vector<double> scratch_;  ///< bisection state, sized once
+  double t_ = 0.0;
+  bool initialised_ = false;
+  bool stopped_singular_ = false;
+  long steps_ = 0;
+  double wall_time_s_ = 0.0;
+};
+
+}  // namespace fivebar::ode

@@ -1,0 +1,38 @@
+#pragma once
+/// Options of the ODE plant: stepper, tolerances, limits.
+
+#include <string>
+
+namespace fivebar::ode {
+
+/// Which Boost.Odeint stepper integrates the reduced model (docs/ode.md).
+enum class Stepper {
+  rosenbrock4,  ///< 4th-order L-stable Rosenbrock with dense output: for stiff loops (high-gain controllers)
+  dopri5,       ///< Dormand-Prince 5(4) with dense output: explicit, for non-stiff runs
+};
+
+/// "rosenbrock4", "dopri5".
+std::string to_string(Stepper s);
+/// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
+Stepper parse_stepper(const std::string& name);
+
+struct OdeOptions {
+  /// rosenbrock4 by default: the paper's L = 800 loop is stiff, and on
+  /// non-stiff runs it costs at most a few times dopri5 (docs/benchmarks.md).
+  Stepper stepper = Stepper::rosenbrock4;
+  /// relative tolerance of odeint's error checker [-]; same default as the DAE plant
+  double rtol = 1e-8;
+  /// absolute tolerance [rad, rad/s, J, controller units]; same default as the DAE plant
+  double atol = 1e-10;
+  /// first trial step [s]; the controller adapts it at once
+  double initial_dt = 1e-4;
+  /// most steps (accepted or rejected) in one advance_to(); beyond it the run
+  /// ends with a SolverError "ODE_TOO_MANY_STEPS" and the time, instead of
+  /// an endless loop when the step size collapses
+  long max_steps = 100000;
+
+  /// Throws std::invalid_argument naming the field ("OdeOptions::rtol = 0: must be in (0, 1)").
+  void validate() const;
+};
+
+}  // namespace fivebar::ode

@@ -1,0 +1,88 @@
+#pragma once
+/// The closed-loop reduced model as a first-order ODE x' = f(t, x):
+///
+///   x = [ q(2) | dq(2) | xi(n) | W ]
+///   q' = dq,  dq' = D(q)^{-1} (u - C(q, dq) dq - g(q))   (5), with q' = sigma(q), dq' = rho dq
+///   xi' = controller derivative,  W' = u . dq
+///
+/// Every evaluation recomputes sigma and rho from q (6)-(7). The Jacobian
+/// df/dx is a forward difference of f (documented in docs/ode.md).
+
+#include <span>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "model/kinematics.hpp"
+#include "model/parameters.hpp"
+#include "model/types.hpp"
+#include "ode/dense_stepper.hpp"
+
+namespace fivebar::ode {
+
+/// Offsets of each block of x.
+struct Layout {
+  explicit Layout(int controller_states);
+  int q = 0;     ///< q (2) [rad]
+  int dq = 2;    ///< dq (2) [rad/s]
+  int xi = 4;    ///< controller state (n)
+  int work = 4;  ///< W [J]
+  int n_xi = 0;  ///< controller state size
+  int size = 5;  ///< total
+};
+
+class OdeSystem final : public OdeFunctions {
+ public:
+  /// The controller is borrowed and must outlive the system. The right-hand
+  /// side evaluates the model with `rhs_singularity_threshold` instead of
+  /// p.singularity_threshold, so that trial stages just past the guard band
+  /// do not throw; the plant watches the real threshold at every step.
+  OdeSystem(const model::Parameters& p, const controller::Controller& c, double rhs_singularity_threshold = 1e-8);
+
+  const Layout& layout() const { return layout_; }
+  const model::Parameters& parameters() const { return params_; }
+  const controller::Controller& controller() const { return controller_; }
+
+  /// What the controller measures in state x.
+  controller::Measurement measure(const double* x) const;
+  /// u at (t, x) [N m].
+  Vec2 torque(double t, const double* x) const;
+
+  /// f(t, x) into dxdt (size layout().size). Throws AssemblyError /
+  /// SingularityError where the chain cannot be evaluated. Allocation-free.
+  void rhs(double t, const double* x, double* dxdt) const override;
+
+  /// df/dx (size x size, row-major into jac[i * size + j]) and df/dt, by
+  /// forward differences of rhs with step sqrt(eps) max(1, |x_j|).
+  void jacobian(double t, const double* x, double* jac, double* dfdt) const override;
+
+  /// x(0) from actuated (q, dq) [rad, rad/s] and the controller's initial state.
+  /// Throws AssemblyError / SingularityError for an impossible start.
+  void initial_state(const Vec2& q, const Vec2& dq, double* x) const;
+
+  /// Singularity margin |sin(q1 + q3 - q2 - q4)| at x; 0 if x cannot be assembled.
+  double singularity_margin(const double* x) const;
+
+  /// The chain's kinematics at x, with the relaxed threshold of the rhs (a
+  /// state stopped exactly at the guard band can still be reported).
+  void chain_state(const double* x, model::ChainState* chain) const;
+
+  /// Number of rhs evaluations so far (including the Jacobian's).
+  long rhs_evals() const { return rhs_evals_; }
+  /// Number of Jacobian evaluations so far.
+  long jacobian_evals() const { return jacobian_evals_; }
+  /// Sets both counters to zero (a new run).
+  void reset_counters() const { rhs_evals_ = jacobian_evals_ = 0; }
+
+ private:
+  model::Parameters params_;      ///< as given: energy, sampling
+  model::Parameters rhs_params_;  ///< the same robot with the relaxed threshold
+  const controller::Controller& controller_;
+  Layout layout_;
+  mutable long rhs_evals_ = 0;
+  mutable long jacobian_evals_ = 0;
+  mutable std::vector<double> x_scratch_;
+  mutable std::vector<double> f0_scratch_;
+  mutable std::vector<double> f1_scratch_;
+};
+
+}  // namespace fivebar::ode

@@ -1,0 +1,50 @@
+#pragma once
+/// What the DAE and the ODE plant have in common, so that the validation
+/// runner treats both alike: how an advance ended, the solver counters, and
+/// the error a solver failure raises. (dae/ and ode/ never include each
+/// other; both include this.)
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace fivebar::plant {
+
+/// How a call to advance_to ended.
+enum class Status {
+  ok,        ///< the requested time was reached
+  singular,  ///< the singularity margin fell to the threshold; the plant stopped there
+};
+
+/// Counters of one plant's integration so far.
+struct SolverStats {
+  long steps = 0;                ///< accepted steps
+  long rhs_evals = 0;            ///< residual (DAE) or right-hand-side (ODE) evaluations, Jacobian ones included
+  long jacobian_evals = 0;       ///< Jacobian evaluations
+  long error_test_failures = 0;  ///< rejected steps
+  long nonlinear_failures = 0;   ///< Newton convergence failures (DAE only)
+  double wall_time_s = 0.0;      ///< wall time inside the integrator [s]
+};
+
+/// The integrator could not continue: carries the solver's own name for the
+/// failure (IDA's flag name, or the ODE plant's reason), the time of the last
+/// good step and the state there.
+class SolverError : public std::runtime_error {
+ public:
+  SolverError(const std::string& what, std::string flag_name, double t, std::vector<double> last_state)
+      : std::runtime_error(what), flag_name_(std::move(flag_name)), t_(t), last_state_(std::move(last_state)) {}
+  /// e.g. "IDA_CONV_FAIL", "IDA_TOO_MUCH_WORK", "ODE_TOO_MANY_STEPS"
+  const std::string& flag_name() const { return flag_name_; }
+  /// time of the last successful step [s]
+  double time() const { return t_; }
+  /// the plant's state vector at that time
+  const std::vector<double>& last_state() const { return last_state_; }
+
+ private:
+  std::string flag_name_;
+  double t_;
+  std::vector<double> last_state_;
+};
+
+}  // namespace fivebar::plant
