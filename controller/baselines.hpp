@@ -11,6 +11,7 @@ namespace fivebar::controller {
 class NoTorque final : public Controller {
  public:
   std::string name() const override { return "none"; }
+  bool time_invariant() const override { return true; }
   Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<NoTorque>(*this); }
 };
@@ -21,6 +22,7 @@ class ConstantTorque final : public Controller {
   /// u, the torques applied at joints 1 and 2 for all t [N m]; must be finite
   explicit ConstantTorque(const Vec2& u);
   std::string name() const override { return "constant"; }
+  bool time_invariant() const override { return true; }
   Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<ConstantTorque>(*this); }
 
@@ -46,6 +48,7 @@ class PdGravity final : public Controller {
   /// p: the robot whose gravity is compensated; qd: set point [rad]
   PdGravity(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains);
   std::string name() const override { return "pd_gravity"; }
+  bool time_invariant() const override { return true; }
   bool reads_velocity() const override { return true; }
   Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<PdGravity>(*this); }

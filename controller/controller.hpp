@@ -42,6 +42,9 @@ class Controller {
   virtual std::string state_name(int i) const { return "xi" + std::to_string(i + 1); }
   /// Whether torque() and derivative() read Measurement::dq (state feedback).
   virtual bool reads_velocity() const { return false; }
+  /// Whether torque() and derivative() ignore t. A plant may then skip
+  /// differentiating in time (the ODE plant's df/dt). False unless declared.
+  virtual bool time_invariant() const { return false; }
   /// xi(0) from the first measurement; xi.size() == state_size().
   virtual void initial_state(const Measurement& y0, std::span<double> xi) const;
   /// dxi/dt at (t, xi, y) into dxi; sizes == state_size().

@@ -37,8 +37,11 @@ Mat2 calc_reduced_coriolis_matrix(const Parameters& p, const Vec2& q, const Vec2
 }
 
 Vec2 calc_reduced_gravity(const Parameters& p, const Vec2& q) {
-  const Vec4 q_full = calc_sigma(p, q);
-  return calc_rho(p, q_full).transpose() * calc_serial_gravity(p, q_full);
+  // Controllers call this in every right-hand side: one chain state (trig from
+  // the geometry, no second sigma) keeps it cheap.
+  ChainState chain;
+  calc_chain_state(p, q, Vec2::Zero(), &chain);
+  return chain.rho.transpose() * calc_serial_gravity(p, chain.trig);
 }
 
 Vec2 calc_reduced_acceleration(const ReducedTerms& terms, const Vec2& u) {

@@ -57,16 +57,25 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
 void OdeSystem::jacobian(double t, const double* x, double* jac, double* dfdt) const {
   ++jacobian_evals_;
   const auto size = static_cast<std::size_t>(layout_.size);
+  const auto work = static_cast<std::size_t>(layout_.work);
   std::copy(x, x + layout_.size, x_scratch_.begin());
   rhs(t, x_scratch_.data(), f0_scratch_.data());
   const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
   for (std::size_t j = 0; j < size; ++j) {
+    if (j == work) {  // f never reads W: its column is zero, no evaluation needed
+      for (std::size_t i = 0; i < size; ++i) jac[i * size + j] = 0.0;
+      continue;
+    }
     const double saved = x_scratch_[j];
     const double h = sqrt_eps * std::max(1.0, std::abs(saved));
     x_scratch_[j] = saved + h;
     rhs(t, x_scratch_.data(), f1_scratch_.data());
     x_scratch_[j] = saved;
     for (std::size_t i = 0; i < size; ++i) jac[i * size + j] = (f1_scratch_[i] - f0_scratch_[i]) / h;
+  }
+  if (controller_.time_invariant()) {  // the plant itself is autonomous
+    std::fill(dfdt, dfdt + layout_.size, 0.0);
+    return;
   }
   const double ht = sqrt_eps * std::max(1.0, std::abs(t));
   rhs(t + ht, x_scratch_.data(), f1_scratch_.data());

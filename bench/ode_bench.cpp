@@ -1,0 +1,53 @@
+/// One simulated second of the ODE plant, per stepper and tolerance, on the
+/// same scenarios as BM_DaeOneSecond. Results: docs/benchmarks.md.
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include <benchmark/benchmark.h>
+
+#include "controller/baselines.hpp"
+#include "ode/ode_plant.hpp"
+
+namespace {
+
+using fivebar::Vec2;
+namespace controller = fivebar::controller;
+namespace model = fivebar::model;
+namespace ode = fivebar::ode;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// Args: scenario (0 free fall, 1 PD move q^i -> q^f), stepper (0 rosenbrock4,
+/// 1 dopri5), -log10(rtol). atol = rtol / 100. Output grid 1 ms.
+void BM_OdeOneSecond(benchmark::State& bench) {
+  const bool pd = bench.range(0) == 1;
+  ode::OdeOptions o;
+  o.stepper = static_cast<ode::Stepper>(bench.range(1));
+  o.rtol = std::pow(10.0, -static_cast<double>(bench.range(2)));
+  o.atol = o.rtol * 1e-2;
+  const Vec2 q_initial(90.0 * kDeg, 100.0 * kDeg);
+  const Vec2 q_final(150.0 * kDeg, 160.0 * kDeg);
+  ode::SolverStats stats;
+  for (auto _ : bench) {
+    std::unique_ptr<controller::Controller> c;
+    if (pd) {
+      c = std::make_unique<controller::PdGravity>(model::Parameters{}, q_final, controller::PdGravityGains{});
+    } else {
+      c = std::make_unique<controller::NoTorque>();
+    }
+    ode::OdePlant plant(model::Parameters{}, o, std::move(c));
+    plant.reset(q_initial, Vec2::Zero());
+    for (int k = 1; k <= 1000; ++k) plant.advance_to(k * 1e-3);
+    stats = plant.stats();
+    benchmark::DoNotOptimize(plant.sample());
+  }
+  bench.counters["steps"] = static_cast<double>(stats.steps);
+  bench.counters["rhs_evals"] = static_cast<double>(stats.rhs_evals);
+  bench.counters["jac_evals"] = static_cast<double>(stats.jacobian_evals);
+  bench.SetLabel(std::string(pd ? "pd_move " : "free_fall ") + ode::to_string(o.stepper));
+}
+BENCHMARK(BM_OdeOneSecond)->ArgsProduct({{0, 1}, {0, 1}, {6, 8, 10}})->Unit(benchmark::kMillisecond);
+
+}  // namespace
