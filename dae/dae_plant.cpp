@@ -121,10 +121,12 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
   check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
+  check_ida(IDASetInitStep(mem, options_.initial_step), "IDASetInitStep");
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
   stopped_singular_ = false;
+  stop_reason_.clear();
   callback_error_ = nullptr;
   last_message_.clear();
 }
@@ -147,6 +149,7 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   // IDASetStopTime), so a later advance_to without stop_exactly runs free.
 
   if (flag == IDA_ROOT_RETURN) {
+    stop_reason_ = "singularity margin fell to the threshold";
     t_ = t_reached;
     stopped_singular_ = true;
     return PlantStatus::singular;
@@ -160,6 +163,18 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     const char* name = IDAGetReturnFlagName(flag);
     const std::string flag_name = name ? name : "unknown";
     std::free(const_cast<char*>(name));
+    const double* y_last = N_VGetArrayPointer(ws_.y.get());
+    const double margin = system_.singularity_margin(y_last);
+    const double threshold = system_.parameters().singularity_threshold;
+    if (margin < plant::kSingularBand * threshold) {
+      std::ostringstream why;
+      why << flag_name << " at t = " << t_last << " s with singularity margin " << margin << " (threshold "
+          << threshold << "): the run reached the singular band";
+      stop_reason_ = why.str();
+      t_ = t_last;
+      stopped_singular_ = true;
+      return PlantStatus::singular;
+    }
     std::ostringstream os;
     os << "DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ") failed at t = "
        << t_last << " s on the way to " << t << " s: " << flag_name;

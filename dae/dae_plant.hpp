@@ -54,8 +54,10 @@ class DaePlant {
 
   /// Integrates to t (> time()). With stop_exactly, IDA does not step past t
   /// (for an input that changes there). Returns singular, at the time of the
-  /// crossing, when the singularity margin falls to the threshold; after
-  /// that the plant refuses to advance. Throws SolverError when IDA fails.
+  /// crossing, when the singularity margin falls to the threshold, or at the
+  /// last good step when IDA fails inside the singular band (plant::kSingularBand);
+  /// after that the plant refuses to advance. Throws SolverError when IDA
+  /// fails elsewhere.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
   /// The current state as one output row.
@@ -67,6 +69,8 @@ class DaePlant {
   const DaeSystem& system() const { return system_; }
   const DaeOptions& options() const { return options_; }
 
+  /// Why the plant stopped singular (empty while it runs).
+  const std::string& stop_reason() const { return stop_reason_; }
   /// Last message IDA's error handler produced (empty if none).
   const std::string& last_solver_message() const { return last_message_; }
 
@@ -83,6 +87,7 @@ class DaePlant {
   double wall_time_s_ = 0.0;
   std::exception_ptr callback_error_;
   std::string last_message_;
+  std::string stop_reason_;
 };
 
 }  // namespace fivebar::dae

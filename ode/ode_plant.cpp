@@ -44,6 +44,7 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   t_ = t0;
   initialised_ = true;
   stopped_singular_ = false;
+  stop_reason_.clear();
   steps_ = 0;
   wall_time_s_ = 0.0;
 }
@@ -66,19 +67,44 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
 
   std::vector<double>& x = scratch_;
   long steps_here = 0;
+  int retries = 0;
+  // Stops singular at the last accepted step (kSingularBand), else fails.
+  auto stop_or_fail = [&](const std::string& flag, const std::string& why) {
+    const double margin = system_.singularity_margin(stepper_->current_state());
+    if (margin >= plant::kSingularBand * threshold) fail(flag, why);
+    std::ostringstream os;
+    os << flag << " at t = " << stepper_->current_time() << " s with singularity margin " << margin << " (threshold "
+       << threshold << "): the run reached the singular band; " << why;
+    stop_reason_ = os.str();
+    std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x_.begin());
+    t_ = stepper_->current_time();
+    stopped_singular_ = true;
+    wall_time_s_ += elapsed();
+    return PlantStatus::singular;
+  };
   while (stepper_->current_time() < t) {
     if (++steps_here > options_.max_steps) fail("ODE_TOO_MANY_STEPS", "more than OdeOptions::max_steps steps");
     const double t_before = stepper_->current_time();
+    std::string failure;
     try {
       stepper_->do_step();
     } catch (const model::AssemblyError& e) {
-      // a trial stage left the workspace: only next to the singularity
-      fail("ODE_LEFT_WORKSPACE", e.what());
+      failure = e.what();  // a trial stage left the workspace: only next to the singularity
     } catch (const model::SingularityError& e) {
-      fail("ODE_LEFT_WORKSPACE", e.what());
+      failure = e.what();
     } catch (const std::runtime_error& e) {  // odeint's step_adjustment_error after repeated rejections
-      fail("ODE_STEP_ADJUSTMENT", e.what());
+      return stop_or_fail("ODE_STEP_ADJUSTMENT", e.what());
     }
+    if (!failure.empty()) {
+      // odeint cannot reject a step whose evaluation throws: emulate the
+      // rejection by restarting from the last accepted state with a step ten
+      // times smaller, a bounded number of times.
+      if (++retries > 10) return stop_or_fail("ODE_LEFT_WORKSPACE", failure);
+      std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x.begin());
+      stepper_->initialize(x.data(), t_before, 0.1 * stepper_->current_time_step());
+      continue;
+    }
+    retries = 0;
     ++steps_;
     if (!all_finite(stepper_->current_state(), system_.layout().size)) fail("ODE_NONFINITE", "the state became NaN or infinite");
     if (system_.singularity_margin(stepper_->current_state()) >= threshold) continue;
@@ -94,6 +120,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     stepper_->calc_state(hi, x_.data());
     t_ = hi;
     stopped_singular_ = true;
+    stop_reason_ = "singularity margin fell to the threshold";
     wall_time_s_ += elapsed();
     return PlantStatus::singular;
   }

@@ -6,6 +6,7 @@
 /// advance_to(t), sample(), stats(). The odeint types stay in the .cpp.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "controller/controller.hpp"
@@ -50,12 +51,18 @@ class OdePlant {
   /// With stop_exactly the stepper restarts at t (for an input that jumps
   /// there). Returns singular, at the crossing time found by bisection on the
   /// dense output, when the margin falls to the threshold at the end of a
-  /// step; the plant then refuses to advance. Throws SolverError after
-  /// max_steps steps in one call or on a non-finite state.
+  /// step, or at the last accepted step when stepping fails inside the
+  /// singular band (plant::kSingularBand); the plant then refuses to advance.
+  /// A step whose evaluation leaves the workspace is retried from the last
+  /// accepted state with a 10x smaller step, up to 10 times. Throws
+  /// SolverError after max_steps steps in one call, on a non-finite state, or
+  /// on a failure outside the singular band.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
   /// The current state as one output row.
   OdeSample sample() const;
+  /// Why the plant stopped singular (empty while it runs).
+  const std::string& stop_reason() const { return stop_reason_; }
   /// Integration counters so far (rejected steps are not counted by odeint:
   /// error_test_failures stays 0).
   SolverStats stats() const;
@@ -76,6 +83,7 @@ class OdePlant {
   bool stopped_singular_ = false;
   long steps_ = 0;
   double wall_time_s_ = 0.0;
+  std::string stop_reason_;
 };
 
 }  // namespace fivebar::ode

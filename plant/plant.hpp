@@ -17,6 +17,14 @@ enum class Status {
   singular,  ///< the singularity margin fell to the threshold; the plant stopped there
 };
 
+/// A solver failure at a state whose singularity margin is below
+/// kSingularBand x Parameters::singularity_threshold is reported as
+/// Status::singular, not as a SolverError: next to the parallel singularity
+/// the margin falls like the square root of the time left, the passive joint
+/// velocities grow like 1/margin, and a step that would cross the threshold
+/// can fail before the crossing is seen (docs/dae.md, docs/ode.md).
+inline constexpr double kSingularBand = 2.0;
+
 /// Counters of one plant's integration so far.
 struct SolverStats {
   long steps = 0;                ///< accepted steps
