@@ -49,4 +49,30 @@ Vec2 PdGravity::torque(double /*t*/, std::span<const double> /*xi*/, const Measu
   return pd + model::calc_reduced_gravity(params_, y.q);
 }
 
+PdFiltered::PdFiltered(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains, double tau)
+    : params_(p), qd_(qd), gains_(gains), tau_(tau) {
+  params_.validate();
+  gains_.validate();
+  if (!qd.allFinite()) throw std::invalid_argument("PdFiltered: set point must be finite");
+  if (!std::isfinite(tau) || tau <= 0.0) {
+    throw std::invalid_argument("PdFiltered: filter time constant tau = " + std::to_string(tau) + ": must be > 0 [s]");
+  }
+}
+
+void PdFiltered::initial_state(const Measurement& y0, std::span<double> xi) const {
+  xi[0] = y0.q(0);
+  xi[1] = y0.q(1);
+}
+
+void PdFiltered::derivative(double /*t*/, std::span<const double> xi, const Measurement& y,
+                            std::span<double> dxi) const {
+  dxi[0] = (y.q(0) - xi[0]) / tau_;
+  dxi[1] = (y.q(1) - xi[1]) / tau_;
+}
+
+Vec2 PdFiltered::torque(double /*t*/, std::span<const double> xi, const Measurement& y) const {
+  const Vec2 dq_est = (y.q - Vec2(xi[0], xi[1])) / tau_;
+  return -gains_.kp.cwiseProduct(y.q - qd_) - gains_.kd.cwiseProduct(dq_est) + model::calc_reduced_gravity(params_, y.q);
+}
+
 }  // namespace fivebar::controller

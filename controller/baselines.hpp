@@ -59,4 +59,30 @@ class PdGravity final : public Controller {
   PdGravityGains gains_;
 };
 
+/// `pd_filtered`: PD plus gravity with the velocity taken from a first-order
+/// filtered derivative of the measured angles, the practice the paper argues
+/// against. State w (2), a low-pass copy of y:
+///   w' = (y - w) / tau,  dq_est = (y - w) / tau  (= s / (tau s + 1) y),
+///   u = -Kp (y - qd) - Kd dq_est + g(y).
+/// Output feedback: reads no velocity. w(0) = y(0), so dq_est(0) = 0.
+class PdFiltered final : public Controller {
+ public:
+  /// tau: filter time constant [s], > 0
+  PdFiltered(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains, double tau);
+  std::string name() const override { return "pd_filtered"; }
+  int state_size() const override { return 2; }
+  std::string state_name(int i) const override { return i == 0 ? "w_1" : "w_2"; }
+  bool time_invariant() const override { return true; }
+  void initial_state(const Measurement& y0, std::span<double> xi) const override;
+  void derivative(double t, std::span<const double> xi, const Measurement& y, std::span<double> dxi) const override;
+  Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const override;
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<PdFiltered>(*this); }
+
+ private:
+  model::Parameters params_;
+  Vec2 qd_;
+  PdGravityGains gains_;
+  double tau_;
+};
+
 }  // namespace fivebar::controller

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include <ida/ida_ls.h>
@@ -139,14 +140,23 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     throw std::invalid_argument("DaePlant::advance_to: t must not be before time()");
   }
   void* mem = ws_.ida.get();
+  // IDA_NORMAL lets IDA step past an output time and interpolate back, so
+  // IDA's own time may already be beyond t. A stop there is then made by
+  // interpolating to t and restarting at t (restart(), below).
+  sunrealtype t_internal = t_;
+  check_ida(IDAGetCurrentTime(mem, &t_internal), "IDAGetCurrentTime");
+  const bool restart_after = stop_exactly && t_internal >= t;
+  if (restart_after) stop_exactly = false;
   if (stop_exactly) check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
   callback_error_ = nullptr;
   sunrealtype t_reached = t_;
   const auto start = std::chrono::steady_clock::now();
   const int flag = IDASolve(mem, t, &t_reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
   wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // IDA disables the stop time once it has returned there (IDA guide,
-  // IDASetStopTime), so a later advance_to without stop_exactly runs free.
+  // SUNDIALS 6.4 has no IDAClearStopTime, and IDA keeps a stop time it
+  // reached through an ordinary return (nor does IDAReInit clear it): move it
+  // out of reach so that the next advance_to runs free.
+  if (stop_exactly && flag >= 0) check_ida(IDASetStopTime(mem, std::numeric_limits<double>::max()), "IDASetStopTime");
 
   if (flag == IDA_ROOT_RETURN) {
     stop_reason_ = "singularity margin fell to the threshold";
@@ -190,7 +200,16 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     throw SolverError(os.str(), flag_name, t_last, std::vector<double>(y, y + system_.layout().size));
   }
   t_ = t_reached;
+  if (restart_after) restart();
   return PlantStatus::ok;
+}
+
+void DaePlant::restart() {
+  if (!initialised_) throw std::logic_error("DaePlant::restart before reset");
+  double* y = N_VGetArrayPointer(ws_.y.get());
+  double* yp = N_VGetArrayPointer(ws_.yp.get());
+  system_.complete_consistent_values(t_, y, yp);
+  check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
 }
 
 DaeSample DaePlant::sample() const {

@@ -60,6 +60,14 @@ class DaePlant {
   /// fails elsewhere.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
+  /// Restarts IDA at the current state after an input jump (a sampled
+  /// controller's new held torque): lambda and y' are made consistent again
+  /// for the torque in force, q', v', xi and W are kept.
+  void restart();
+
+  /// The controller instance this plant owns (e.g. to feed a SampledController).
+  controller::Controller& controller() { return *controller_; }
+
   /// The current state as one output row.
   DaeSample sample() const;
   /// Integration counters so far.

@@ -204,11 +204,16 @@ void DaeSystem::consistent_initial_values(double t0, const Vec2& q, const Vec2& 
   const Vec4 v = model::calc_rho(params_, q_full) * dq;  // throws near the singularity
   Eigen::Map<Vec4>(y + l.q) = q_full;
   Eigen::Map<Vec4>(y + l.v) = v;
-  const auto n = static_cast<std::size_t>(l.n_xi);
-  const std::span<double> xi(y + l.xi, n);
-  controller_.initial_state(measure(y), xi);
-  const Vec2 u = torque(t0, y);
+  controller_.initial_state(measure(y), {y + l.xi, static_cast<std::size_t>(l.n_xi)});
+  complete_consistent_values(t0, y, yp);
+}
 
+void DaeSystem::complete_consistent_values(double t, double* y, double* yp) const {
+  const Layout& l = layout_;
+  const CMap4 q_full(y + l.q), v(y + l.v);
+  if (l.mu >= 0) Eigen::Map<Vec2>(y + l.mu).setZero();
+  const auto n = static_cast<std::size_t>(l.n_xi);
+  const Vec2 u = torque(t, y);
   const model::JointTrig tr = model::calc_joint_trig(q_full);
   const Mat24 phi_q = model::calc_constraint_jacobian(params_, tr);
   Eigen::Matrix<double, 6, 6> kkt = Eigen::Matrix<double, 6, 6>::Zero();
@@ -227,9 +232,10 @@ void DaeSystem::consistent_initial_values(double t0, const Vec2& q, const Vec2& 
   const Eigen::Matrix<double, 6, 1> sol = kkt.partialPivLu().solve(rhs);
 
   Eigen::Map<Vec2>(y + l.lambda) = sol.tail<2>();
+  std::fill(yp, yp + l.size, 0.0);
   Eigen::Map<Vec4>(yp + l.q) = v;  // mu = 0
   Eigen::Map<Vec4>(yp + l.v) = sol.head<4>();
-  if (n > 0) controller_.derivative(t0, xi, measure(y), {yp + l.xi, n});
+  if (n > 0) controller_.derivative(t, {y + l.xi, n}, measure(y), {yp + l.xi, n});
   yp[l.work] = u.dot(v.head<2>());
 }
 

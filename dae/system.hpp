@@ -85,6 +85,11 @@ class DaeSystem {
   /// Throws AssemblyError / SingularityError for an impossible start.
   void consistent_initial_values(double t0, const Vec2& q, const Vec2& dq, double* y, double* yp) const;
 
+  /// Completes a state whose q', v', xi and W are set: lambda (mu = 0) in y
+  /// and all of yp from the same KKT system, at the torque in force at t.
+  /// Used after an input jump (a new held torque).
+  void complete_consistent_values(double t, double* y, double* yp) const;
+
   /// Singularity margin |sin(q1 + q3 - q2 - q4)| at y.
   double singularity_margin(const double* y) const;
 

@@ -131,6 +131,11 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
   return PlantStatus::ok;
 }
 
+void OdePlant::restart() {
+  if (!initialised_) throw std::logic_error("OdePlant::restart before reset");
+  stepper_->initialize(x_.data(), t_, std::min(options_.initial_dt, std::max(stepper_->current_time_step(), 1e-12)));
+}
+
 OdeSample OdePlant::sample() const {
   const Layout& l = system_.layout();
   model::ChainState chain;

@@ -59,6 +59,12 @@ class OdePlant {
   /// on a failure outside the singular band.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
+  /// Restarts the stepper at the current state after an input jump.
+  void restart();
+
+  /// The controller instance this plant owns (e.g. to feed a SampledController).
+  controller::Controller& controller() { return *controller_; }
+
   /// The current state as one output row.
   OdeSample sample() const;
   /// Why the plant stopped singular (empty while it runs).

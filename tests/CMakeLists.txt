@@ -10,7 +10,10 @@ add_executable(fivebar_tests
   app/model_command_test.cpp
   dae/system_test.cpp
   dae/dae_plant_test.cpp
-  ode/ode_plant_test.cpp)
+  ode/ode_plant_test.cpp
+  controller/gain_design_test.cpp
+  controller/output_feedback_test.cpp
+  controller/closed_loop_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)

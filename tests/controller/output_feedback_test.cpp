@@ -1,0 +1,138 @@
+#include "controller/output_feedback.hpp"
+
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "controller/baselines.hpp"
+#include "controller/saturation.hpp"
+#include "model/reduced_dynamics.hpp"
+#include "support/configurations.hpp"
+#include "support/eigen_compare.hpp"
+
+namespace fivebar::controller {
+namespace {
+
+using fivebar::testing::matrices_near;
+using ::testing::HasSubstr;
+
+OutputFeedback make(double L, ControlLaw law = ControlLaw::first_line) {
+  OutputFeedbackGains g;
+  g.L = L;
+  g.a = 2.5;
+  g.b = 1.5;
+  g.c1 = 0.7;
+  OutputFeedbackOptions o;
+  o.law = law;
+  return OutputFeedback(model::Parameters{}, fivebar::testing::paper_final(), g, o);
+}
+
+TEST(OutputFeedback, FirstLineOf31ExpandsAsTheErratumStates) {
+  // MODEL.md: v = -L d1 (L^2 + L (d2 - d1) + c1) z1hat - (L^2 + L d2 + c1) z2hat,
+  // a second derivation of the same law. Round-off ~10 eps |v| with |v| ~ L^3.
+  std::mt19937 rng(5u);
+  std::uniform_real_distribution<double> x(-1.0, 1.0);
+  for (double L : {20.0, 800.0}) {
+    const OutputFeedback c = make(L);
+    const double d1 = c.gains().d1(), d2 = c.gains().d2(), c1 = c.gains().c1;
+    for (int i = 0; i < 20; ++i) {
+      const Vec2 z1hat(x(rng), x(rng)), z2hat(x(rng), x(rng));
+      const Vec2 expected = -L * d1 * (L * L + L * (d2 - d1) + c1) * z1hat - (L * L + L * d2 + c1) * z2hat;
+      EXPECT_TRUE(matrices_near(c.calc_v(z1hat, z2hat), expected, 1e-14 * L * L * L * 100));
+    }
+  }
+}
+
+TEST(OutputFeedback, PrintedSecondLineFeedsPositionBackWithTheWrongSign) {
+  const Vec2 z1hat(0.1, -0.2);
+  const Vec2 v_first = make(20.0).calc_v(z1hat, Vec2::Zero());
+  const Vec2 v_printed = make(20.0, ControlLaw::printed_second_line).calc_v(z1hat, Vec2::Zero());
+  EXPECT_LT(v_first.dot(z1hat), 0.0);   // restoring
+  EXPECT_GT(v_printed.dot(z1hat), 0.0); // destabilising
+}
+
+TEST(OutputFeedback, TorqueIsReducedInertiaTimesVPlusGravity) {
+  const OutputFeedback c = make(20.0);
+  const model::Parameters p;
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  Measurement y;
+  y.q = Vec2(1.8, 2.0);
+  const Vec2 v = c.calc_v(Vec2(xi[0], xi[1]), Vec2(xi[2], xi[3]));
+  const Vec2 expected = model::calc_reduced_mass_matrix(p, y.q) * v + model::calc_reduced_gravity(p, y.q);
+  EXPECT_TRUE(matrices_near(c.torque(0.0, xi, y), expected, 1e-9));
+}
+
+TEST(OutputFeedback, ObserverFollowsEquation27) {
+  const OutputFeedback c = make(20.0);
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  Measurement y;
+  y.q = fivebar::testing::paper_final() + Vec2(0.12, -0.04);  // z1 = (0.12, -0.04)
+  std::vector<double> dxi(4);
+  c.derivative(0.0, xi, y, dxi);
+  const Vec2 z1(0.12, -0.04), z1hat(0.1, -0.05), z2hat(0.3, 0.2);
+  const double L = 20.0, a = 2.5, b = 1.5;
+  const Vec2 dz1 = z2hat + L * a * (z1 - z1hat);
+  const Vec2 dz2 = c.calc_v(z1hat, z2hat) + L * L * b * (z1 - z1hat);
+  EXPECT_NEAR(dxi[0], dz1(0), 1e-12);
+  EXPECT_NEAR(dxi[1], dz1(1), 1e-12);
+  EXPECT_NEAR(dxi[2], dz2(0), 1e-9);
+  EXPECT_NEAR(dxi[3], dz2(1), 1e-9);
+}
+
+TEST(OutputFeedback, ObserverStartsAtTheMeasuredErrorAndAtRest) {
+  const OutputFeedback c = make(20.0);
+  Measurement y0;
+  y0.q = fivebar::testing::paper_initial();
+  std::vector<double> xi(4);
+  c.initial_state(y0, xi);
+  const Vec2 z1 = y0.q - fivebar::testing::paper_final();
+  EXPECT_DOUBLE_EQ(xi[0], z1(0));
+  EXPECT_DOUBLE_EQ(xi[1], z1(1));
+  EXPECT_EQ(xi[2], 0.0);
+  EXPECT_EQ(xi[3], 0.0);
+}
+
+TEST(OutputFeedback, AppliedObserverInputIsWhatTheSaturatedTorqueProduces) {
+  OutputFeedbackGains g;
+  OutputFeedbackOptions o;
+  o.torque_limit = Vec2(5.0, 5.0);
+  o.observer_input = ObserverInput::applied;
+  const OutputFeedback c(model::Parameters{}, fivebar::testing::paper_final(), g, o);
+  const model::Parameters p;
+  const std::vector<double> xi = {-1.0, -1.0, 0.0, 0.0};  // far from the set point: saturates
+  Measurement y;
+  y.q = fivebar::testing::paper_initial();
+  std::vector<double> dxi(4);
+  c.derivative(0.0, xi, y, dxi);
+  const Vec2 u_sat = saturate(c.torque(0.0, xi, y), Vec2(5.0, 5.0));
+  const Vec2 v_applied = model::calc_reduced_mass_matrix(p, y.q).llt().solve(u_sat - model::calc_reduced_gravity(p, y.q));
+  const Vec2 innovation = (y.q - fivebar::testing::paper_final()) - Vec2(-1.0, -1.0);
+  EXPECT_NEAR(dxi[2], v_applied(0) + g.L * g.L * g.b * innovation(0), 1e-9);
+  EXPECT_NEAR(dxi[3], v_applied(1) + g.L * g.L * g.b * innovation(1), 1e-9);
+}
+
+TEST(OutputFeedback, RejectsBadGainsByName) {
+  OutputFeedbackGains g;
+  g.L = 0.5;
+  EXPECT_THAT([&] { g.validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("OutputFeedbackGains::L = 0.5")));
+  g = OutputFeedbackGains{};
+  g.b = 0.0;
+  EXPECT_THROW(g.validate(), std::invalid_argument);
+  OutputFeedbackOptions o;
+  o.observer_input = ObserverInput::applied;  // without a limit
+  EXPECT_THROW(OutputFeedback(model::Parameters{}, Vec2::Zero(), OutputFeedbackGains{}, o), std::invalid_argument);
+}
+
+TEST(Saturation, ClampsEachJointAndKeepsTheInnerState) {
+  EXPECT_TRUE(matrices_near(saturate(Vec2(7.0, -9.0), Vec2(5.0, 4.0)), Vec2(5.0, -4.0), 0.0));
+  EXPECT_TRUE(matrices_near(saturate(Vec2(1.0, -2.0), Vec2(5.0, 4.0)), Vec2(1.0, -2.0), 0.0));
+  const SaturatedController s(std::make_unique<OutputFeedback>(make(20.0)), Vec2(5.0, 5.0));
+  EXPECT_EQ(s.state_size(), 4);
+  EXPECT_EQ(s.state_name(2), "z2hat_1");
+  EXPECT_THROW(SaturatedController(std::make_unique<NoTorque>(), Vec2(0.0, 1.0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fivebar::controller
