@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,7 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/exit_codes.hpp"
+#include "app/gains_command.hpp"
 #include "app/model_command.hpp"
+#include "controller/gain_design.hpp"
 #include "model/errors.hpp"
 #include "model/parameters.hpp"
 
@@ -46,6 +49,24 @@ int run_model(const std::vector<double>& q_deg, const std::vector<double>& dq, b
   return fivebar::app::kExitOk;
 }
 
+struct GainsArgs {
+  fivebar::controller::OutputFeedbackGains gains;
+  double velocity_bound = 0.0;  // 0: use c1
+  bool as_json = false;
+};
+
+int run_gains(const GainsArgs& args) {
+  const fivebar::controller::GainDesign d = fivebar::controller::design_gains(
+      fivebar::model::Parameters{}, args.gains, fivebar::controller::WorkspaceBox{},
+      args.velocity_bound > 0.0 ? std::optional<double>(args.velocity_bound) : std::nullopt);
+  if (args.as_json) {
+    std::cout << fivebar::app::gain_design_to_json(d).dump(2) << "\n";
+  } else {
+    fivebar::app::print_gain_table(std::cout, d);
+  }
+  return fivebar::app::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -65,6 +86,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   model->add_flag("--json", as_json, "print JSON instead of a table");
 
+  GainsArgs gains_args;
+  CLI::App* gains = app.add_subcommand("gains", "Gain design of the paper's compensator: A, P, ||P||, k_phi, c1, L*");
+  gains->add_option("--L", gains_args.gains.L, "observer gain L (> 1)")->capture_default_str();
+  gains->add_option("--a", gains_args.gains.a, "observer coefficient a (> 0)")->capture_default_str();
+  gains->add_option("--b", gains_args.gains.b, "observer coefficient b (> 0)")->capture_default_str();
+  auto* c1_opt = gains->add_option("--c1", gains_args.gains.c1, "c1 of the proof (> 0)")->capture_default_str();
+  gains->add_option("--velocity-bound", gains_args.velocity_bound,
+                    "k_v [rad/s]: derive c1 = 6 ||P|| k_v k_phi instead of giving it")
+      ->excludes(c1_opt);
+  gains->add_flag("--json", gains_args.as_json, "print JSON instead of a table");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -78,6 +110,7 @@ int main(int argc, char** argv) {
 
   try {
     if (model->parsed()) return run_model(q_deg, dq, as_json);
+    if (gains->parsed()) return run_gains(gains_args);
   } catch (const std::invalid_argument& e) {
     std::cerr << "fivebar: " << e.what() << "\n";
     return fivebar::app::kExitBadInput;

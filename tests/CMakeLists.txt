@@ -8,6 +8,7 @@ add_executable(fivebar_tests
   model/kinematics_test.cpp
   model/reduced_dynamics_test.cpp
   app/model_command_test.cpp
+  app/gains_command_test.cpp
   dae/system_test.cpp
   dae/dae_plant_test.cpp
   ode/ode_plant_test.cpp
@@ -34,3 +35,9 @@ fivebar_cli_rejects(model_rejects_nan_velocity "--dq must be finite" model --dq 
 fivebar_cli_rejects(model_rejects_unassemblable "cannot assemble.*exceeds a3 \\+ a4" model --q-deg 180,0)
 fivebar_cli_rejects(model_rejects_unknown_option "bogus" model --bogus)
 fivebar_cli_rejects(rejects_missing_subcommand "subcommand" )
+add_test(NAME cli.gains_default_table COMMAND fivebar gains)
+set_tests_properties(cli.gains_default_table PROPERTIES PASS_REGULAR_EXPRESSION "L\\* = max.*9\n.*L > L\\*[ ]+yes")
+add_test(NAME cli.gains_json COMMAND fivebar gains --L 800 --json)
+set_tests_properties(cli.gains_json PROPERTIES PASS_REGULAR_EXPRESSION "\"L_exceeds_L_star\": true")
+fivebar_cli_rejects(gains_rejects_small_L "OutputFeedbackGains::L = 0.5" gains --L 0.5)
+fivebar_cli_rejects(gains_rejects_c1_with_velocity_bound "excludes" gains --c1 2 --velocity-bound 1)

@@ -214,5 +214,24 @@ TEST(PdFiltered, NoiseRippleGrowsAsTheFilterTimeConstantShrinks) {
   }
 }
 
+TEST(SampledController, NoiseIsReproducibleForASeed) {
+  auto run = [](unsigned seed) {
+    SamplingOptions s;
+    s.noise_std = 1e-3;
+    s.seed = seed;
+    SampledController c(std::make_unique<PdFiltered>(model::Parameters{}, paper_final(), PdGravityGains{}, 0.01), s);
+    std::vector<double> u;
+    for (int k = 0; k < 20; ++k) {
+      Measurement y;
+      y.q = paper_initial();
+      c.sample(k * 1e-3, y);
+      u.push_back(c.held_torque()(0));
+    }
+    return u;
+  };
+  EXPECT_EQ(run(7), run(7));
+  EXPECT_NE(run(7), run(8));
+}
+
 }  // namespace
 }  // namespace fivebar::controller
