@@ -23,6 +23,7 @@ add_subdirectory(controller)
 add_subdirectory(plant)
 add_subdirectory(dae)
 add_subdirectory(ode)
+add_subdirectory(validation)
 add_subdirectory(app)
 
 if(FIVEBAR_BUILD_TESTS)

@@ -15,9 +15,12 @@
 #include "app/exit_codes.hpp"
 #include "app/gains_command.hpp"
 #include "app/model_command.hpp"
+#include "app/validate_command.hpp"
 #include "controller/gain_design.hpp"
 #include "model/errors.hpp"
 #include "model/parameters.hpp"
+#include "validation/output.hpp"
+#include "validation/scenario.hpp"
 
 namespace {
 
@@ -50,15 +53,29 @@ int run_model(const std::vector<double>& q_deg, const std::vector<double>& dq, b
 }
 
 struct GainsArgs {
+  std::string scenario;  // empty: the flags below on the Table I robot
   fivebar::controller::OutputFeedbackGains gains;
   double velocity_bound = 0.0;  // 0: use c1
   bool as_json = false;
 };
 
 int run_gains(const GainsArgs& args) {
-  const fivebar::controller::GainDesign d = fivebar::controller::design_gains(
-      fivebar::model::Parameters{}, args.gains, fivebar::controller::WorkspaceBox{},
-      args.velocity_bound > 0.0 ? std::optional<double>(args.velocity_bound) : std::nullopt);
+  fivebar::model::Parameters robot;
+  fivebar::controller::OutputFeedbackGains gains = args.gains;
+  std::optional<double> velocity_bound =
+      args.velocity_bound > 0.0 ? std::optional<double>(args.velocity_bound) : std::nullopt;
+  if (!args.scenario.empty()) {
+    const fivebar::validation::Scenario s = fivebar::validation::parse_scenario_file(args.scenario);
+    if (s.controller.type != "output_feedback") {
+      throw std::invalid_argument(args.scenario + ": controller.type is " + s.controller.type +
+                                  "; gain design applies to output_feedback only");
+    }
+    robot = s.robot;
+    gains = s.controller.gains;
+    velocity_bound = s.controller.velocity_bound;
+  }
+  const fivebar::controller::GainDesign d =
+      fivebar::controller::design_gains(robot, gains, fivebar::controller::WorkspaceBox{}, velocity_bound);
   if (args.as_json) {
     std::cout << fivebar::app::gain_design_to_json(d).dump(2) << "\n";
   } else {
@@ -88,6 +105,8 @@ int main(int argc, char** argv) {
 
   GainsArgs gains_args;
   CLI::App* gains = app.add_subcommand("gains", "Gain design of the paper's compensator: A, P, ||P||, k_phi, c1, L*");
+  gains->add_option("scenario", gains_args.scenario, "scenario file whose robot and controller gains to use")
+      ->check(CLI::ExistingFile);
   gains->add_option("--L", gains_args.gains.L, "observer gain L (> 1)")->capture_default_str();
   gains->add_option("--a", gains_args.gains.a, "observer coefficient a (> 0)")->capture_default_str();
   gains->add_option("--b", gains_args.gains.b, "observer coefficient b (> 0)")->capture_default_str();
@@ -96,6 +115,24 @@ int main(int argc, char** argv) {
                     "k_v [rad/s]: derive c1 = 6 ||P|| k_v k_phi instead of giving it")
       ->excludes(c1_opt);
   gains->add_flag("--json", gains_args.as_json, "print JSON instead of a table");
+
+  fivebar::app::ValidateArgs run_args;
+  std::string formulation, stepper;
+  double rtol = 0.0;
+  CLI::App* validate = app.add_subcommand(
+      "validate", "Run a scenario on both plants side by side and judge it (default: the paper's Fig. 3 run)");
+  CLI::App* simulate = app.add_subcommand("simulate", "Run a scenario on one plant only");
+  for (CLI::App* sub : {validate, simulate}) {
+    sub->add_option("scenario", run_args.scenario, "scenario file (YAML, docs/scenarios.md)")->check(CLI::ExistingFile);
+    sub->add_option("--out", run_args.out, "output directory (default: runs/<scenario name>/)");
+    sub->add_flag("--force", run_args.force, "overwrite the outputs of an earlier run");
+    sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3");
+    sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5");
+    sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)");
+  }
+  simulate->add_option("--model", run_args.model, "which plant: dae or ode")
+      ->required()
+      ->check(CLI::IsMember({"dae", "ode"}));
 
   try {
     app.parse(argc, argv);
@@ -111,7 +148,12 @@ int main(int argc, char** argv) {
   try {
     if (model->parsed()) return run_model(q_deg, dq, as_json);
     if (gains->parsed()) return run_gains(gains_args);
-  } catch (const std::invalid_argument& e) {
+    if (!formulation.empty()) run_args.formulation = formulation;
+    if (!stepper.empty()) run_args.stepper = stepper;
+    if (rtol != 0.0) run_args.rtol = rtol;
+    if (validate->parsed()) return fivebar::app::run_validate(run_args);
+    if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
+  } catch (const std::invalid_argument& e) {  // includes ScenarioError and OutputExistsError
     std::cerr << "fivebar: " << e.what() << "\n";
     return fivebar::app::kExitBadInput;
   } catch (const fivebar::model::AssemblyError& e) {

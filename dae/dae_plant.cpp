@@ -88,6 +88,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.consistent_initial_values(t0, q, dq, y, yp);
+  t_ = t0;
 
   double* id = N_VGetArrayPointer(ws_.id.get());
   for (int i = 0; i < l.size; ++i) id[i] = 1.0;
@@ -122,7 +123,8 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
   check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
-  check_ida(IDASetInitStep(mem, options_.initial_step), "IDASetInitStep");
+  check_ida(IDASetInitStep(mem, options_.initial_step > 0.0 ? options_.initial_step : estimate_initial_step()),
+            "IDASetInitStep");
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
@@ -204,12 +206,37 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   return PlantStatus::ok;
 }
 
+double DaePlant::estimate_initial_step() const {
+  // y'' by a forward difference of y' along the motion: a consistent y' at
+  // y + eps y' (one more KKT solve), minus the one at y.
+  const Layout& l = system_.layout();
+  const auto n = static_cast<std::size_t>(l.size);
+  const double* y = N_VGetArrayPointer(ws_.y.get());
+  const double* yp = N_VGetArrayPointer(ws_.yp.get());
+  const double* id = N_VGetArrayPointer(ws_.id.get());
+  double yp_scale = 0.0;
+  for (std::size_t i = 0; i < n; ++i) yp_scale = std::max(yp_scale, std::abs(yp[i]) / (1.0 + std::abs(y[i])));
+  const double eps = 1e-7 / std::max(1.0, yp_scale);
+  std::vector<double> y1(y, y + n), yp1(n);
+  for (std::size_t i = 0; i < n; ++i) y1[i] += eps * yp[i];
+  system_.complete_consistent_values(t_ + eps, y1.data(), yp1.data());
+  double h = 1e-3;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (id[i] < 0.5) continue;
+    const double ypp = std::abs(yp1[i] - yp[i]) / eps;
+    const double tol = options_.rtol * std::abs(y[i]) + options_.atol;
+    if (ypp > 0.0) h = std::min(h, 0.5 * std::sqrt(2.0 * tol / ypp));
+  }
+  return std::max(h, 1e-14);
+}
+
 void DaePlant::restart() {
   if (!initialised_) throw std::logic_error("DaePlant::restart before reset");
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.complete_consistent_values(t_, y, yp);
   check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
+  if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), estimate_initial_step()), "IDASetInitStep");
 }
 
 DaeSample DaePlant::sample() const {

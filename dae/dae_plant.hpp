@@ -84,6 +84,8 @@ class DaePlant {
 
  private:
   friend struct IdaCallbacks;
+  /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at t_.
+  double estimate_initial_step() const;
 
   std::unique_ptr<controller::Controller> controller_;
   DaeOptions options_;

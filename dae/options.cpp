@@ -43,7 +43,7 @@ void DaeOptions::validate() const {
           "finite and >= 0");
   require(formulation == Formulation::index1 || (baumgarte_alpha == 0.0 && baumgarte_beta == 0.0),
           "baumgarte_alpha", baumgarte_alpha, "0 unless formulation is index1 (Baumgarte terms apply to index1 only)");
-  require(std::isfinite(initial_step) && initial_step > 0.0, "initial_step", initial_step, "finite and > 0");
+  require(std::isfinite(initial_step) && initial_step >= 0.0, "initial_step", initial_step, "finite and >= 0 (0: automatic)");
   require(max_steps > 0, "max_steps", max_steps, "> 0");
 }
 

@@ -43,13 +43,15 @@ struct DaeOptions {
   /// ends as a SolverError at that count instead of running on. 1e5 is two
   /// orders above what a second of the stiffest shipped scenario needs.
   long max_steps = 100000;
-  /// First step size [s]. IDA's own estimate, 0.5 / ||y'||_WRMS, is ~1e-18 s
-  /// for the paper's L = 800 loop (initial accelerations ~1e9 rad/s^2), where
-  /// Newton cannot converge: the iteration matrix of an index-2 system has a
-  /// condition number growing like 1/h^2. 1e-8 s works for every shipped
-  /// loop (measured: L = 800 fails from 1e-6 up and from IDA's estimate) and
-  /// costs ~15 ramp-up steps on smooth runs.
-  double initial_step = 1e-8;
+  /// First step size [s]; 0 (default) estimates it at reset from the
+  /// second derivative of the consistent start: h0 = 0.5 min_i
+  /// sqrt(2 (rtol |y_i| + atol) / |y_i''|) over the differential components,
+  /// with y'' from a second KKT solve a short time ahead, clamped to
+  /// [1e-14, 1e-3] s. IDA's own estimate, 0.5 / ||y'||_WRMS, is ~1e-18 s for
+  /// the paper's L = 800 loop (initial accelerations ~1e9 rad/s^2), where
+  /// Newton cannot converge; a fixed 1e-8 s fails the error test at rtol
+  /// 1e-10 (the work W has W'' ~ 1e17 J/s^2 there). docs/dae.md.
+  double initial_step = 0.0;
   /// Use the analytic Jacobian (true) or IDA's internal difference quotients.
   bool analytic_jacobian = true;
 

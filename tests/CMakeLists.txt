@@ -14,9 +14,12 @@ add_executable(fivebar_tests
   ode/ode_plant_test.cpp
   controller/gain_design_test.cpp
   controller/output_feedback_test.cpp
-  controller/closed_loop_test.cpp)
+  controller/closed_loop_test.cpp
+  validation/scenario_test.cpp
+  validation/runner_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
+target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
 
 # The command line is tested end to end through its exit codes and output.
@@ -41,3 +44,24 @@ add_test(NAME cli.gains_json COMMAND fivebar gains --L 800 --json)
 set_tests_properties(cli.gains_json PROPERTIES PASS_REGULAR_EXPRESSION "\"L_exceeds_L_star\": true")
 fivebar_cli_rejects(gains_rejects_small_L "OutputFeedbackGains::L = 0.5" gains --L 0.5)
 fivebar_cli_rejects(gains_rejects_c1_with_velocity_bound "excludes" gains --c1 2 --velocity-bound 1)
+
+# fivebar validate / simulate: exit codes 0 pass, 1 fail, 2 bad input, 3 aborted
+set(cli_runs ${CMAKE_CURRENT_BINARY_DIR}/cli_runs)
+set(shipped ${PROJECT_SOURCE_DIR}/scenarios)
+function(fivebar_cli_exits name code)
+  add_test(NAME cli.${name} COMMAND ${expect_exit} ${code} "" -- $<TARGET_FILE:fivebar> ${ARGN})
+endfunction()
+fivebar_cli_exits(validate_pass 0 validate ${shipped}/free-fall.yaml --out ${cli_runs}/pass --force)
+fivebar_cli_exits(validate_fail 1 validate ${CMAKE_CURRENT_SOURCE_DIR}/cli/failing-check.yaml --out ${cli_runs}/fail --force)
+fivebar_cli_exits(validate_aborted 3 validate ${shipped}/paper-fig3-saturated.yaml --out ${cli_runs}/aborted --force)
+fivebar_cli_exits(validate_builtin 0 validate --out ${cli_runs}/builtin --force)
+fivebar_cli_exits(simulate_ode 0 simulate ${shipped}/free-fall.yaml --model ode --out ${cli_runs}/simulate --force)
+fivebar_cli_rejects(validate_missing_file "scenario" validate /nonexistent.yaml)
+fivebar_cli_rejects(validate_bad_rtol "--rtol must be in" validate ${shipped}/free-fall.yaml --rtol 2 --out ${cli_runs}/x --force)
+fivebar_cli_rejects(validate_bad_formulation "unknown DAE formulation" validate ${shipped}/free-fall.yaml --formulation index2 --out ${cli_runs}/y --force)
+fivebar_cli_rejects(simulate_needs_model "model" simulate ${shipped}/free-fall.yaml)
+fivebar_cli_rejects(gains_rejects_non_compensator "gain design applies to output_feedback only" gains ${shipped}/pd-gravity.yaml)
+fivebar_cli_exits(gains_from_scenario 0 gains ${shipped}/paper-fig3.yaml)
+# --force: a second run into the same directory is refused without it
+add_test(NAME cli.validate_refuses_overwrite
+  COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice --force >/dev/null && ${expect_exit} 2 'already holds a run.*--force' -- $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice")

@@ -1,0 +1,146 @@
+#include "validation/scenario.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace fivebar::validation {
+namespace {
+
+using ::testing::HasSubstr;
+
+const char* const kValid = R"(name: t
+initial: {q_deg: [90, 100]}
+target: {q_deg: [150, 160]}
+controller: {type: output_feedback, L: 20}
+)";
+
+TEST(Scenario, ReadsAMinimalFileWithDefaults) {
+  const Scenario s = parse_scenario_text(kValid, "t.yaml");
+  EXPECT_EQ(s.name, "t");
+  EXPECT_NEAR(s.q0(0), M_PI / 2, 1e-15);
+  EXPECT_NEAR(s.target(1), 160.0 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(s.controller.type, "output_feedback");
+  EXPECT_DOUBLE_EQ(s.controller.gains.L, 20.0);
+  EXPECT_DOUBLE_EQ(s.controller.gains.a, 2.0);
+  EXPECT_DOUBLE_EQ(s.t_end, 1.0);
+  EXPECT_DOUBLE_EQ(s.checks.max_constraint_drift, 10.0 * s.dae.rtol);  // defaults follow the tolerances
+  EXPECT_DOUBLE_EQ(s.checks.max_model_disagreement, 1e3 * s.dae.rtol);
+}
+
+TEST(Scenario, ReadsEverySection) {
+  const Scenario s = parse_scenario_text(R"(name: full
+robot:
+  links:
+    - {mass: 0.2, length: 0.46, com: 0.3, inertia: 0.005}
+    - {mass: 0.2, length: 0.46, com: 0.3, inertia: 0.005}
+    - {mass: 0.25, length: 0.46, com: 0.24, inertia: 0.009}
+    - {mass: 0.25, length: 0.46, com: 0.24, inertia: 0.009}
+  base_distance: 0.43
+  gravity: 9.8
+initial: {q: [1.6, 1.75], dq: [0.1, 0]}
+target: {q_deg: [150, 160]}
+controller: {type: pd_filtered, kp: [10, 12], kd: [1, 2], filter_tau: 0.02, torque_limit: [4, 5], period: 0.002, noise_std: 1e-4, seed: 9}
+simulation:
+  t_end: 2
+  output_dt: 0.01
+  dae: {formulation: index1, rtol: 1e-6, atol: 1e-8, baumgarte_alpha: 5, baumgarte_beta: 5}
+  ode: {stepper: dopri5, rtol: 1e-7, atol: 1e-9}
+checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
+)", "full.yaml");
+  EXPECT_DOUBLE_EQ(s.robot.links[2].mass, 0.25);
+  EXPECT_DOUBLE_EQ(s.robot.base_distance, 0.43);
+  EXPECT_DOUBLE_EQ(s.dq0(0), 0.1);
+  EXPECT_DOUBLE_EQ(s.controller.pd.kp(1), 12.0);
+  EXPECT_DOUBLE_EQ(*s.controller.period, 0.002);
+  EXPECT_EQ(s.controller.seed, 9u);
+  EXPECT_EQ(s.dae.formulation, dae::Formulation::index1);
+  EXPECT_EQ(s.ode.stepper, ode::Stepper::dopri5);
+  EXPECT_DOUBLE_EQ(s.checks.max_constraint_drift, 1e-5);
+  EXPECT_DOUBLE_EQ(s.checks.max_model_disagreement, 1e3 * 1e-6);  // default from the larger rtol
+}
+
+struct Rejection {
+  std::string text;      ///< the whole file
+  std::string expected;  ///< substring of the one-line message
+};
+
+void PrintTo(const Rejection& r, std::ostream* os) { *os << '"' << r.expected << '"'; }
+
+class ScenarioRejects : public ::testing::TestWithParam<Rejection> {};
+
+TEST_P(ScenarioRejects, WithFileLineKeyAndReason) {
+  try {
+    parse_scenario_text(GetParam().text, "bad.yaml");
+    FAIL() << "accepted: " << GetParam().text;
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_THAT(what, HasSubstr("bad.yaml"));
+    EXPECT_THAT(what, HasSubstr(GetParam().expected));
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "not one line: " << what;
+  }
+}
+
+std::string with(const std::string& controller_line, const std::string& extra = "") {
+  return "name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\n" + controller_line + "\n" + extra;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryClass, ScenarioRejects,
+    ::testing::Values(
+        Rejection{"", "the file is empty"},
+        Rejection{"name: [unclosed", "not valid YAML"},
+        Rejection{"just a string", "expected a mapping"},
+        Rejection{with("controller: {type: output_feedback}", "simulaton: {t_end: 1}"), "did you mean 'simulation'"},
+        Rejection{with("controller: {type: output_feedback, LL: 3}"), "bad.yaml:4:"},
+        Rejection{with("controller: {type: pd_gravity, L: 20}"), "controller.L: unknown key 'L'"},
+        Rejection{with("controller: {type: bang_bang}"), "unknown controller type 'bang_bang'"},
+        Rejection{with("controller: {L: 20}"), "missing 'type'"},
+        Rejection{with("controller: {type: output_feedback, L: abc}"), "controller.L: expected a number, got 'abc'"},
+        Rejection{with("controller: {type: output_feedback, L: .nan}"), "must be a finite number"},
+        Rejection{with("controller: {type: output_feedback, L: .inf}"), "must be a finite number"},
+        Rejection{with("controller: {type: output_feedback, L: 0.5}"), "controller.L: must be > 1"},
+        Rejection{with("controller: {type: output_feedback, a: -2}"), "controller.a: must be > 0"},
+        Rejection{with("controller: {type: output_feedback, c1: 1, velocity_bound: 2}"), "not both"},
+        Rejection{with("controller: {type: constant, torque: [1, 2, 3]}"), "controller.torque: expected a list of 2 numbers"},
+        Rejection{with("controller: {type: none, torque_limit: [5, 0]}"), "limits must be > 0"},
+        Rejection{with("controller: {type: none, noise_std: 0.1}"), "needs a sampled controller"},
+        Rejection{with("controller: {type: output_feedback, observer_input: applied}"), "needs a 'torque_limit'"},
+        Rejection{"name: t\ninitial: {q_deg: [90, 100], q: [1, 2]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "give either 'q' or 'q_deg', not both"},
+        Rejection{"name: t\ninitial: {dq: [0, 0]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "missing 'q' (radians) or 'q_deg'"},
+        Rejection{"name: t\ninitial: {q_deg: [180, 0]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "initial: cannot assemble the five-bar"},
+        Rejection{"name: t\nrobot: {singularity_threshold: 0.9}\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "initial: five-bar at the parallel singularity"},
+        Rejection{with("controller: {type: none}", "simulation: {t_end: 1000, output_dt: 1e-5}"),
+                  "exceeds the limit of 1e+07 (raise simulation.output_dt or lower simulation.t_end)"},
+        Rejection{with("controller: {type: none}", "simulation: {t_end: 1, output_dt: 2}"), "must not exceed simulation.t_end"},
+        Rejection{with("controller: {type: none}", "simulation: {dae: {rtol: -1}}"), "simulation.dae.rtol: must be > 0"},
+        Rejection{with("controller: {type: none}", "simulation: {dae: {formulation: index2}}"), "unknown DAE formulation 'index2'"},
+        Rejection{with("controller: {type: none}", "simulation: {ode: {stepper: rk45}}"), "unknown ODE stepper 'rk45'"},
+        Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 1, com: 0.5, inertia: 1}]}"),
+                  "robot.links: expected a list of 4 links"},
+        Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 0.46, com: 0.9, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}]}"),
+                  "links[0].com = 0.9: must be within [0, length]"},
+        Rejection{with("controller: {type: none}", "checks: {max_model_disagreement: 0}"), "checks.max_model_disagreement: must be > 0"},
+        Rejection{"name: a/b\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "name: must be a non-empty file name"}));
+
+TEST(Scenario, MissingFileIsAnError) {
+  EXPECT_THAT([] { parse_scenario_file("/nonexistent/x.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("cannot open the scenario file")));
+}
+
+TEST(Scenario, BuiltInIsThePaperFig3Run) {
+  const Scenario s = builtin_paper_fig3();
+  EXPECT_EQ(s.name, "paper-fig3");
+  EXPECT_DOUBLE_EQ(s.controller.gains.L, 800.0);
+  EXPECT_NEAR(s.q0(1), 100.0 * M_PI / 180.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace fivebar::validation

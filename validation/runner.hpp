@@ -1,0 +1,98 @@
+#pragma once
+/// The lockstep runner: one scenario, both plants, each closing its own loop
+/// with its own controller instance, advanced together to every output time
+/// and compared (docs/validation.md).
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controller/controller.hpp"
+#include "plant/plant.hpp"
+#include "validation/scenario.hpp"
+
+namespace fivebar::validation {
+
+/// One output row of either plant (the DAE-only fields stay zero for the ODE).
+struct Row {
+  double t = 0.0;
+  Vec4 q = Vec4::Zero();       ///< q' [rad]
+  Vec4 dq = Vec4::Zero();      ///< dq' [rad/s]
+  Vec2 u = Vec2::Zero();       ///< torque [N m]
+  Vec2 lambda = Vec2::Zero();  ///< DAE multipliers
+  Vec2 phi = Vec2::Zero();     ///< DAE position drift [m]
+  Vec2 dphi = Vec2::Zero();    ///< DAE velocity drift [m/s]
+  double energy = 0.0;         ///< T + V [J]
+  double work = 0.0;           ///< W [J]
+  double margin = 0.0;         ///< singularity margin
+  std::vector<double> xi;      ///< controller state (the inner one for a sampled controller)
+};
+
+/// How one plant's run ended.
+struct PlantRun {
+  std::string plant;            ///< "dae" or "ode"
+  std::string method;           ///< formulation or stepper
+  std::string status = "complete";  ///< complete | singular | solver_failure | model_error
+  std::string reason;           ///< empty when complete
+  double t_reached = 0.0;       ///< last output time written [s]
+  plant::SolverStats stats;
+  std::vector<Row> rows;
+};
+
+/// Every metric of a run, by the names summary.json uses.
+struct Metrics {
+  double max_constraint_drift_position = 0.0;  ///< DAE, max |phi| [m]
+  double max_constraint_drift_velocity = 0.0;  ///< DAE, max |Phi_q dq'| [m/s]
+  double max_model_disagreement_q = 0.0;       ///< max |q'_DAE - q'_ODE| over q1..q4 [rad]
+  double max_model_disagreement_dq = 0.0;      ///< max |dq'_DAE - dq'_ODE| [rad/s]
+  double max_torque_disagreement = 0.0;        ///< max |u_DAE - u_ODE| [N m]
+  double energy_balance_residual_dae = 0.0;    ///< max |E - E0 - W| [J]
+  double energy_balance_residual_ode = 0.0;
+  double energy_scale = 1.0;                   ///< max(1 J, max |E - E0|, max |W|) over both [J]
+  std::optional<double> settling_time_dae;     ///< [s]; empty if it never settles
+  std::optional<double> settling_time_ode;
+  double peak_torque = 0.0;                    ///< max |u_i|, DAE [N m]
+  double peak_velocity = 0.0;                  ///< max ||(dq1, dq2)||, DAE [rad/s]
+  double min_singularity_margin = 1.0;         ///< over both plants
+  // premise checks of the paper's compensator (output_feedback only)
+  std::optional<double> velocity_bound;        ///< k_v implied by c1 (or given) [rad/s]
+  std::optional<bool> assumption1_holds;       ///< peak_velocity <= velocity_bound
+  std::optional<double> max_v2_increase;       ///< largest relative increase of V2 between samples (DAE)
+};
+
+/// A finished (or aborted) run.
+struct Result {
+  Scenario scenario;
+  PlantRun dae;
+  PlantRun ode;
+  std::vector<std::string> state_names;  ///< controller state column names
+  Metrics metrics;
+  bool complete = true;                  ///< both plants reached t_end
+  std::string verdict = "pass";          ///< pass | fail | aborted
+  std::vector<std::string> failed_checks;
+};
+
+/// Called after every output time with (t, t_end).
+using Progress = std::function<void(double, double)>;
+
+/// Which plants to run: both (validation), or one (`fivebar simulate`).
+enum class Plants { both, dae_only, ode_only };
+
+struct RunOptions {
+  Plants plants = Plants::both;
+  /// called after every output time with (t, t_end); for progress lines
+  Progress progress;
+  /// a different robot for the ODE plant only: a deliberately wrong model,
+  /// to show that the disagreement check catches it (tests)
+  std::optional<model::Parameters> ode_robot;
+};
+
+/// Runs the scenario with its own controller (make_controller).
+Result run_scenario(const Scenario& s, const RunOptions& options = {});
+
+/// Runs the scenario with a user's controller; each plant gets a clone. A
+/// SampledController prototype is driven at its sample instants.
+Result run_scenario(const Scenario& s, const controller::Controller& prototype, const RunOptions& options = {});
+
+}  // namespace fivebar::validation

@@ -1,0 +1,396 @@
+#include "validation/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "controller/gain_design.hpp"
+#include "controller/saturation.hpp"
+#include "model/errors.hpp"
+#include "model/kinematics.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// Edit distance, for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// Reads one scenario, remembering the source for messages.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    std::ostringstream os;
+    os << source_;
+    if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
+    os << ": " << (path.empty() ? "(top level)" : path) << ": " << what;
+    throw ScenarioError(os.str());
+  }
+
+  /// A mapping whose keys must all be in `allowed`.
+  void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
+    if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      if (allowed.count(key)) continue;
+      std::string best;
+      std::size_t best_d = std::numeric_limits<std::size_t>::max();
+      for (const std::string& a : allowed) {
+        const std::size_t d = edit_distance(key, a);
+        if (d < best_d) best_d = d, best = a;
+      }
+      std::string msg = "unknown key '" + key + "'";
+      if (best_d <= std::max<std::size_t>(2, key.size() / 3)) msg += " (did you mean '" + best + "'?)";
+      else msg += " (expected one of: " + join(allowed) + ")";
+      fail(kv.first, join_path(path, key), msg);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(n, path, "must be a finite number, got '" + n.Scalar() + "'");
+    return v;
+  }
+
+  double positive(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v <= 0.0) fail(n, path, "must be > 0, got " + n.Scalar());
+    return v;
+  }
+
+  double nonnegative(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 0.0) fail(n, path, "must be >= 0, got " + n.Scalar());
+    return v;
+  }
+
+  Vec2 pair(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsSequence() || n.size() != 2) fail(n, path, "expected a list of 2 numbers");
+    return {number(n[0], path + "[0]"), number(n[1], path + "[1]")};
+  }
+
+  std::string text(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a string");
+    return n.Scalar();
+  }
+
+  /// q or q_deg (exactly one) under `parent`, in radians.
+  Vec2 angles(const YAML::Node& parent, const std::string& path, const std::string& key, bool required) const {
+    const YAML::Node rad = parent[key];
+    const YAML::Node deg = parent[key + "_deg"];
+    if (rad && deg) fail(deg, join_path(path, key + "_deg"), "give either '" + key + "' or '" + key + "_deg', not both");
+    if (rad) return pair(rad, join_path(path, key));
+    if (deg) return pair(deg, join_path(path, key + "_deg")) * kDegToRad;
+    if (required) fail(parent, path, "missing '" + key + "' (radians) or '" + key + "_deg' (degrees)");
+    return Vec2::Zero();
+  }
+
+  static std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+ private:
+  static std::string join(const std::set<std::string>& s) {
+    std::string out;
+    for (const std::string& k : s) out += (out.empty() ? "" : ", ") + k;
+    return out;
+  }
+  std::string source_;
+};
+
+void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p) {
+  r.require_map(n, "robot", {"links", "base_distance", "gravity", "singularity_threshold"});
+  if (const YAML::Node links = n["links"]) {
+    if (!links.IsSequence() || links.size() != 4) r.fail(links, "robot.links", "expected a list of 4 links");
+    for (std::size_t i = 0; i < 4; ++i) {
+      const std::string path = "robot.links[" + std::to_string(i) + "]";
+      const YAML::Node l = links[i];
+      r.require_map(l, path, {"mass", "length", "com", "inertia"});
+      for (const char* key : {"mass", "length", "com", "inertia"}) {
+        if (!l[key]) r.fail(l, path, std::string("missing '") + key + "'");
+      }
+      p->links[i] = {r.positive(l["mass"], path + ".mass"), r.positive(l["length"], path + ".length"),
+                     r.nonnegative(l["com"], path + ".com"), r.positive(l["inertia"], path + ".inertia")};
+    }
+  }
+  if (n["base_distance"]) p->base_distance = r.positive(n["base_distance"], "robot.base_distance");
+  if (n["gravity"]) p->gravity = r.nonnegative(n["gravity"], "robot.gravity");
+  if (n["singularity_threshold"]) p->singularity_threshold = r.positive(n["singularity_threshold"], "robot.singularity_threshold");
+  try {
+    p->validate();
+  } catch (const std::invalid_argument& e) {
+    r.fail(n, "robot", e.what());
+  }
+}
+
+void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
+  if (!n.IsMap()) r.fail(n, "controller", "expected a mapping of keys");
+  if (!n["type"]) r.fail(n, "controller", "missing 'type' (output_feedback, pd_gravity, pd_filtered, constant or none)");
+  c->type = r.text(n["type"], "controller.type");
+  const std::set<std::string> common = {"type", "torque_limit", "period", "noise_std", "seed"};
+  std::set<std::string> allowed = common;
+  if (c->type == "output_feedback") {
+    allowed.insert({"L", "a", "b", "c1", "velocity_bound", "observer_input", "law"});
+  } else if (c->type == "pd_gravity") {
+    allowed.insert({"kp", "kd"});
+  } else if (c->type == "pd_filtered") {
+    allowed.insert({"kp", "kd", "filter_tau"});
+  } else if (c->type == "constant") {
+    allowed.insert("torque");
+  } else if (c->type != "none") {
+    r.fail(n["type"], "controller.type",
+           "unknown controller type '" + c->type + "' (expected output_feedback, pd_gravity, pd_filtered, constant or none)");
+  }
+  r.require_map(n, "controller", allowed);
+  auto get = [&](const char* key, double* out, bool strictly_positive) {
+    if (n[key]) *out = strictly_positive ? r.positive(n[key], std::string("controller.") + key)
+                                         : r.nonnegative(n[key], std::string("controller.") + key);
+  };
+  get("L", &c->gains.L, true);
+  get("a", &c->gains.a, true);
+  get("b", &c->gains.b, true);
+  if (n["c1"] && n["velocity_bound"]) r.fail(n["velocity_bound"], "controller.velocity_bound", "give either 'c1' or 'velocity_bound', not both");
+  get("c1", &c->gains.c1, true);
+  if (n["velocity_bound"]) c->velocity_bound = r.positive(n["velocity_bound"], "controller.velocity_bound");
+  if (c->type == "output_feedback" && c->gains.L <= 1.0) r.fail(n["L"], "controller.L", "must be > 1 (the proof's L > 1)");
+  if (n["observer_input"]) {
+    const std::string v = r.text(n["observer_input"], "controller.observer_input");
+    if (v == "commanded") c->observer_input = controller::ObserverInput::commanded;
+    else if (v == "applied") c->observer_input = controller::ObserverInput::applied;
+    else r.fail(n["observer_input"], "controller.observer_input", "expected 'commanded' or 'applied', got '" + v + "'");
+  }
+  if (n["law"]) {
+    const std::string v = r.text(n["law"], "controller.law");
+    if (v == "first_line") c->law = controller::ControlLaw::first_line;
+    else if (v == "printed_second_line") c->law = controller::ControlLaw::printed_second_line;
+    else r.fail(n["law"], "controller.law", "expected 'first_line' or 'printed_second_line', got '" + v + "'");
+  }
+  if (n["kp"]) c->pd.kp = r.pair(n["kp"], "controller.kp");
+  if (n["kd"]) c->pd.kd = r.pair(n["kd"], "controller.kd");
+  for (const char* key : {"kp", "kd"}) {
+    if (n[key] && (c->pd.kp.minCoeff() < 0 || c->pd.kd.minCoeff() < 0)) r.fail(n[key], std::string("controller.") + key, "gains must be >= 0");
+  }
+  get("filter_tau", &c->filter_tau, true);
+  if (n["torque"]) c->torque = r.pair(n["torque"], "controller.torque");
+  if (n["torque_limit"]) {
+    c->torque_limit = r.pair(n["torque_limit"], "controller.torque_limit");
+    if (c->torque_limit->minCoeff() <= 0.0) r.fail(n["torque_limit"], "controller.torque_limit", "limits must be > 0 [N m]");
+  }
+  if (n["period"]) c->period = r.positive(n["period"], "controller.period");
+  get("noise_std", &c->noise_std, false);
+  if (c->noise_std > 0.0 && !c->period) r.fail(n["noise_std"], "controller.noise_std", "measurement noise needs a sampled controller ('period')");
+  if (n["seed"]) {
+    const double s = r.nonnegative(n["seed"], "controller.seed");
+    if (s != std::floor(s) || s > 4294967295.0) r.fail(n["seed"], "controller.seed", "must be a whole number below 2^32");
+    c->seed = static_cast<unsigned>(s);
+  }
+  if (c->observer_input == controller::ObserverInput::applied && !c->torque_limit) {
+    r.fail(n["observer_input"], "controller.observer_input", "'applied' needs a 'torque_limit'");
+  }
+}
+
+void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
+  r.require_map(n, "simulation", {"t_end", "output_dt", "dae", "ode"});
+  if (n["t_end"]) s->t_end = r.positive(n["t_end"], "simulation.t_end");
+  if (n["output_dt"]) s->output_dt = r.positive(n["output_dt"], "simulation.output_dt");
+  if (s->output_dt > s->t_end) r.fail(n["output_dt"], "simulation.output_dt", "must not exceed simulation.t_end");
+  if (s->t_end / s->output_dt + 1.0 > kMaxOutputRows) {
+    std::ostringstream os;
+    os << "t_end / output_dt = " << s->t_end / s->output_dt << " rows exceeds the limit of " << kMaxOutputRows
+       << " (raise simulation.output_dt or lower simulation.t_end)";
+    r.fail(n["output_dt"] ? n["output_dt"] : n, "simulation.output_dt", os.str());
+  }
+  if (const YAML::Node d = n["dae"]) {
+    r.require_map(d, "simulation.dae", {"formulation", "rtol", "atol", "baumgarte_alpha", "baumgarte_beta", "max_steps", "initial_step"});
+    if (d["formulation"]) {
+      try {
+        s->dae.formulation = dae::parse_formulation(r.text(d["formulation"], "simulation.dae.formulation"));
+      } catch (const std::invalid_argument& e) {
+        r.fail(d["formulation"], "simulation.dae.formulation", e.what());
+      }
+    }
+    if (d["rtol"]) s->dae.rtol = r.positive(d["rtol"], "simulation.dae.rtol");
+    if (d["atol"]) s->dae.atol = r.positive(d["atol"], "simulation.dae.atol");
+    if (d["baumgarte_alpha"]) s->dae.baumgarte_alpha = r.nonnegative(d["baumgarte_alpha"], "simulation.dae.baumgarte_alpha");
+    if (d["baumgarte_beta"]) s->dae.baumgarte_beta = r.nonnegative(d["baumgarte_beta"], "simulation.dae.baumgarte_beta");
+    if (d["max_steps"]) s->dae.max_steps = static_cast<long>(r.positive(d["max_steps"], "simulation.dae.max_steps"));
+    if (d["initial_step"]) s->dae.initial_step = r.positive(d["initial_step"], "simulation.dae.initial_step");
+    try {
+      s->dae.validate();
+    } catch (const std::invalid_argument& e) {
+      r.fail(d, "simulation.dae", e.what());
+    }
+  }
+  if (const YAML::Node o = n["ode"]) {
+    r.require_map(o, "simulation.ode", {"stepper", "rtol", "atol", "max_steps"});
+    if (o["stepper"]) {
+      try {
+        s->ode.stepper = ode::parse_stepper(r.text(o["stepper"], "simulation.ode.stepper"));
+      } catch (const std::invalid_argument& e) {
+        r.fail(o["stepper"], "simulation.ode.stepper", e.what());
+      }
+    }
+    if (o["rtol"]) s->ode.rtol = r.positive(o["rtol"], "simulation.ode.rtol");
+    if (o["atol"]) s->ode.atol = r.positive(o["atol"], "simulation.ode.atol");
+    if (o["max_steps"]) s->ode.max_steps = static_cast<long>(r.positive(o["max_steps"], "simulation.ode.max_steps"));
+    try {
+      s->ode.validate();
+    } catch (const std::invalid_argument& e) {
+      r.fail(o, "simulation.ode", e.what());
+    }
+  }
+}
+
+void set_default_checks(Scenario* s) {
+  const double rtol = std::max(s->dae.rtol, s->ode.rtol);
+  s->checks.max_constraint_drift = 10.0 * s->dae.rtol;
+  s->checks.max_velocity_drift = 1e3 * s->dae.rtol;
+  s->checks.max_model_disagreement = 1e3 * rtol;
+  s->checks.max_energy_balance = 1e4 * rtol;
+  s->checks.settle_tolerance = 1e-3;
+}
+
+void read_checks(const Reader& r, const YAML::Node& n, Checks* c) {
+  r.require_map(n, "checks", {"max_constraint_drift", "max_velocity_drift", "max_model_disagreement", "max_energy_balance", "settle_tolerance"});
+  if (n["max_constraint_drift"]) c->max_constraint_drift = r.positive(n["max_constraint_drift"], "checks.max_constraint_drift");
+  if (n["max_velocity_drift"]) c->max_velocity_drift = r.positive(n["max_velocity_drift"], "checks.max_velocity_drift");
+  if (n["max_model_disagreement"]) c->max_model_disagreement = r.positive(n["max_model_disagreement"], "checks.max_model_disagreement");
+  if (n["max_energy_balance"]) c->max_energy_balance = r.positive(n["max_energy_balance"], "checks.max_energy_balance");
+  if (n["settle_tolerance"]) c->settle_tolerance = r.positive(n["settle_tolerance"], "checks.settle_tolerance");
+}
+
+/// The start must be a configuration the robot can take, away from the singularity.
+void check_start(const Reader& r, const YAML::Node& at, const Scenario& s, const char* path, const Vec2& q) {
+  try {
+    model::calc_rho(s.robot, model::calc_sigma(s.robot, q));
+  } catch (const model::AssemblyError& e) {
+    r.fail(at, path, e.what());
+  } catch (const model::SingularityError& e) {
+    r.fail(at, path, e.what());
+  }
+}
+
+Scenario parse(const YAML::Node& root, const std::string& source) {
+  const Reader r(source);
+  if (!root || root.IsNull()) r.fail(root, "", "the file is empty");
+  r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "checks"});
+  Scenario s;
+  s.source = source;
+  for (const char* key : {"name", "initial", "target", "controller"}) {
+    if (!root[key]) r.fail(root, "", std::string("missing '") + key + "'");
+  }
+  s.name = r.text(root["name"], "name");
+  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..") {
+    r.fail(root["name"], "name", "must be a non-empty file name without '/' (it names the output directory)");
+  }
+  if (root["robot"]) read_robot(r, root["robot"], &s.robot);
+  const YAML::Node initial = root["initial"];
+  r.require_map(initial, "initial", {"q", "q_deg", "dq"});
+  s.q0 = r.angles(initial, "initial", "q", true);
+  if (initial["dq"]) s.dq0 = r.pair(initial["dq"], "initial.dq");
+  const YAML::Node target = root["target"];
+  r.require_map(target, "target", {"q", "q_deg"});
+  s.target = r.angles(target, "target", "q", true);
+  check_start(r, initial, s, "initial", s.q0);
+  read_controller(r, root["controller"], &s.controller);
+  if (root["simulation"]) read_simulation(r, root["simulation"], &s);
+  set_default_checks(&s);
+  if (root["checks"]) read_checks(r, root["checks"], &s.checks);
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario_text(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": not valid YAML: " << e.msg;
+    throw ScenarioError(os.str());
+  }
+  return parse(root, source);
+}
+
+Scenario parse_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario_text(text.str(), path);
+}
+
+Scenario builtin_paper_fig3() {
+  Scenario s;
+  s.name = "paper-fig3";
+  s.source = "built-in";
+  s.q0 = Vec2(90.0, 100.0) * kDegToRad;
+  s.target = Vec2(150.0, 160.0) * kDegToRad;
+  s.controller.type = "output_feedback";
+  s.controller.gains.L = 800.0;
+  set_default_checks(&s);
+  return s;
+}
+
+std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
+  const ControllerSpec& c = s.controller;
+  std::unique_ptr<controller::Controller> base;
+  if (c.type == "output_feedback") {
+    controller::OutputFeedbackGains gains = c.gains;
+    if (c.velocity_bound) gains = controller::design_gains(s.robot, gains, {}, c.velocity_bound).gains;
+    controller::OutputFeedbackOptions o;
+    o.law = c.law;
+    o.observer_input = c.observer_input;
+    o.torque_limit = c.torque_limit;
+    base = std::make_unique<controller::OutputFeedback>(s.robot, s.target, gains, o);
+  } else if (c.type == "pd_gravity") {
+    base = std::make_unique<controller::PdGravity>(s.robot, s.target, c.pd);
+  } else if (c.type == "pd_filtered") {
+    base = std::make_unique<controller::PdFiltered>(s.robot, s.target, c.pd, c.filter_tau);
+  } else if (c.type == "constant") {
+    base = std::make_unique<controller::ConstantTorque>(c.torque);
+  } else if (c.type == "none") {
+    base = std::make_unique<controller::NoTorque>();
+  } else {
+    throw std::invalid_argument("unknown controller type '" + c.type + "'");
+  }
+  if (c.torque_limit) base = std::make_unique<controller::SaturatedController>(std::move(base), *c.torque_limit);
+  if (c.period) {
+    controller::SamplingOptions so;
+    so.period = *c.period;
+    so.noise_std = c.noise_std;
+    so.seed = c.seed;
+    base = std::make_unique<controller::SampledController>(std::move(base), so);
+  }
+  return base;
+}
+
+}  // namespace fivebar::validation

@@ -1,0 +1,104 @@
+#pragma once
+/// A validation scenario: the robot, the start and the set point, the
+/// controller, the simulation settings of both plants and the checks.
+/// Read from YAML by parse_scenario_file (schema: docs/scenarios.md).
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "controller/baselines.hpp"
+#include "controller/controller.hpp"
+#include "controller/output_feedback.hpp"
+#include "controller/sampled.hpp"
+#include "dae/options.hpp"
+#include "model/parameters.hpp"
+#include "model/types.hpp"
+#include "ode/options.hpp"
+
+namespace fivebar::validation {
+
+/// Most output rows a run may write (per plant); more is refused at parse time.
+inline constexpr double kMaxOutputRows = 1e7;
+
+/// A scenario that cannot be used. what() is one line:
+/// "<file>:<line>:<column>: <key path>: <what is wrong>" (line and column
+/// where the YAML has them).
+class ScenarioError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// The controller section.
+struct ControllerSpec {
+  /// output_feedback | pd_gravity | pd_filtered | constant | none
+  std::string type = "output_feedback";
+  /// output_feedback: L, a, b, c1
+  controller::OutputFeedbackGains gains;
+  /// output_feedback: k_v [rad/s], when given c1 = 6 ||P|| k_v k_phi (Remark 1)
+  std::optional<double> velocity_bound;
+  /// output_feedback: the observer's v under saturation
+  controller::ObserverInput observer_input = controller::ObserverInput::commanded;
+  /// output_feedback: first_line (default) or printed_second_line (the erratum)
+  controller::ControlLaw law = controller::ControlLaw::first_line;
+  /// pd_gravity, pd_filtered: Kp, Kd per joint
+  controller::PdGravityGains pd;
+  /// pd_filtered: filter time constant [s]
+  double filter_tau = 0.01;
+  /// constant: torque [N m]
+  Vec2 torque = Vec2::Zero();
+  /// any: |u_i| <= torque_limit_i [N m]
+  std::optional<Vec2> torque_limit;
+  /// any: sampled-data period, zero-order hold [s]
+  std::optional<double> period;
+  /// sampled: measurement noise standard deviation [rad] and seed
+  double noise_std = 0.0;
+  unsigned seed = 1;
+};
+
+/// Thresholds of the verdict (docs/scenarios.md for the defaults).
+struct Checks {
+  /// max |phi| of the DAE run [m]; default 10 x dae rtol
+  double max_constraint_drift = 0.0;
+  /// max |Phi_q dq'| of the DAE run [m/s]; default 1000 x dae rtol
+  double max_velocity_drift = 0.0;
+  /// max |q'_DAE - q'_ODE| [rad]; default 1000 x the larger rtol
+  double max_model_disagreement = 0.0;
+  /// max |E - E0 - W| relative to max(1 J, max |E - E0|, max |W|); default 1e4 x rtol
+  double max_energy_balance = 0.0;
+  /// |q - qd| below which a joint counts as settled [rad]; default 1e-3
+  double settle_tolerance = 1e-3;
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  /// the file it came from, or "built-in"
+  std::string source = "built-in";
+  model::Parameters robot;
+  /// q(0), dq(0) [rad, rad/s]
+  Vec2 q0 = Vec2::Zero();
+  Vec2 dq0 = Vec2::Zero();
+  /// set point qd [rad]
+  Vec2 target = Vec2::Zero();
+  ControllerSpec controller;
+  double t_end = 1.0;
+  double output_dt = 1e-3;
+  dae::DaeOptions dae;
+  ode::OdeOptions ode;
+  Checks checks;
+};
+
+/// Reads and validates a scenario file. Throws ScenarioError.
+Scenario parse_scenario_file(const std::string& path);
+/// The same from text; `source` names it in messages.
+Scenario parse_scenario_text(const std::string& text, const std::string& source);
+
+/// The paper's Fig. 3 run (q^i -> q^f, L = 800), the default of `fivebar validate`.
+Scenario builtin_paper_fig3();
+
+/// The scenario's controller, ready for a plant (saturated and, if sampled,
+/// wrapped in a SampledController). Throws std::invalid_argument.
+std::unique_ptr<controller::Controller> make_controller(const Scenario& s);
+
+}  // namespace fivebar::validation
