@@ -167,7 +167,7 @@ SampledController sampled(double L, double period) {
 }
 
 TEST_P(BothPlants, SampledAtOneKilohertzTheL20MoveConverges) {
-  const LoopRun r = fivebar::testing::run_sampled_loop(GetParam(), sampled(20.0, 1e-3), paper_initial(), 1.0);
+  const LoopRun r = fivebar::testing::run_loop(GetParam(), sampled(20.0, 1e-3), paper_initial(), 1.0);
   const double t_settle = settling_time(r, paper_final(), 1e-4);
   std::printf("%s sampled Ts = 1 ms: settles at %.3f s\n", r.plant.c_str(), t_settle);
   ASSERT_EQ(r.status, plant::Status::ok);
@@ -176,7 +176,7 @@ TEST_P(BothPlants, SampledAtOneKilohertzTheL20MoveConverges) {
 }
 
 TEST_P(BothPlants, SampledTooSlowlyTheMoveFailsWithoutCrashing) {
-  const LoopRun r = fivebar::testing::run_sampled_loop(GetParam(), sampled(20.0, 5e-3), paper_initial(), 1.0);
+  const LoopRun r = fivebar::testing::run_loop(GetParam(), sampled(20.0, 5e-3), paper_initial(), 1.0);
   std::printf("%s sampled Ts = 5 ms: status %s at t = %.4f s\n", r.plant.c_str(),
               r.status == plant::Status::singular ? "singular" : "ok", r.samples.back().t);
   EXPECT_LT(settling_time(r, paper_final(), 1e-4), 0.0);
@@ -197,7 +197,7 @@ TEST(PdFiltered, NoiseRippleGrowsAsTheFilterTimeConstantShrinks) {
     s.noise_std = 1e-4;
     s.seed = 42;
     const SampledController c(std::make_unique<PdFiltered>(model::Parameters{}, paper_final(), PdGravityGains{}, tau), s);
-    const LoopRun r = fivebar::testing::run_sampled_loop(PlantKind::ode, c, paper_initial(), 2.0);
+    const LoopRun r = fivebar::testing::run_loop(PlantKind::ode, c, paper_initial(), 2.0);
     ASSERT_EQ(r.status, plant::Status::ok);
     double sum = 0, sum_sq = 0;
     int n = 0;
