@@ -11,12 +11,20 @@ option(FIVEBAR_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(FIVEBAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIVEBAR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FIVEBAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(FIVEBAR_FUZZ "Build only the scenario-parser fuzz target (clang, libFuzzer)" OFF)
 
 include(cmake/warnings.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+
+if(FIVEBAR_FUZZ)
+  add_subdirectory(model)
+  add_subdirectory(controller)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(model)
 add_subdirectory(controller)

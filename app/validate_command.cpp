@@ -66,6 +66,8 @@ void print_result(const validation::Result& r, const std::filesystem::path& dir)
             << m.energy_balance_residual_ode << " J\n"
             << "  settling time               DAE " << settle(m.settling_time_dae) << ", ODE " << settle(m.settling_time_ode)
             << "\n"
+            << "  replay (DAE torques, ODE)   "
+            << (m.replay_disagreement_q ? std::to_string(*m.replay_disagreement_q) + " rad" : std::string("not run")) << "\n"
             << "  peak torque, peak velocity  " << m.peak_torque << " N m, " << m.peak_velocity << " rad/s\n"
             << "  min singularity margin      " << m.min_singularity_margin << "\n";
   if (m.velocity_bound) {

@@ -103,6 +103,9 @@ json make_summary(const Result& r) {
                      {"assumption1_holds", *m.assumption1_holds},
                      {"max_v2_increase", *m.max_v2_increase}};
   }
+  if (m.replay_disagreement_q) {
+    mj["replay"] = {{"disagreement_q", *m.replay_disagreement_q}, {"status", m.replay_status}};
+  }
   j["metrics"] = mj;
   j["solver"] = {{"dae", stats_json(r.dae, true)}, {"ode", stats_json(r.ode, false)}};
   return j;

@@ -126,6 +126,30 @@ class PlantLoop {
   bool stopped_ = false;
 };
 
+/// The DAE run's torque history as an open-loop input: linear between the
+/// output samples, or held (zero-order) for a sampled controller.
+class TorqueReplay final : public controller::Controller {
+ public:
+  TorqueReplay(const std::vector<Row>* rows, bool hold) : rows_(rows), hold_(hold) {}
+  std::string name() const override { return "replay"; }
+  Vec2 torque(double t, std::span<const double> /*xi*/, const controller::Measurement& /*y*/) const override {
+    const std::vector<Row>& r = *rows_;
+    auto it = std::upper_bound(r.begin(), r.end(), t, [](double x, const Row& row) { return x < row.t; });
+    if (it == r.begin()) return r.front().u;
+    if (it == r.end()) return r.back().u;
+    const Row& b = *it;
+    const Row& a = *(it - 1);
+    if (hold_) return a.u;
+    const double w = (t - a.t) / (b.t - a.t);
+    return (1.0 - w) * a.u + w * b.u;
+  }
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<TorqueReplay>(*this); }
+
+ private:
+  const std::vector<Row>* rows_;
+  bool hold_;
+};
+
 double wrapped(double a) { return std::abs(std::remainder(a, 2.0 * M_PI)); }
 
 std::optional<double> settling_time(const std::vector<Row>& rows, const Vec2& qd, double tol, bool complete) {
@@ -229,6 +253,26 @@ std::vector<std::string> state_names_of(const controller::Controller& c) {
   return names;
 }
 
+/// The replay comparison: the ODE plant driven open loop by the DAE's torques,
+/// over the span the DAE covered.
+void replay(const Scenario& s, const RunOptions& options, Result* r) {
+  Scenario open_loop = s;
+  open_loop.t_end = r->dae.rows.back().t;
+  RunOptions o;
+  o.plants = Plants::ode_only;
+  o.ode_robot = options.ode_robot;
+  o.replay = false;
+  const TorqueReplay input(&r->dae.rows, s.controller.period.has_value());
+  const Result rr = run_scenario(open_loop, input, o);
+  double gap = 0.0;
+  const std::size_t n = std::min(rr.ode.rows.size(), r->dae.rows.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int i = 0; i < 4; ++i) gap = std::max(gap, wrapped(rr.ode.rows[k].q(i) - r->dae.rows[k].q(i)));
+  }
+  r->metrics.replay_disagreement_q = gap;
+  r->metrics.replay_status = rr.ode.status;
+}
+
 }  // namespace
 
 Result run_scenario(const Scenario& s, const RunOptions& options) {
@@ -275,6 +319,7 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   auto done = [](const PlantRun& p) { return p.status == "complete" || p.status == "not_run"; };
   r.complete = done(r.dae) && done(r.ode);
   r.metrics = compute_metrics(s, r.dae, r.ode, r.complete);
+  if (plants == Plants::both && options.replay && r.dae.rows.size() > 1) replay(s, options, &r);
   judge(&r, plants);
   return r;
 }

@@ -59,6 +59,11 @@ struct Metrics {
   std::optional<double> velocity_bound;        ///< k_v implied by c1 (or given) [rad/s]
   std::optional<bool> assumption1_holds;       ///< peak_velocity <= velocity_bound
   std::optional<double> max_v2_increase;       ///< largest relative increase of V2 between samples (DAE)
+  /// replay: the DAE run's torques applied open loop to the ODE plant,
+  /// max |q'_DAE - q'_replay| [rad]; small while the closed-loop
+  /// disagreement is large means closed-loop sensitivity, not a model error
+  std::optional<double> replay_disagreement_q;
+  std::string replay_status;                   ///< how the replay run ended (empty if not run)
 };
 
 /// A finished (or aborted) run.
@@ -86,6 +91,8 @@ struct RunOptions {
   /// a different robot for the ODE plant only: a deliberately wrong model,
   /// to show that the disagreement check catches it (tests)
   std::optional<model::Parameters> ode_robot;
+  /// run the replay comparison (both plants only)
+  bool replay = true;
 };
 
 /// Runs the scenario with its own controller (make_controller).

@@ -54,7 +54,8 @@ class Reader {
   void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
     for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) fail(kv.first, path, "keys must be plain names");
+      const std::string key = kv.first.Scalar();
       if (allowed.count(key)) continue;
       std::string best;
       std::size_t best_d = std::numeric_limits<std::size_t>::max();
@@ -337,7 +338,14 @@ Scenario parse_scenario_text(const std::string& text, const std::string& source)
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": not valid YAML: " << e.msg;
     throw ScenarioError(os.str());
   }
-  return parse(root, source);
+  try {
+    return parse(root, source);
+  } catch (const YAML::Exception& e) {
+    // a structure the reader did not expect, caught by yaml-cpp itself
+    std::ostringstream os;
+    os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": unexpected YAML structure: " << e.msg;
+    throw ScenarioError(os.str());
+  }
 }
 
 Scenario parse_scenario_file(const std::string& path) {

@@ -115,3 +115,43 @@ TEST(Output, WritesTheThreeFilesAndRefusesToOverwrite) {
 
 }  // namespace
 }  // namespace fivebar::validation
+
+#include "validation/testing/matchers.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+using testing::ConstraintDriftBelow;
+using testing::ModelsAgreeWithin;
+using testing::Passes;
+using testing::SettlesWithin;
+
+TEST(Matchers, ReadTheResultAndExplainAMismatch) {
+  const Result r = run_scenario(shipped("pd-gravity.yaml"));
+  EXPECT_THAT(r, Passes());
+  EXPECT_THAT(r, ModelsAgreeWithin(1e-6));
+  EXPECT_THAT(r, ConstraintDriftBelow(1e-7));
+  EXPECT_THAT(r, SettlesWithin(2.0));
+  EXPECT_THAT(r, ::testing::Not(ModelsAgreeWithin(1e-12)));
+  EXPECT_THAT(r, ::testing::Not(SettlesWithin(0.1)));
+  const std::string why = ::testing::DescribeMatcher<Result>(ModelsAgreeWithin(1e-12));
+  EXPECT_THAT(why, ::testing::HasSubstr("agree within"));
+  ::testing::StringMatchResultListener listener;
+  EXPECT_FALSE(::testing::ExplainMatchResult(ModelsAgreeWithin(1e-12), r, &listener));
+  EXPECT_THAT(listener.str(), ::testing::HasSubstr("max_model_disagreement_q = "));
+}
+
+TEST(Runner, ReplayOfASampledRunIsExactUpToTheIntegrator) {
+  // Sampled at the output period, the DAE's torque history is exact
+  // (zero-order hold), so the open-loop replay differs from the DAE run only
+  // by integration error amplified by the open-loop mechanism.
+  const Result r = run_scenario(shipped("sampled-1khz.yaml"));
+  ASSERT_TRUE(r.metrics.replay_disagreement_q.has_value());
+  std::printf("replay disagreement, sampled 1 kHz: %.2e rad (closed loop %.2e rad)\n", *r.metrics.replay_disagreement_q,
+              r.metrics.max_model_disagreement_q);
+  EXPECT_EQ(r.metrics.replay_status, "complete");
+  EXPECT_LT(*r.metrics.replay_disagreement_q, 1e-3);
+}
+
+}  // namespace
+}  // namespace fivebar::validation

@@ -127,6 +127,9 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 0.46, com: 0.9, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}]}"),
                   "links[0].com = 0.9: must be within [0, length]"},
         Rejection{with("controller: {type: none}", "checks: {max_model_disagreement: 0}"), "checks.max_model_disagreement: must be > 0"},
+        // found by the fuzz target: a flow mapping whose key is a sequence
+        Rejection{"name: t\ninitial: {q_deg, [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "keys must be plain names"},
         Rejection{"name: a/b\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
                   "name: must be a non-empty file name"}));
 
