@@ -1,23 +1,16 @@
 #include "controller/output_feedback.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
 
 #include "controller/saturation.hpp"
+#include "model/errors.hpp"
 #include "model/reduced_dynamics.hpp"
 
 namespace fivebar::controller {
 namespace {
-
-void require(bool ok, const char* field, double value, const char* condition) {
-  if (ok) return;
-  std::ostringstream os;
-  os << "OutputFeedbackGains::" << field << " = " << value << ": must be " << condition;
-  throw std::invalid_argument(os.str());
-}
 
 Vec2 head(std::span<const double> xi) { return {xi[0], xi[1]}; }
 Vec2 tail(std::span<const double> xi) { return {xi[2], xi[3]}; }
@@ -25,10 +18,10 @@ Vec2 tail(std::span<const double> xi) { return {xi[2], xi[3]}; }
 }  // namespace
 
 void OutputFeedbackGains::validate() const {
-  require(std::isfinite(L) && L > 1.0, "L", L, "finite and > 1 (the proof's L > 1)");
-  require(std::isfinite(a) && a > 0.0, "a", a, "finite and > 0");
-  require(std::isfinite(b) && b > 0.0, "b", b, "finite and > 0");
-  require(std::isfinite(c1) && c1 > 0.0, "c1", c1, "finite and > 0");
+  require_field("OutputFeedbackGains", std::isfinite(L) && L > 1.0, "L", L, "finite and > 1 (the proof's L > 1)");
+  require_field("OutputFeedbackGains", std::isfinite(a) && a > 0.0, "a", a, "finite and > 0");
+  require_field("OutputFeedbackGains", std::isfinite(b) && b > 0.0, "b", b, "finite and > 0");
+  require_field("OutputFeedbackGains", std::isfinite(c1) && c1 > 0.0, "c1", c1, "finite and > 0");
 }
 
 OutputFeedback::OutputFeedback(const model::Parameters& p, const Vec2& qd, const OutputFeedbackGains& gains,

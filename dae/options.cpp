@@ -1,21 +1,11 @@
 #include "dae/options.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "model/errors.hpp"
+
 namespace fivebar::dae {
-namespace {
-
-template <typename T>
-void require(bool ok, const char* field, T value, const char* condition) {
-  if (ok) return;
-  std::ostringstream os;
-  os << "DaeOptions::" << field << " = " << value << ": must be " << condition;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
 
 std::string to_string(Formulation f) {
   switch (f) {
@@ -34,17 +24,17 @@ Formulation parse_formulation(const std::string& name) {
 }
 
 void DaeOptions::validate() const {
-  require(std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
-  require(std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
-  require(std::isfinite(algebraic_atol) && algebraic_atol > 0.0, "algebraic_atol", algebraic_atol, "finite and > 0");
-  require(std::isfinite(baumgarte_alpha) && baumgarte_alpha >= 0.0, "baumgarte_alpha", baumgarte_alpha,
+  require_field("DaeOptions", std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
+  require_field("DaeOptions", std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
+  require_field("DaeOptions", std::isfinite(algebraic_atol) && algebraic_atol > 0.0, "algebraic_atol", algebraic_atol, "finite and > 0");
+  require_field("DaeOptions", std::isfinite(baumgarte_alpha) && baumgarte_alpha >= 0.0, "baumgarte_alpha", baumgarte_alpha,
           "finite and >= 0");
-  require(std::isfinite(baumgarte_beta) && baumgarte_beta >= 0.0, "baumgarte_beta", baumgarte_beta,
+  require_field("DaeOptions", std::isfinite(baumgarte_beta) && baumgarte_beta >= 0.0, "baumgarte_beta", baumgarte_beta,
           "finite and >= 0");
-  require(formulation == Formulation::index1 || (baumgarte_alpha == 0.0 && baumgarte_beta == 0.0),
+  require_field("DaeOptions", formulation == Formulation::index1 || (baumgarte_alpha == 0.0 && baumgarte_beta == 0.0),
           "baumgarte_alpha", baumgarte_alpha, "0 unless formulation is index1 (Baumgarte terms apply to index1 only)");
-  require(std::isfinite(initial_step) && initial_step >= 0.0, "initial_step", initial_step, "finite and >= 0 (0: automatic)");
-  require(max_steps > 0, "max_steps", max_steps, "> 0");
+  require_field("DaeOptions", std::isfinite(initial_step) && initial_step >= 0.0, "initial_step", initial_step, "finite and >= 0 (0: automatic)");
+  require_field("DaeOptions", max_steps > 0, "max_steps", max_steps, "> 0");
 }
 
 }  // namespace fivebar::dae

@@ -5,6 +5,7 @@
 /// std::invalid_argument for bad input, and the typed runtime errors below for
 /// configurations the mechanism cannot take.
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,17 @@ class InvariantError : public std::logic_error {
 
 [[noreturn]] void throw_invariant_error(const char* condition, const char* file, int line,
                                         const std::string& message);
+
+/// Bad-input check of one field of a parameter or options struct: throws
+/// std::invalid_argument("<owner>::<field> = <value>: must be <condition>")
+/// unless ok. Every validate() of the project reports through it.
+template <typename T>
+void require_field(const char* owner, bool ok, const std::string& field, const T& value, const char* condition) {
+  if (ok) return;
+  std::ostringstream os;
+  os << owner << "::" << field << " = " << value << ": must be " << condition;
+  throw std::invalid_argument(os.str());
+}
 
 }  // namespace fivebar
 

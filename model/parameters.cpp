@@ -1,22 +1,15 @@
 #include "model/parameters.hpp"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
 #include <string>
+
+#include "model/errors.hpp"
 
 namespace fivebar::model {
 namespace {
 
-void require(bool ok, const std::string& field, double value, const char* condition) {
-  if (ok) return;
-  std::ostringstream os;
-  os << "Parameters::" << field << " = " << value << ": must be " << condition;
-  throw std::invalid_argument(os.str());
-}
-
 void require_positive(const std::string& field, double value) {
-  require(std::isfinite(value) && value > 0.0, field, value, "finite and > 0");
+  require_field("Parameters", std::isfinite(value) && value > 0.0, field, value, "finite and > 0");
 }
 
 }  // namespace
@@ -28,12 +21,12 @@ void Parameters::validate() const {
     require_positive(prefix + "mass", link.mass);
     require_positive(prefix + "length", link.length);
     require_positive(prefix + "inertia", link.inertia);
-    require(std::isfinite(link.com) && link.com >= 0.0 && link.com <= link.length,
+    require_field("Parameters", std::isfinite(link.com) && link.com >= 0.0 && link.com <= link.length,
             prefix + "com", link.com, "within [0, length] of the same link");
   }
   require_positive("base_distance", base_distance);
-  require(std::isfinite(gravity) && gravity >= 0.0, "gravity", gravity, "finite and >= 0");
-  require(std::isfinite(singularity_threshold) && singularity_threshold > 0.0 &&
+  require_field("Parameters", std::isfinite(gravity) && gravity >= 0.0, "gravity", gravity, "finite and >= 0");
+  require_field("Parameters", std::isfinite(singularity_threshold) && singularity_threshold > 0.0 &&
               singularity_threshold < 1.0,
           "singularity_threshold", singularity_threshold, "in (0, 1)");
 }

@@ -1,21 +1,11 @@
 #include "ode/options.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "model/errors.hpp"
+
 namespace fivebar::ode {
-namespace {
-
-template <typename T>
-void require(bool ok, const char* field, T value, const char* condition) {
-  if (ok) return;
-  std::ostringstream os;
-  os << "OdeOptions::" << field << " = " << value << ": must be " << condition;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
 
 std::string to_string(Stepper s) {
   switch (s) {
@@ -32,10 +22,10 @@ Stepper parse_stepper(const std::string& name) {
 }
 
 void OdeOptions::validate() const {
-  require(std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
-  require(std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
-  require(std::isfinite(initial_dt) && initial_dt > 0.0, "initial_dt", initial_dt, "finite and > 0");
-  require(max_steps > 0, "max_steps", max_steps, "> 0");
+  require_field("OdeOptions", std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
+  require_field("OdeOptions", std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
+  require_field("OdeOptions", std::isfinite(initial_dt) && initial_dt > 0.0, "initial_dt", initial_dt, "finite and > 0");
+  require_field("OdeOptions", max_steps > 0, "max_steps", max_steps, "> 0");
 }
 
 }  // namespace fivebar::ode

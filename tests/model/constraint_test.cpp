@@ -7,10 +7,12 @@
 
 #include "model/kinematics.hpp"
 #include "support/eigen_compare.hpp"
+#include "support/finite_difference.hpp"
 
 namespace fivebar::model {
 namespace {
 
+using fivebar::testing::central_jacobian;
 using fivebar::testing::matrices_near;
 
 struct State {
@@ -41,13 +43,7 @@ constexpr double kTol = 1e-9;
 TEST(Constraint, JacobianMatchesFiniteDifferences) {
   const Parameters p;
   for (const State& s : states(100)) {
-    Mat24 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = s.q, qm = s.q;
-      qp(i) += kH;
-      qm(i) -= kH;
-      fd.col(i) = (calc_constraint(p, qp) - calc_constraint(p, qm)) / (2.0 * kH);
-    }
+    const Mat24 fd = central_jacobian<2, 4>([&](const Vec4& q) { return calc_constraint(p, q); }, s.q, kH);
     EXPECT_TRUE(matrices_near(calc_constraint_jacobian(p, s.q), fd, kTol));
   }
 }
@@ -87,13 +83,8 @@ TEST(Constraint, WeightedHessianMatchesFiniteDifferencesOfJacobian) {
   const Parameters p;
   const Vec2 w(0.7, -1.3);
   for (const State& s : states(100)) {
-    Mat4 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = s.q, qm = s.q;
-      qp(i) += kH;
-      qm(i) -= kH;
-      fd.col(i) = (calc_constraint_jacobian(p, qp).transpose() * w - calc_constraint_jacobian(p, qm).transpose() * w) / (2.0 * kH);
-    }
+    const Mat4 fd = central_jacobian<4, 4>(
+        [&](const Vec4& q) { return Vec4(calc_constraint_jacobian(p, q).transpose() * w); }, s.q, kH);
     EXPECT_TRUE(matrices_near(calc_constraint_hessian(p, calc_joint_trig(s.q), w), fd, 2.0 * kTol));
   }
 }
@@ -102,13 +93,8 @@ TEST(Constraint, VelocityConstraintJacobianIsJacobianRate) {
   // d/dq' (Phi_q v) at fixed v, by finite differences, equals Phi_q_dot along v.
   const Parameters p;
   for (const State& s : states(100)) {
-    Mat24 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = s.q, qm = s.q;
-      qp(i) += kH;
-      qm(i) -= kH;
-      fd.col(i) = (calc_constraint_jacobian(p, qp) * s.dq - calc_constraint_jacobian(p, qm) * s.dq) / (2.0 * kH);
-    }
+    const Mat24 fd =
+        central_jacobian<2, 4>([&](const Vec4& q) { return Vec2(calc_constraint_jacobian(p, q) * s.dq); }, s.q, kH);
     EXPECT_TRUE(matrices_near(calc_constraint_jacobian_dot(p, calc_joint_trig(s.q), s.dq), fd, 9.0 * kTol));
   }
 }
@@ -116,13 +102,7 @@ TEST(Constraint, VelocityConstraintJacobianIsJacobianRate) {
 TEST(Constraint, BiasPositionJacobianMatchesFiniteDifferences) {
   const Parameters p;
   for (const State& s : states(100)) {
-    Mat24 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = s.q, qm = s.q;
-      qp(i) += kH;
-      qm(i) -= kH;
-      fd.col(i) = (calc_constraint_bias(p, qp, s.dq) - calc_constraint_bias(p, qm, s.dq)) / (2.0 * kH);
-    }
+    const Mat24 fd = central_jacobian<2, 4>([&](const Vec4& q) { return calc_constraint_bias(p, q, s.dq); }, s.q, kH);
     // gamma up to ~4 * 0.46 * 36 ~ 70 m/s^2: scale the tolerance by 70.
     EXPECT_TRUE(matrices_near(calc_constraint_bias_jacobian_q(p, calc_joint_trig(s.q), s.dq), fd, 70.0 * kTol));
   }

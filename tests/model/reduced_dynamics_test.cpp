@@ -11,6 +11,7 @@
 #include "model/serial_dynamics.hpp"
 #include "support/configurations.hpp"
 #include "support/eigen_compare.hpp"
+#include "support/finite_difference.hpp"
 
 namespace fivebar::model {
 namespace {
@@ -94,14 +95,9 @@ TEST(ReducedDynamics, CoriolisMatrixTimesVelocityIsTheCoriolisTorque) {
 TEST(ReducedDynamics, GravityIsGradientOfPotentialAlongTheChain) {
   const Parameters p;
   for (const Sample& s : sample_states(100)) {
-    Vec2 grad;
-    for (int i = 0; i < 2; ++i) {
-      Vec2 qp = s.q, qm = s.q;
-      qp(i) += kH;
-      qm(i) -= kH;
-      grad(i) = (chain_potential(p, qp) - chain_potential(p, qm)) / (2.0 * kH);
-    }
-    EXPECT_TRUE(matrices_near(calc_reduced_gravity(p, s.q), grad, kFdTol));
+    const Eigen::Matrix<double, 1, 2> grad = fivebar::testing::central_jacobian<1, 2>(
+        [&](const Vec2& q) { return Eigen::Matrix<double, 1, 1>(chain_potential(p, q)); }, s.q, kH);
+    EXPECT_TRUE(matrices_near(calc_reduced_gravity(p, s.q), grad.transpose(), kFdTol));
   }
 }
 

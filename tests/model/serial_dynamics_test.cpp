@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 
 #include "support/eigen_compare.hpp"
+#include "support/finite_difference.hpp"
 
 namespace fivebar::model {
 namespace {
 
+using fivebar::testing::central_jacobian;
 using fivebar::testing::matrices_near;
 
 struct SerialState {
@@ -143,14 +145,9 @@ TEST(SerialDynamics, GravityIsGradientOfPotential) {
   // V ~ 2 J; central differences at h = 1e-5: truncation ~ h^2 |V'''| / 6 ~
   // 3e-11, round-off ~ eps |V| / h ~ 4e-11, so 1e-9.
   for (const SerialState& s : serial_states(100)) {
-    Vec4 grad;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = s.q, qm = s.q;
-      qp(i) += kFdStep;
-      qm(i) -= kFdStep;
-      grad(i) = (calc_potential_energy(p, qp) - calc_potential_energy(p, qm)) / (2.0 * kFdStep);
-    }
-    EXPECT_TRUE(matrices_near(calc_serial_gravity(p, s.q), grad, kFdTol));
+    const Eigen::Matrix<double, 1, 4> grad = central_jacobian<1, 4>(
+        [&](const Vec4& q) { return Eigen::Matrix<double, 1, 1>(calc_potential_energy(p, q)); }, s.q, kFdStep);
+    EXPECT_TRUE(matrices_near(calc_serial_gravity(p, s.q), grad.transpose(), kFdTol));
   }
 }
 
@@ -166,13 +163,7 @@ TEST(SerialDynamics, PositionJacobianMatchesFiniteDifferences) {
     const Vec4& q = states[n].q;
     const Vec4& v = states[n].dq;
     const Vec4 a = 10.0 * states[n + 1].dq;  // accelerations up to 30 rad/s^2
-    Mat4 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 qp = q, qm = q;
-      qp(i) += kFdStep;
-      qm(i) -= kFdStep;
-      fd.col(i) = (serial_dynamics(p, qp, v, a) - serial_dynamics(p, qm, v, a)) / (2.0 * kFdStep);
-    }
+    const Mat4 fd = central_jacobian<4, 4>([&](const Vec4& x) { return serial_dynamics(p, x, v, a); }, q, kFdStep);
     // terms up to ~10 N m: scale the FD tolerance by 10.
     EXPECT_TRUE(matrices_near(calc_serial_dynamics_jacobian_q(p, calc_joint_trig(q), v, a), fd, 10.0 * kFdTol));
   }
@@ -181,13 +172,8 @@ TEST(SerialDynamics, PositionJacobianMatchesFiniteDifferences) {
 TEST(SerialDynamics, VelocityJacobianOfCoriolisTorqueMatchesFiniteDifferences) {
   const Parameters p;
   for (const SerialState& s : serial_states(60)) {
-    Mat4 fd;
-    for (int i = 0; i < 4; ++i) {
-      Vec4 vp = s.dq, vm = s.dq;
-      vp(i) += kFdStep;
-      vm(i) -= kFdStep;
-      fd.col(i) = (calc_serial_coriolis_torque(p, s.q, vp) - calc_serial_coriolis_torque(p, s.q, vm)) / (2.0 * kFdStep);
-    }
+    const Mat4 fd = central_jacobian<4, 4>([&](const Vec4& v) { return calc_serial_coriolis_torque(p, s.q, v); }, s.dq,
+                                           kFdStep);
     // quadratic in v: central differences are exact up to round-off.
     EXPECT_TRUE(matrices_near(calc_serial_coriolis_jacobian_v(p, calc_joint_trig(s.q), s.dq), fd, kFdTol));
   }

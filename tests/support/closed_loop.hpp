@@ -4,6 +4,8 @@
 /// owns the loop (continuous or sampled) and its 1 ms output grid.
 
 #include <optional>
+#include <ostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,6 +33,8 @@ struct LoopRun {
 enum class PlantKind { dae, ode };
 
 inline std::string to_string(PlantKind k) { return k == PlantKind::dae ? "dae" : "ode"; }
+/// Keeps ctest's test names readable.
+inline void PrintTo(PlantKind k, std::ostream* os) { *os << to_string(k); }
 
 /// The closed loop of controller c (continuous, or a SampledController) from
 /// q0 at rest for t_end seconds, on the DAE (ggl) or ODE (rosenbrock4) plant
