@@ -119,6 +119,7 @@ int main(int argc, char** argv) {
   fivebar::app::ValidateArgs run_args;
   std::string formulation, stepper;
   double rtol = 0.0;
+  std::vector<CLI::Option*> rtol_options;  // one per subcommand; any given counts
   CLI::App* validate = app.add_subcommand(
       "validate", "Run a scenario on both plants side by side and judge it (default: the paper's Fig. 3 run)");
   CLI::App* simulate = app.add_subcommand("simulate", "Run a scenario on one plant only");
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
     sub->add_flag("--force", run_args.force, "overwrite the outputs of an earlier run");
     sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3");
     sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5");
-    sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)");
+    rtol_options.push_back(sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)"));
   }
   simulate->add_option("--model", run_args.model, "which plant: dae or ode")
       ->required()
@@ -150,7 +151,9 @@ int main(int argc, char** argv) {
     if (gains->parsed()) return run_gains(gains_args);
     if (!formulation.empty()) run_args.formulation = formulation;
     if (!stepper.empty()) run_args.stepper = stepper;
-    if (rtol != 0.0) run_args.rtol = rtol;
+    for (const CLI::Option* o : rtol_options) {
+      if (o->count() > 0) run_args.rtol = rtol;
+    }
     if (validate->parsed()) return fivebar::app::run_validate(run_args);
     if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
   } catch (const std::invalid_argument& e) {  // includes ScenarioError and OutputExistsError

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -36,14 +37,17 @@ std::filesystem::path out_dir(const ValidateArgs& args, const validation::Scenar
 }
 
 /// A progress line on stderr, only when stderr is a terminal and the run
-/// has taken longer than a second so far.
+/// has taken longer than a second so far (FIVEBAR_PROGRESS_AFTER_S, in
+/// seconds, changes that delay; the tests set it to 0).
 validation::Progress progress_line() {
   if (!isatty(STDERR_FILENO)) return {};
+  double delay = 1.0;
+  if (const char* env = std::getenv("FIVEBAR_PROGRESS_AFTER_S")) delay = std::atof(env);
   const auto start = std::chrono::steady_clock::now();
-  return [start, last = -1](double t, double t_end) mutable {
+  return [start, delay, last = -1](double t, double t_end) mutable {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const int percent = static_cast<int>(100.0 * t / t_end);
-    if (elapsed < 1.0 || percent == last) return;
+    if (elapsed < delay || percent == last) return;
     last = percent;
     std::fprintf(stderr, "\rfivebar: t = %.3f / %.3f s (%d %%)%s", t, t_end, percent, t >= t_end ? "\n" : "");
   };

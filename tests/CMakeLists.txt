@@ -58,6 +58,7 @@ fivebar_cli_exits(validate_builtin 0 validate --out ${cli_runs}/builtin --force)
 fivebar_cli_exits(simulate_ode 0 simulate ${shipped}/free-fall.yaml --model ode --out ${cli_runs}/simulate --force)
 fivebar_cli_rejects(validate_missing_file "scenario" validate /nonexistent.yaml)
 fivebar_cli_rejects(validate_bad_rtol "--rtol must be in" validate ${shipped}/free-fall.yaml --rtol 2 --out ${cli_runs}/x --force)
+fivebar_cli_rejects(validate_zero_rtol "--rtol must be in" validate ${shipped}/free-fall.yaml --rtol 0 --out ${cli_runs}/z --force)
 fivebar_cli_rejects(validate_bad_formulation "unknown DAE formulation" validate ${shipped}/free-fall.yaml --formulation index2 --out ${cli_runs}/y --force)
 fivebar_cli_rejects(simulate_needs_model "model" simulate ${shipped}/free-fall.yaml)
 fivebar_cli_rejects(gains_rejects_non_compensator "gain design applies to output_feedback only" gains ${shipped}/pd-gravity.yaml)
@@ -65,3 +66,11 @@ fivebar_cli_exits(gains_from_scenario 0 gains ${shipped}/paper-fig3.yaml)
 # --force: a second run into the same directory is refused without it
 add_test(NAME cli.validate_refuses_overwrite
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice --force >/dev/null && ${expect_exit} 2 'already holds a run.*--force' -- $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice")
+# The progress line appears on a terminal (script(1) provides one) and not
+# in a pipe; FIVEBAR_PROGRESS_AFTER_S=0 shows it from the first output time.
+add_test(NAME cli.validate_progress_line_on_a_terminal
+  COMMAND env FIVEBAR_PROGRESS_AFTER_S=0 script -qec "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/progress --force" /dev/null)
+set_tests_properties(cli.validate_progress_line_on_a_terminal PROPERTIES PASS_REGULAR_EXPRESSION "fivebar: t = [0-9.]+ / 0.500 s")
+add_test(NAME cli.validate_no_progress_line_in_a_pipe
+  COMMAND sh -c "FIVEBAR_PROGRESS_AFTER_S=0 $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/progress-pipe --force 2>&1 | grep -c 'fivebar: t =' ; true")
+set_tests_properties(cli.validate_no_progress_line_in_a_pipe PROPERTIES PASS_REGULAR_EXPRESSION "^0\n")
