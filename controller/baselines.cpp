@@ -18,6 +18,12 @@ void require_nonnegative(const char* field, const Vec2& v) {
   }
 }
 
+/// u = -Kp (q - qd) - Kd v + g(q), with v the measured or estimated velocity.
+Vec2 pd_plus_gravity(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains, const Vec2& q,
+                     const Vec2& v) {
+  return -gains.kp.cwiseProduct(q - qd) - gains.kd.cwiseProduct(v) + model::calc_reduced_gravity(p, q);
+}
+
 }  // namespace
 
 Vec2 NoTorque::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& /*y*/) const {
@@ -45,8 +51,7 @@ PdGravity::PdGravity(const model::Parameters& p, const Vec2& qd, const PdGravity
 }
 
 Vec2 PdGravity::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& y) const {
-  const Vec2 pd = -gains_.kp.cwiseProduct(y.q - qd_) - gains_.kd.cwiseProduct(y.dq);
-  return pd + model::calc_reduced_gravity(params_, y.q);
+  return pd_plus_gravity(params_, qd_, gains_, y.q, y.dq);
 }
 
 PdFiltered::PdFiltered(const model::Parameters& p, const Vec2& qd, const PdGravityGains& gains, double tau)
@@ -71,8 +76,7 @@ void PdFiltered::derivative(double /*t*/, std::span<const double> xi, const Meas
 }
 
 Vec2 PdFiltered::torque(double /*t*/, std::span<const double> xi, const Measurement& y) const {
-  const Vec2 dq_est = (y.q - Vec2(xi[0], xi[1])) / tau_;
-  return -gains_.kp.cwiseProduct(y.q - qd_) - gains_.kd.cwiseProduct(dq_est) + model::calc_reduced_gravity(params_, y.q);
+  return pd_plus_gravity(params_, qd_, gains_, y.q, (y.q - Vec2(xi[0], xi[1])) / tau_);
 }
 
 }  // namespace fivebar::controller

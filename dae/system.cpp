@@ -61,8 +61,7 @@ Vec2 DaeSystem::torque(double t, const double* y) const {
 }
 
 double DaeSystem::singularity_margin(const double* y) const {
-  const model::JointTrig tr = model::calc_joint_trig(CMap4(y + layout_.q));
-  return std::abs(tr.s13 * tr.c24 - tr.c13 * tr.s24);
+  return model::calc_singularity_margin(model::calc_joint_trig(CMap4(y + layout_.q)));
 }
 
 void DaeSystem::residual(double t, const double* y, const double* yp, double* r) const {
@@ -109,7 +108,7 @@ void DaeSystem::residual(double t, const double* y, const double* yp, double* r)
   r[l.work] = yp[l.work] - u.dot(v.head<2>());
 }
 
-void DaeSystem::controller_sensitivities(double t, const double* y) const {
+Vec2 DaeSystem::controller_sensitivities(double t, const double* y) const {
   const Layout& l = layout_;
   const auto n = static_cast<std::size_t>(l.n_xi);
   std::copy(y + l.xi, y + l.xi + l.n_xi, xi_scratch_.begin());
@@ -136,6 +135,7 @@ void DaeSystem::controller_sensitivities(double t, const double* y) const {
     }
     *input = saved;
   }
+  return u0;
 }
 
 void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp, MatMap jac) const {
@@ -182,8 +182,7 @@ void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp,
   // controller and work rows
   for (int i = 0; i < l.n_xi; ++i) jac(l.xi + i, l.xi + i) = cj;
   jac(l.work, l.work) = cj;
-  controller_sensitivities(t, y);
-  const Vec2 u = torque(t, y);
+  const Vec2 u = controller_sensitivities(t, y);
   const Vec2 v_a = v.head<2>();
   for (int j = 0; j < input_count(l); ++j) {
     const int col = j < 2 ? l.q + j : j < 4 ? l.v + j - 2 : l.xi + j - 4;
@@ -199,7 +198,6 @@ void DaeSystem::consistent_initial_values(double t0, const Vec2& q, const Vec2& 
                                           double* yp) const {
   const Layout& l = layout_;
   std::fill(y, y + l.size, 0.0);
-  std::fill(yp, yp + l.size, 0.0);
   const Vec4 q_full = model::calc_sigma(params_, q);
   const Vec4 v = model::calc_rho(params_, q_full) * dq;  // throws near the singularity
   Eigen::Map<Vec4>(y + l.q) = q_full;

@@ -95,8 +95,8 @@ class DaeSystem {
 
  private:
   /// Forward-difference Jacobian of (u, f) with respect to the controller's
-  /// inputs z = (q'1, q'2, [v'1, v'2], xi).
-  void controller_sensitivities(double t, const double* y) const;
+  /// inputs z = (q'1, q'2, [v'1, v'2], xi); returns u at y.
+  Vec2 controller_sensitivities(double t, const double* y) const;
 
   model::Parameters params_;
   DaeOptions options_;

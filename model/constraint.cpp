@@ -16,6 +16,17 @@ struct Rates {
 };
 Rates rates(const Vec4& dq) { return {dq(0), dq(1), dq(0) + dq(2), dq(1) + dq(3)}; }
 
+/// a_i times the squared absolute rate of each link: the magnitudes of the
+/// centripetal terms in gamma and in its position Jacobian [m/s^2].
+struct Centripetal {
+  double k1, k2, k3, k4;
+};
+Centripetal centripetal(const Parameters& p, const Vec4& dq) {
+  const Lengths a = lengths(p);
+  const Rates w = rates(dq);
+  return {a.a1 * w.w1 * w.w1, a.a2 * w.w2 * w.w2, a.a3 * w.w13 * w.w13, a.a4 * w.w24 * w.w24};
+}
+
 }  // namespace
 
 Vec2 calc_constraint(const Parameters& p, const JointTrig& t) {
@@ -73,12 +84,7 @@ Mat4 calc_constraint_hessian(const Parameters& p, const JointTrig& t, const Vec2
 }
 
 Mat24 calc_constraint_bias_jacobian_q(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
-  const Lengths a = lengths(p);
-  const Rates w = rates(dq_full);
-  const double k1 = a.a1 * w.w1 * w.w1;
-  const double k2 = a.a2 * w.w2 * w.w2;
-  const double k3 = a.a3 * w.w13 * w.w13;
-  const double k4 = a.a4 * w.w24 * w.w24;
+  const auto [k1, k2, k3, k4] = centripetal(p, dq_full);
   Mat24 j;
   j << k1 * t.s1 + k3 * t.s13, -k2 * t.s2 - k4 * t.s24, k3 * t.s13, -k4 * t.s24,
       -k1 * t.c1 - k3 * t.c13, k2 * t.c2 + k4 * t.c24, -k3 * t.c13, k4 * t.c24;
@@ -86,12 +92,7 @@ Mat24 calc_constraint_bias_jacobian_q(const Parameters& p, const JointTrig& t, c
 }
 
 Vec2 calc_constraint_bias(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
-  const Lengths a = lengths(p);
-  const Rates w = rates(dq_full);
-  const double k1 = a.a1 * w.w1 * w.w1;
-  const double k2 = a.a2 * w.w2 * w.w2;
-  const double k3 = a.a3 * w.w13 * w.w13;
-  const double k4 = a.a4 * w.w24 * w.w24;
+  const auto [k1, k2, k3, k4] = centripetal(p, dq_full);
   return {-k1 * t.c1 - k3 * t.c13 + k2 * t.c2 + k4 * t.c24,
           -k1 * t.s1 - k3 * t.s13 + k2 * t.s2 + k4 * t.s24};
 }

@@ -101,6 +101,8 @@ Vec2 calc_effector_position(const Parameters& p, const Vec4& q_full, Arm arm) {
           p.links[1].length * std::sin(q_full(1)) + p.links[3].length * std::sin(t24)};
 }
 
+double calc_singularity_margin(const JointTrig& t) { return std::abs(t.s13 * t.c24 - t.c13 * t.s24); }
+
 double calc_singularity_margin(const Parameters& /*p*/, const Vec4& q_full) {
   return std::abs(std::sin(q_full(0) + q_full(2) - q_full(1) - q_full(3)));
 }
@@ -141,8 +143,7 @@ void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainS
   if (a.status != AssemblyStatus::ok) calc_sigma(p, q);  // throws the detailed AssemblyError
   state->q_full = a.q_full;
   state->trig = a.trig;
-  // margin = |sin((q1 + q3) - (q2 + q4))|, from the absolute angles' trig
-  state->margin = std::abs(a.trig.s13 * a.trig.c24 - a.trig.c13 * a.trig.s24);
+  state->margin = calc_singularity_margin(a.trig);
   if (state->margin < p.singularity_threshold) check_singularity(p, state->q_full);
   state->jacobian = calc_constraint_jacobian(p, state->trig);
   Mat2 phi_d_inv;

@@ -56,6 +56,9 @@ Vec2 calc_effector_position(const Parameters& p, const Vec4& q_full, Arm arm = A
 /// perpendicular.
 double calc_singularity_margin(const Parameters& p, const Vec4& q_full);
 
+/// The same margin from precomputed trigonometry: abs(s13 c24 - c13 s24).
+double calc_singularity_margin(const JointTrig& t);
+
 /// Throws SingularityError when calc_singularity_margin < p.singularity_threshold.
 void check_singularity(const Parameters& p, const Vec4& q_full);
 

@@ -98,7 +98,7 @@ void OdeSystem::chain_state(const double* x, model::ChainState* chain) const {
 double OdeSystem::singularity_margin(const double* x) const {
   const model::Assembly a = model::try_assemble(params_, CMap2(x + layout_.q));
   if (a.status != model::AssemblyStatus::ok) return 0.0;
-  return std::abs(a.trig.s13 * a.trig.c24 - a.trig.c13 * a.trig.s24);
+  return model::calc_singularity_margin(a.trig);
 }
 
 }  // namespace fivebar::ode

@@ -144,13 +144,14 @@ TEST(Matchers, ReadTheResultAndExplainAMismatch) {
 TEST(Runner, ReplayOfASampledRunIsExactUpToTheIntegrator) {
   // Sampled at the output period, the DAE's torque history is exact
   // (zero-order hold), so the open-loop replay differs from the DAE run only
-  // by integration error amplified by the open-loop mechanism.
+  // by integration error amplified by the open-loop mechanism: measured
+  // 3.6e-5 rad against 2.3e-7 closed loop; the bound leaves a factor ~3.
   const Result r = run_scenario(shipped("sampled-1khz.yaml"));
   ASSERT_TRUE(r.metrics.replay_disagreement_q.has_value());
   std::printf("replay disagreement, sampled 1 kHz: %.2e rad (closed loop %.2e rad)\n", *r.metrics.replay_disagreement_q,
               r.metrics.max_model_disagreement_q);
   EXPECT_EQ(r.metrics.replay_status, "complete");
-  EXPECT_LT(*r.metrics.replay_disagreement_q, 1e-3);
+  EXPECT_LT(*r.metrics.replay_disagreement_q, 1e-4);
 }
 
 }  // namespace
