@@ -32,6 +32,7 @@ add_subdirectory(plant)
 add_subdirectory(dae)
 add_subdirectory(ode)
 add_subdirectory(validation)
+add_subdirectory(report)
 add_subdirectory(app)
 
 if(FIVEBAR_BUILD_TESTS)

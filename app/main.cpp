@@ -19,6 +19,7 @@
 #include "controller/gain_design.hpp"
 #include "model/errors.hpp"
 #include "model/parameters.hpp"
+#include "report/run_files.hpp"
 #include "validation/output.hpp"
 #include "validation/scenario.hpp"
 
@@ -135,6 +136,10 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"dae", "ode"}));
 
+  std::string report_dir;
+  CLI::App* report = app.add_subcommand("report", "Write report.html for a finished run from its files");
+  report->add_option("dir", report_dir, "the run's directory (holds summary.json, dae.csv, ode.csv)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -156,6 +161,10 @@ int main(int argc, char** argv) {
     }
     if (validate->parsed()) return fivebar::app::run_validate(run_args);
     if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
+    if (report->parsed()) return fivebar::app::run_report(report_dir);
+  } catch (const fivebar::report::RunFilesError& e) {
+    std::cerr << "fivebar: " << e.what() << "\n";
+    return fivebar::app::kExitBadInput;
   } catch (const std::invalid_argument& e) {  // includes ScenarioError and OutputExistsError
     std::cerr << "fivebar: " << e.what() << "\n";
     return fivebar::app::kExitBadInput;

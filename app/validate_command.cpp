@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "app/exit_codes.hpp"
+#include "report/report.hpp"
 #include "validation/output.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
@@ -78,7 +79,7 @@ void print_result(const validation::Result& r, const std::filesystem::path& dir)
     std::cout << "  Assumption 1 (||dq|| <= " << *m.velocity_bound << " rad/s): "
               << (*m.assumption1_holds ? "holds" : "violated") << "; largest V2 increase " << *m.max_v2_increase << "\n";
   }
-  std::cout << "  outputs in " << dir.string() << "/ (summary.json, dae.csv, ode.csv)\n";
+  std::cout << "  outputs in " << dir.string() << "/ (summary.json, dae.csv, ode.csv, report.html)\n";
 }
 
 int exit_code(const validation::Result& r) {
@@ -100,6 +101,13 @@ int run_validate(const ValidateArgs& args) {
   const validation::Result r = validation::run_scenario(s, options);
   validation::write_outputs(r, dir, args.force);
   print_result(r, dir);
+  // the data files are complete at this point; a report that cannot be made
+  // is said, and does not change the verdict's exit code
+  try {
+    report::write_report(dir);
+  } catch (const std::exception& e) {
+    std::cerr << "fivebar: warning: report.html not written: " << e.what() << "\n";
+  }
   return exit_code(r);
 }
 
@@ -125,6 +133,12 @@ int run_simulate(const ValidateArgs& args) {
     std::cout << "  " << p.reason << "\n";
     return kExitAborted;
   }
+  return kExitOk;
+}
+
+int run_report(const std::string& dir) {
+  const std::filesystem::path page = report::write_report(dir);
+  std::cout << page.string() << "\n";
   return kExitOk;
 }
 

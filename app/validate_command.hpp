@@ -24,4 +24,8 @@ int run_validate(const ValidateArgs& args);
 /// Runs one plant (args.model) and writes <model>.csv and summary.json.
 int run_simulate(const ValidateArgs& args);
 
+/// `fivebar report DIR`: writes DIR/report.html from the run's files.
+/// Throws report::RunFilesError when DIR holds no run (exit 2 in main).
+int run_report(const std::string& dir);
+
 }  // namespace fivebar::app

@@ -36,6 +36,14 @@ json scenario_echo(const Scenario& s) {
   json j;
   j["name"] = s.name;
   j["source"] = s.source;
+  json links = json::array();
+  for (const model::Link& l : s.robot.links) {
+    links.push_back({{"mass", l.mass}, {"length", l.length}, {"com", l.com}, {"inertia", l.inertia}});
+  }
+  j["robot"] = {{"links", links},
+                {"base_distance", s.robot.base_distance},
+                {"gravity", s.robot.gravity},
+                {"singularity_threshold", s.robot.singularity_threshold}};
   j["initial"] = {{"q_deg", vec(s.q0 * kRadToDeg)}, {"dq", vec(s.dq0)}};
   j["target"] = {{"q_deg", vec(s.target * kRadToDeg)}};
   const ControllerSpec& c = s.controller;

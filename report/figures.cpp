@@ -1,0 +1,350 @@
+#include "report/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace fivebar::report {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+/// Every stride-th index of n, and always the last one.
+std::vector<std::size_t> thinned(std::size_t n, std::size_t max_points) {
+  std::vector<std::size_t> idx;
+  if (n == 0) return idx;
+  const std::size_t stride = max_points == 0 ? 1 : (n + max_points - 1) / max_points;
+  for (std::size_t k = 0; k < n; k += stride) idx.push_back(k);
+  if (idx.back() != n - 1) idx.push_back(n - 1);
+  return idx;
+}
+
+/// The rows with t <= t_max, thinned to at most about max_points.
+Series make_series(std::string label, const std::vector<double>& t, const std::vector<double>& y, int colour, bool dashed,
+                   std::size_t max_points, double t_max = INFINITY) {
+  Series s{std::move(label), {}, {}, colour, dashed};
+  std::size_t n = std::min(t.size(), y.size());
+  while (n > 0 && t[n - 1] > t_max) --n;
+  for (std::size_t k : thinned(n, max_points)) {
+    s.x.push_back(t[k]);
+    s.y.push_back(y[k]);
+  }
+  return s;
+}
+
+double check(const RunFiles& run, const char* name) { return run.summary["scenario"]["checks"][name].get<double>(); }
+
+std::vector<double> hypot_of(const Table& t, const std::string& a, const std::string& b) {
+  std::vector<double> out;
+  for (std::size_t k = 0; k < t.rows(); ++k) out.push_back(std::hypot(t[a][k], t[b][k]));
+  return out;
+}
+
+std::vector<double> energy_balance(const Table& t) {
+  std::vector<double> out;
+  const std::vector<double>& e = t["energy"];
+  const std::vector<double>& w = t["work"];
+  for (std::size_t k = 0; k < t.rows(); ++k) out.push_back(e[k] - e.front() - w[k]);
+  return out;
+}
+
+std::string plant_label(const char* base, int joint, const char* plant) {
+  return std::string(base) + "_" + std::to_string(joint) + " " + plant;
+}
+
+}  // namespace
+
+std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points) {
+  const Table& dae = run.dae;
+  const Table& ode = run.ode;
+  std::vector<FigureSpec> specs;
+
+  // A motion that settles within the first fifth of the run gets a second,
+  // zoomed view of its start (the L = 800 move settles in 12 ms of 1 s).
+  const nlohmann::json& settle = run.summary["metrics"]["settling_time_dae"];
+  const double t_end = run.summary["scenario"]["simulation"]["t_end"].get<double>();
+  const double zoom = settle.is_number() && settle.get<double>() < 0.2 * t_end ? std::min(t_end, 4.0 * settle.get<double>()) : 0.0;
+  const std::string zoom_note = " The first " + std::to_string(static_cast<int>(std::lround(zoom * 1e3))) + " ms of the run.";
+
+  auto angle_figure = [&](const std::string& id, double t_max, const std::string& note) {
+    FigureSpec f{id, "Joint angles of both models" + std::string(note.empty() ? "" : ", start of the run"),
+                 "q1, q2 actuated, q3, q4 passive (relative to links 1 and 2); DAE solid, ODE dashed. "
+                 "The curves should lie on top of each other." + note,
+                 "angle [deg]", false, {}, {}};
+    for (int i = 1; i <= 4; ++i) {
+      const std::string q = "q" + std::to_string(i);
+      std::vector<double> deg_dae = dae[q], deg_ode = ode[q];
+      for (double& v : deg_dae) v *= kRadToDeg;
+      for (double& v : deg_ode) v *= kRadToDeg;
+      f.series.push_back(make_series(plant_label("q", i, "DAE"), dae["t"], deg_dae, i - 1, false, max_points, t_max));
+      f.series.push_back(make_series(plant_label("q", i, "ODE"), ode["t"], deg_ode, i - 1, true, max_points, t_max));
+    }
+    return f;
+  };
+  specs.push_back(angle_figure("angles", INFINITY, ""));
+  if (zoom > 0.0) specs.push_back(angle_figure("angles-start", zoom, zoom_note));
+
+  FigureSpec diff{"disagreement", "Difference between the models",
+                  "|q_i(DAE) - q_i(ODE)| on the shared output grid (angles wrapped to (-pi, pi]); "
+                  "the dotted line is the max_model_disagreement check.",
+                  "|difference| [rad]", true, {}, {{"limit", check(run, "max_model_disagreement")}}};
+  const std::size_t shared = std::min(dae.rows(), ode.rows());
+  for (int i = 1; i <= 4; ++i) {
+    const std::string q = "q" + std::to_string(i);
+    std::vector<double> d(shared);
+    for (std::size_t k = 0; k < shared; ++k) {
+      const double e = dae[q][k] - ode[q][k];
+      d[k] = std::abs(std::atan2(std::sin(e), std::cos(e)));
+    }
+    std::vector<double> t(dae["t"].begin(), dae["t"].begin() + static_cast<std::ptrdiff_t>(shared));
+    diff.series.push_back(make_series("q_" + std::to_string(i), t, d, i - 1, false, max_points));
+  }
+  specs.push_back(std::move(diff));
+
+  specs.push_back({"drift",
+                   "Constraint drift of the DAE plant",
+                   "Position closure |phi(q')| [m] and velocity closure |Phi_q dq'| [m/s]; dotted: the "
+                   "max_constraint_drift and max_velocity_drift checks.",
+                   "drift [m, m/s]",
+                   true,
+                   {make_series("|phi|", dae["t"], hypot_of(dae, "phi1", "phi2"), 0, false, max_points),
+                    make_series("|Phi_q dq'|", dae["t"], hypot_of(dae, "dphi1", "dphi2"), 1, false, max_points)},
+                   {{"|phi| limit", check(run, "max_constraint_drift")}, {"|Phi_q dq'| limit", check(run, "max_velocity_drift")}}});
+
+  const nlohmann::json& controller = run.summary["scenario"]["controller"];
+  auto torque_figure = [&](const std::string& id, double t_max, const std::string& note) {
+    FigureSpec f{id, "Motor torques" + std::string(note.empty() ? "" : ", start of the run"),
+                 "u1, u2 as applied to each plant; DAE solid, ODE dashed." + note, "torque [N m]", false, {}, {}};
+    for (int i = 1; i <= 2; ++i) {
+      const std::string u = "u" + std::to_string(i);
+      f.series.push_back(make_series(plant_label("u", i, "DAE"), dae["t"], dae[u], i - 1, false, max_points, t_max));
+      f.series.push_back(make_series(plant_label("u", i, "ODE"), ode["t"], ode[u], i - 1, true, max_points, t_max));
+    }
+    if (controller.contains("torque_limit")) {
+      f.caption += " Dotted: the saturation limits.";
+      for (int i = 0; i < 2; ++i) {
+        const double limit = controller["torque_limit"][static_cast<std::size_t>(i)].get<double>();
+        f.levels.push_back({"+u_" + std::to_string(i + 1) + " limit", limit});
+        f.levels.push_back({"-u_" + std::to_string(i + 1) + " limit", -limit});
+      }
+    }
+    return f;
+  };
+  specs.push_back(torque_figure("torques", INFINITY, ""));
+  if (zoom > 0.0) specs.push_back(torque_figure("torques-start", zoom, zoom_note));
+
+  if (dae.has("z2hat_1") && dae.has("z2hat_2")) {
+    FigureSpec obs{"observer", "Observer estimates against the true velocities",
+                   "dq1, dq2 of the DAE plant (solid) and the compensator's estimates z2hat (dashed).",
+                   "velocity [rad/s]", false, {}, {}};
+    for (int i = 1; i <= 2; ++i) {
+      const std::string n = std::to_string(i);
+      obs.series.push_back(make_series("dq_" + n, dae["t"], dae["dq" + n], i - 1, false, max_points));
+      obs.series.push_back(make_series("estimate of dq_" + n, dae["t"], dae["z2hat_" + n], i - 1, true, max_points));
+    }
+    specs.push_back(std::move(obs));
+  }
+
+  const double energy_limit = check(run, "max_energy_balance") * run.summary["metrics"]["energy_scale"].get<double>();
+  specs.push_back({"energy",
+                   "Energy balance of both plants",
+                   "E(t) - E(0) - W(t): zero for exact integration, W the work of the motor torques; dotted: the "
+                   "max_energy_balance check times the run's energy scale.",
+                   "E - E_0 - W [J]",
+                   false,
+                   {make_series("DAE", dae["t"], energy_balance(dae), 0, false, max_points),
+                    make_series("ODE", ode["t"], energy_balance(ode), 1, true, max_points)},
+                   {{"+limit", energy_limit}, {"-limit", -energy_limit}}});
+  return specs;
+}
+
+std::string gnuplot_command() {
+  const char* env = std::getenv("FIVEBAR_GNUPLOT");
+  return env && *env ? std::string(env) : std::string("gnuplot");
+}
+
+namespace {
+
+const char* const kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+/// A scratch directory removed on scope exit.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "fivebar-report-XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw std::runtime_error("cannot create a scratch directory in " + pattern);
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Writes one series; on a log axis a value <= 0 becomes a gap. Returns
+/// whether any point can be drawn.
+bool write_series(const std::filesystem::path& file, const Series& s, bool log_y) {
+  std::ofstream out(file);
+  out.precision(10);
+  bool any = false;
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    out << s.x[k] << ' ';
+    if (log_y && !(s.y[k] > 0.0)) {
+      out << "?\n";
+    } else {
+      out << s.y[k] << '\n';
+      any = true;
+    }
+  }
+  return any;
+}
+
+/// Runs `gnuplot script` with its output in log; returns the exit status,
+/// or -errno when it could not be started.
+int run_gnuplot(const std::string& gnuplot, const std::filesystem::path& script, const std::filesystem::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::string arg0 = gnuplot, arg1 = script.string();
+  char* argv[] = {arg0.data(), arg1.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -rc;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -errno;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+void replace_all(std::string* s, const std::string& from, const std::string& to) {
+  for (std::size_t at = s->find(from); at != std::string::npos; at = s->find(from, at + to.size())) s->replace(at, from.size(), to);
+}
+
+std::string escape_xml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+/// gnuplot's SVG made fit to inline: from <svg on, ids made unique per figure.
+std::string inline_svg(std::string svg, const FigureSpec& spec) {
+  const std::size_t start = svg.find("<svg");
+  if (start == std::string::npos) return {};
+  svg.erase(0, start);
+  const std::string p = spec.id + "-";
+  for (const char* q : {"'", "\""}) {
+    replace_all(&svg, std::string("id=") + q, std::string("id=") + q + p);
+    replace_all(&svg, std::string("href=") + q + "#", std::string("href=") + q + "#" + p);
+  }
+  replace_all(&svg, "url(#", "url(#" + p);
+  replace_all(&svg, "<title>Gnuplot</title>", "<title>" + escape_xml(spec.title) + "</title>");
+  return svg;
+}
+
+}  // namespace
+
+DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string& gnuplot) {
+  DrawResult result;
+  ScratchDir scratch;
+  std::ostringstream gp;
+  gp << "set terminal svg size 760,320 dynamic enhanced font 'Liberation Sans,12' linewidth 1.2 background rgb 'white'\n"
+     << "set datafile missing '?'\nset grid lc rgb '#dddddd'\nset key outside right top\nset xlabel 't [s]'\n";
+  std::vector<const FigureSpec*> drawn;
+  for (const FigureSpec& f : specs) {
+    std::vector<std::string> items;
+    for (std::size_t k = 0; k < f.series.size(); ++k) {
+      const Series& s = f.series[k];
+      const std::filesystem::path dat = scratch.path() / (f.id + "-" + std::to_string(k) + ".dat");
+      if (!write_series(dat, s, f.log_y)) continue;
+      std::ostringstream item;
+      item << quoted(dat.string()) << " using 1:2 with lines lw 1.6 lc rgb '" << kPalette[s.colour % 6] << "' dt "
+           << (s.dashed ? 2 : 1) << " title " << quoted(s.label);
+      items.push_back(item.str());
+    }
+    if (items.empty()) continue;  // nothing a log axis can show: the page says so
+    // a level is drawn as data over the series' time span, so autoscaling keeps it in view
+    double x0 = INFINITY, x1 = -INFINITY;
+    for (const Series& s : f.series) {
+      if (!s.x.empty()) x0 = std::min(x0, s.x.front()), x1 = std::max(x1, s.x.back());
+    }
+    for (std::size_t k = 0; k < f.levels.size(); ++k) {
+      const Level& l = f.levels[k];
+      const std::filesystem::path dat = scratch.path() / (f.id + "-level" + std::to_string(k) + ".dat");
+      if (!write_series(dat, {l.label, {x0, x1}, {l.y, l.y}, 0, false}, f.log_y)) continue;
+      items.push_back(quoted(dat.string()) + " using 1:2 with lines lw 1 lc rgb '#555555' dt 3 title " + quoted(l.label));
+    }
+    gp << "set output " << quoted((scratch.path() / (f.id + ".svg")).string()) << "\nset ylabel " << quoted(f.ylabel) << "\n"
+       << (f.log_y ? "set logscale y\nset format y '10^{%L}'\n" : "unset logscale y\nset format y '% h'\n") << "plot ";
+    for (std::size_t k = 0; k < items.size(); ++k) gp << (k ? ", \\\n  " : "") << items[k];
+    gp << "\n";
+    drawn.push_back(&f);
+  }
+  gp << "unset output\n";
+  const std::filesystem::path script = scratch.path() / "figures.gp";
+  std::ofstream(script) << gp.str();
+  const std::filesystem::path log = scratch.path() / "gnuplot.log";
+  const int rc = run_gnuplot(gnuplot, script, log);
+  if (rc == -ENOENT || rc == 127) {
+    result.notice = "gnuplot was not found ('" + gnuplot +
+                    "'; set FIVEBAR_GNUPLOT or install Debian's gnuplot-nox, scripts/install-deps does): the figures are missing, "
+                    "the tables below are complete.";
+    return result;
+  }
+  if (rc != 0) {
+    std::string tail = read_text(log);
+    if (tail.size() > 600) tail = "..." + tail.substr(tail.size() - 600);
+    result.notice = "gnuplot ('" + gnuplot + "') failed with status " + std::to_string(rc) + ": " + tail;
+    return result;
+  }
+  for (const FigureSpec* f : drawn) {
+    std::string svg = inline_svg(read_text(scratch.path() / (f->id + ".svg")), *f);
+    if (svg.empty()) {
+      result.notice = "gnuplot wrote no SVG for figure '" + f->id + "'";
+      result.figures.clear();
+      return result;
+    }
+    result.figures.push_back({*f, std::move(svg)});
+  }
+  return result;
+}
+
+}  // namespace fivebar::report

@@ -1,0 +1,76 @@
+#pragma once
+/// The report's figures: the series to draw, chosen from a run's files, and
+/// their drawing by gnuplot into SVG (docs/report.md).
+///
+/// figure_specs() decides what is drawn (pure data, tested on its own);
+/// draw_figures() hands the specs to gnuplot and collects the SVG text.
+/// Without gnuplot the figures are absent and `notice` says why; the
+/// report then shows its tables alone.
+
+#include <string>
+#include <vector>
+
+#include "report/run_files.hpp"
+
+namespace fivebar::report {
+
+struct Series {
+  /// legend text (gnuplot enhanced syntax: q_1 sets a subscript)
+  std::string label;
+  std::vector<double> x;
+  std::vector<double> y;
+  /// 0-based colour index; the same index is the same colour across figures
+  int colour = 0;
+  bool dashed = false;
+};
+
+/// A horizontal reference line: a check's threshold or a torque limit.
+struct Level {
+  std::string label;
+  double y = 0.0;
+};
+
+struct FigureSpec {
+  /// element id in the page, also the file name stem ("angles")
+  std::string id;
+  std::string title;
+  /// one or two sentences under the figure: what to look for
+  std::string caption;
+  std::string ylabel;
+  bool log_y = false;
+  std::vector<Series> series;
+  std::vector<Level> levels;
+};
+
+/// The figures a run's files support: joint angles of both models, their
+/// difference (log), constraint drift (log), torques (with limits), the
+/// observer's velocity estimates (compensator runs only) and the energy
+/// balance of both plants. Series longer than max_points are thinned to an
+/// even stride (the last row always kept). On a log axis, draw_figures
+/// leaves a gap where a value is <= 0.
+std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points = 1500);
+
+struct Figure {
+  FigureSpec spec;
+  /// the SVG element, ready to inline: XML prologue removed, ids prefixed
+  /// with the figure id so several figures share one page
+  std::string svg;
+};
+
+struct DrawResult {
+  std::vector<Figure> figures;
+  /// empty when every figure was drawn; otherwise what went wrong
+  /// ("gnuplot not found: ..."), shown in the report
+  std::string notice;
+};
+
+/// The gnuplot command: $FIVEBAR_GNUPLOT when set, otherwise "gnuplot"
+/// looked up on PATH.
+std::string gnuplot_command();
+
+/// Draws every spec with one gnuplot run (in a scratch directory that is
+/// removed afterwards). Never throws for a missing or failing gnuplot: the
+/// result's notice carries the reason and figures stays empty.
+DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string& gnuplot = gnuplot_command());
+
+}  // namespace fivebar::report

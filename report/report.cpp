@@ -1,0 +1,473 @@
+#include "report/report.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include "model/kinematics.hpp"
+#include "validation/output.hpp"
+
+namespace fivebar::report {
+namespace {
+
+using nlohmann::json;
+
+std::string esc(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string num(double v, const char* fmt = "%.3g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+std::string num_or_dash(const json& v, const char* fmt = "%.3g") { return v.is_number() ? num(v.get<double>(), fmt) : "&#8212;"; }
+
+std::string vec_deg(const json& v) { return "(" + num(v[0].get<double>(), "%g") + ", " + num(v[1].get<double>(), "%g") + ") deg"; }
+
+model::Parameters robot_of(const json& scenario) {
+  model::Parameters p;  // Table I when the summary predates the robot echo
+  if (!scenario.contains("robot")) return p;
+  const json& r = scenario["robot"];
+  for (std::size_t i = 0; i < 4; ++i) {
+    const json& l = r["links"][i];
+    p.links[i] = {l["mass"].get<double>(), l["length"].get<double>(), l["com"].get<double>(), l["inertia"].get<double>()};
+  }
+  p.base_distance = r["base_distance"].get<double>();
+  p.gravity = r["gravity"].get<double>();
+  return p;
+}
+
+/// Per-plant quantities the tables give directly.
+struct PlantFigures {
+  bool ran = false;
+  double peak_torque = 0, peak_velocity = 0, min_margin = 1, final_error = 0;
+};
+
+PlantFigures plant_figures(const Table& t, const Vec2& target) {
+  PlantFigures f;
+  if (t.rows() == 0) return f;
+  f.ran = true;
+  for (std::size_t k = 0; k < t.rows(); ++k) {
+    f.peak_torque = std::max({f.peak_torque, std::abs(t["u1"][k]), std::abs(t["u2"][k])});
+    f.peak_velocity = std::max(f.peak_velocity, std::hypot(t["dq1"][k], t["dq2"][k]));
+    f.min_margin = std::min(f.min_margin, std::abs(std::sin(t["q1"][k] + t["q3"][k] - t["q2"][k] - t["q4"][k])));
+  }
+  const std::size_t last = t.rows() - 1;
+  f.final_error = std::hypot(t["q1"][last] - target(0), t["q2"][last] - target(1));
+  return f;
+}
+
+/// A failed check as a sentence. The runner writes "name = value > limit".
+std::string in_words(const std::string& check) {
+  const std::size_t eq = check.find(" = "), gt = check.find(" > ");
+  if (eq == std::string::npos || gt == std::string::npos || gt < eq) return esc(check);
+  const std::string name = check.substr(0, eq), value = check.substr(eq + 3, gt - eq - 3), limit = check.substr(gt + 3);
+  struct Phrase {
+    const char* name;
+    const char* what;
+    const char* unit;
+  };
+  static const Phrase phrases[] = {
+      {"max_constraint_drift_position", "the DAE plant's position closure |phi| drifted to", " m"},
+      {"max_constraint_drift_velocity", "the DAE plant's velocity closure |Phi_q dq'| drifted to", " m/s"},
+      {"max_model_disagreement_q", "the joint angles of the two models differ by up to", " rad"},
+      {"energy_balance_residual_dae / energy_scale", "the DAE plant's energy balance E - E0 - W is off by", " of the energy scale"},
+      {"energy_balance_residual_ode / energy_scale", "the ODE plant's energy balance E - E0 - W is off by", " of the energy scale"},
+  };
+  for (const Phrase& p : phrases) {
+    if (name == p.name) {
+      return std::string("<b>") + esc(p.what) + " " + esc(value) + esc(p.unit) + "</b>; the check allows " + esc(limit) +
+             " <span class=\"muted\">(" + esc(name) + ")</span>";
+    }
+  }
+  return esc(check);
+}
+
+class Page {
+ public:
+  explicit Page(const RunFiles& run) : run_(run), s_(run.summary), sc_(s_["scenario"]) {}
+
+  std::string render(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
+    head();
+    verdict();
+    scenario();
+    metrics();
+    figure_section(specs, figures);
+    linkage();
+    solver();
+    o_ << "<footer><p>Made by <code>fivebar report</code> from summary.json, dae.csv and ode.csv in this run's directory. "
+          "Figures: gnuplot. Metrics and checks: docs/validation.md.</p></footer>\n";
+    script();
+    o_ << "</body>\n</html>\n";
+    return o_.str();
+  }
+
+ private:
+  const RunFiles& run_;
+  const json& s_;
+  const json& sc_;
+  std::ostringstream o_;
+
+  std::string failed_class(const char* name) const {
+    for (const json& f : s_["failed_checks"]) {
+      if (f.get<std::string>().rfind(name, 0) == 0) return "fail";
+    }
+    return "pass";
+  }
+
+  void head() {
+    o_ << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n"
+       << "<title>fivebar report: " << esc(sc_["name"].get<std::string>()) << "</title>\n<style>\n"
+       << "body{font-family:'Liberation Sans',Arial,sans-serif;max-width:1040px;margin:1.5em auto;padding:0 1em;color:#222}\n"
+       << "h1{margin:0 0 .3em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}\n"
+       << ".verdict{padding:1em 1.2em;border-radius:6px;border:2px solid}\n"
+       << ".verdict.pass{background:#e8f5e9;border-color:#2e7d32}.verdict.fail{background:#ffebee;border-color:#c62828}\n"
+       << ".verdict.aborted{background:#fff3e0;border-color:#ef6c00}\n"
+       << "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:left}\n"
+       << "th{background:#f4f4f4}td.num{text-align:right;font-variant-numeric:tabular-nums}\n"
+       << "td.pass{color:#2e7d32;font-weight:bold}td.fail{color:#c62828;font-weight:bold}.muted{color:#777}\n"
+       << "figure{margin:1.2em 0}figure svg{width:100%;height:auto}figcaption{color:#444;font-size:.92em}\n"
+       << ".notice{background:#fff8e1;border:1px solid #f9a825;padding:.6em .8em}\n"
+       << "#linkage-svg{width:100%;max-width:640px;height:auto;border:1px solid #ddd;background:#fff}\n"
+       << ".controls{display:flex;gap:1em;align-items:center;margin:.4em 0}.controls input{flex:1;max-width:480px}\n"
+       << "</style>\n</head>\n<body>\n";
+  }
+
+  void verdict() {
+    const std::string v = s_["verdict"].get<std::string>();
+    std::string upper = v;
+    std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+    o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(sc_["name"].get<std::string>())
+       << "</h1>\n";
+    const double t_end = sc_["simulation"]["t_end"].get<double>();
+    if (v == "pass") {
+      o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s and every check holds.</p>\n";
+    } else if (v == "fail") {
+      o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s, but these checks fail:</p>\n<ul id=\"failed-checks\">\n";
+      for (const json& f : s_["failed_checks"]) o_ << "<li>" << in_words(f.get<std::string>()) << "</li>\n";
+      o_ << "</ul>\n";
+    } else {
+      o_ << "<p>The run aborted before t_end = " << num(t_end, "%g") << " s:</p>\n<ul id=\"failed-checks\">\n";
+      for (const char* plant : {"dae", "ode"}) {
+        const json& p = s_["solver"][plant];
+        if (p["status"] == "complete") continue;
+        o_ << "<li>the " << (std::string(plant) == "dae" ? "DAE" : "ODE") << " plant stopped at t = " << num(p["t_reached"].get<double>(), "%.4g")
+           << " s: <b>" << esc(p["status"].get<std::string>()) << "</b>" << (p["reason"].get<std::string>().empty() ? "" : ": ")
+           << esc(p["reason"].get<std::string>()) << "</li>\n";
+      }
+      for (const json& f : s_["failed_checks"]) o_ << "<li>" << in_words(f.get<std::string>()) << " (up to the stop)</li>\n";
+      o_ << "</ul>\n";
+    }
+    o_ << "</header>\n";
+  }
+
+  std::string controller_text() const {
+    const json& c = sc_["controller"];
+    const std::string type = c["type"].get<std::string>();
+    std::ostringstream os;
+    os << "<code>" << esc(type) << "</code>";
+    if (type == "output_feedback") {
+      os << ": L = " << num(c["L"].get<double>(), "%g") << ", a = " << num(c["a"].get<double>(), "%g") << ", b = " << num(c["b"].get<double>(), "%g");
+      if (c.contains("c1")) os << ", c1 = " << num(c["c1"].get<double>(), "%g");
+      if (c.contains("velocity_bound")) os << ", c1 from k_v = " << num(c["velocity_bound"].get<double>(), "%g") << " rad/s";
+      os << "; law " << esc(c["law"].get<std::string>()) << ", observer fed the " << esc(c["observer_input"].get<std::string>()) << " torque";
+    }
+    if (c.contains("kp")) os << ": kp = " << esc(c["kp"].dump()) << ", kd = " << esc(c["kd"].dump());
+    if (c.contains("filter_tau")) os << ", filter tau = " << num(c["filter_tau"].get<double>(), "%g") << " s";
+    if (c.contains("torque")) os << ": u = " << esc(c["torque"].dump()) << " N m";
+    if (c.contains("torque_limit")) os << "; saturated at |u| &#8804; " << esc(c["torque_limit"].dump()) << " N m";
+    if (c.contains("period")) {
+      os << "; sampled every " << num(c["period"].get<double>() * 1e3, "%g") << " ms, noise std " << num(c["noise_std"].get<double>(), "%g")
+         << " rad";
+    }
+    return os.str();
+  }
+
+  void scenario() {
+    const json& sim = sc_["simulation"];
+    o_ << "<section id=\"scenario\">\n<h2>Scenario</h2>\n<table>\n"
+       << "<tr><th>source</th><td>" << esc(sc_["source"].get<std::string>()) << "</td></tr>\n"
+       << "<tr><th>start, target</th><td>q = " << vec_deg(sc_["initial"]["q_deg"]) << ", dq = " << esc(sc_["initial"]["dq"].dump())
+       << " rad/s &#8594; q_d = " << vec_deg(sc_["target"]["q_deg"]) << "</td></tr>\n"
+       << "<tr><th>controller</th><td>" << controller_text() << "</td></tr>\n"
+       << "<tr><th>simulation</th><td>t_end = " << num(sim["t_end"].get<double>(), "%g") << " s, output every "
+       << num(sim["output_dt"].get<double>() * 1e3, "%g") << " ms</td></tr>\n"
+       << "<tr><th>DAE plant</th><td>IDA, " << esc(sim["dae"]["formulation"].get<std::string>()) << ", rtol "
+       << num(sim["dae"]["rtol"].get<double>(), "%g") << ", atol " << num(sim["dae"]["atol"].get<double>(), "%g") << "</td></tr>\n"
+       << "<tr><th>ODE plant</th><td>Boost.Odeint " << esc(sim["ode"]["stepper"].get<std::string>()) << ", rtol "
+       << num(sim["ode"]["rtol"].get<double>(), "%g") << ", atol " << num(sim["ode"]["atol"].get<double>(), "%g") << "</td></tr>\n"
+       << "</table>\n</section>\n";
+  }
+
+  void row(const std::string& what, const std::string& dae, const std::string& ode, const std::string& limit, const std::string& result) {
+    o_ << "<tr><th>" << what << "</th><td class=\"num\">" << dae << "</td><td class=\"num\">" << ode << "</td><td class=\"num\">" << limit
+       << "</td><td class=\"" << result << "\">" << result << "</td></tr>\n";
+  }
+  void shared_row(const std::string& what, const std::string& value, const std::string& limit, const std::string& result) {
+    o_ << "<tr><th>" << what << "</th><td class=\"num\" colspan=\"2\">" << value << "</td><td class=\"num\">" << limit << "</td><td class=\""
+       << result << "\">" << result << "</td></tr>\n";
+  }
+
+  void metrics() {
+    const json& m = s_["metrics"];
+    const json& checks = sc_["checks"];
+    const json& dae_stats = s_["solver"]["dae"];
+    const json& ode_stats = s_["solver"]["ode"];
+    constexpr double kDegToRad = std::numbers::pi / 180.0;
+    const Vec2 target(sc_["target"]["q_deg"][0].get<double>() * kDegToRad, sc_["target"]["q_deg"][1].get<double>() * kDegToRad);
+    const PlantFigures pd = plant_figures(run_.dae, target), po = plant_figures(run_.ode, target);
+    const double scale = m["energy_scale"].get<double>();
+    const std::string dash = "&#8212;";
+    auto ran = [&](const PlantFigures& f, double v, const char* fmt = "%.3g") { return f.ran ? num(v, fmt) : dash; };
+
+    o_ << "<section id=\"metrics\">\n<h2>Metrics</h2>\n<table id=\"metric-table\">\n"
+       << "<tr><th>quantity</th><th>DAE plant</th><th>ODE plant</th><th>threshold</th><th>check</th></tr>\n";
+    row("status", esc(dae_stats["status"].get<std::string>()), esc(ode_stats["status"].get<std::string>()), "complete",
+        s_["complete"].get<bool>() ? "pass" : "fail");
+    row("t reached [s]", num(dae_stats["t_reached"].get<double>(), "%g"), num(ode_stats["t_reached"].get<double>(), "%g"),
+        num(sc_["simulation"]["t_end"].get<double>(), "%g"), "");
+    row("position drift max |phi| [m]", num(m["max_constraint_drift_position"].get<double>()), "exact by construction",
+        num(checks["max_constraint_drift"].get<double>()), failed_class("max_constraint_drift_position"));
+    row("velocity drift max |Phi_q dq'| [m/s]", num(m["max_constraint_drift_velocity"].get<double>()), "exact by construction",
+        num(checks["max_velocity_drift"].get<double>()), failed_class("max_constraint_drift_velocity"));
+    shared_row("model disagreement max |q'_DAE - q'_ODE| [rad]", num(m["max_model_disagreement_q"].get<double>()),
+               num(checks["max_model_disagreement"].get<double>()), failed_class("max_model_disagreement_q"));
+    shared_row("velocity disagreement max |dq'_DAE - dq'_ODE| [rad/s]", num(m["max_model_disagreement_dq"].get<double>()), dash, "");
+    shared_row("torque disagreement max |u_DAE - u_ODE| [N m]", num(m["max_torque_disagreement"].get<double>()), dash, "");
+    o_ << "<tr><th>energy balance max |E - E0 - W| / energy scale</th><td class=\"num\">"
+       << num(m["energy_balance_residual_dae"].get<double>() / scale) << "</td><td class=\"num\">"
+       << num(m["energy_balance_residual_ode"].get<double>() / scale) << "</td><td class=\"num\">" << num(checks["max_energy_balance"].get<double>())
+       << "</td><td class=\"" << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "\">"
+       << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "</td></tr>\n";
+    row("energy scale [J]", num(scale), num(scale), dash, "");
+    const std::string tol = num(checks["settle_tolerance"].get<double>(), "%g");
+    row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m["settling_time_dae"]), settle(m["settling_time_ode"]), dash, "");
+    row("final error |q(t_end) - q_d| [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
+    row("peak torque max |u_i| [N m]", ran(pd, pd.peak_torque), ran(po, po.peak_torque), dash, "");
+    row("peak joint velocity max ||(dq1, dq2)|| [rad/s]", ran(pd, pd.peak_velocity), ran(po, po.peak_velocity), dash, "");
+    row("least singularity margin |sin(q1 + q3 - q2 - q4)|", ran(pd, pd.min_margin), ran(po, po.min_margin),
+        num(sc_.contains("robot") ? sc_["robot"]["singularity_threshold"].get<double>() : model::Parameters{}.singularity_threshold, "%g"),
+        "");
+    if (m.contains("premise")) {
+      const json& p = m["premise"];
+      const bool holds = p["assumption1_holds"].get<bool>();
+      shared_row("Assumption 1: peak ||dq|| against the design's k_v [rad/s]",
+                 num(p["peak_velocity"].get<double>()) + " against " + num(p["velocity_bound"].get<double>()) + (holds ? " (holds)" : " (violated)"),
+                 "&#8804; k_v", holds ? "pass" : "premise violated");
+      shared_row("largest relative increase of V2 between samples", num(p["max_v2_increase"].get<double>()), "&#8804; 0", "");
+    }
+    if (m.contains("replay")) {
+      shared_row("replay: ODE driven by the DAE's torques, max |q' difference| [rad]",
+                 num_or_dash(m["replay"]["disagreement_q"]) + " (" + esc(m["replay"]["status"].get<std::string>()) + ")", dash, "");
+    }
+    o_ << "</table>\n<p class=\"muted\">Thresholds are the scenario's <code>checks</code>; only the rows with a check decide the "
+          "verdict. Peak values, final error and margin are read from the CSV rows of each plant.</p>\n</section>\n";
+  }
+
+  static std::string worst(const std::string& a, const std::string& b) { return a == "fail" || b == "fail" ? "fail" : "pass"; }
+  static std::string settle(const json& v) { return v.is_number() ? num(v.get<double>(), "%.4g") : "never"; }
+
+  void figure_section(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
+    o_ << "<section id=\"figures\">\n<h2>Figures</h2>\n";
+    if (!figures.notice.empty()) o_ << "<p class=\"notice\" id=\"figures-notice\">" << esc(figures.notice) << "</p>\n";
+    for (const FigureSpec& spec : specs) {
+      const auto it = std::find_if(figures.figures.begin(), figures.figures.end(), [&](const Figure& f) { return f.spec.id == spec.id; });
+      o_ << "<figure id=\"fig-" << spec.id << "\">\n<h3>" << esc(spec.title) << "</h3>\n";
+      if (it != figures.figures.end()) {
+        o_ << it->svg << "\n";
+      } else if (figures.notice.empty()) {
+        o_ << "<p class=\"notice\">Nothing to draw: every value is zero, which a log axis cannot show.</p>\n";
+      } else {
+        o_ << "<p class=\"notice\">Figure missing (see above).</p>\n";
+      }
+      o_ << "<figcaption>" << esc(spec.caption) << "</figcaption>\n</figure>\n";
+    }
+    o_ << "</section>\n";
+  }
+
+  void linkage() {
+    const Table& t = run_.dae.rows() > 0 ? run_.dae : run_.ode;
+    const model::Parameters p = robot_of(sc_);
+    const std::size_t n = t.rows();
+    o_ << "<section id=\"linkage\">\n<h2>The linkage</h2>\n";
+    if (n == 0) {
+      o_ << "<p class=\"notice\">No rows to animate.</p>\n</section>\n";
+      return;
+    }
+    // frames: t, A1, A2, E along arm A, E along arm B (world frame, y up)
+    std::vector<std::array<double, 9>> frames;
+    const std::size_t stride = (n + 399) / 400;
+    double xmin = -0.05, xmax = p.base_distance + 0.05, ymin = -0.05, ymax = 0.05;
+    std::ostringstream path;
+    path.precision(5);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec4 q(t["q1"][k], t["q2"][k], t["q3"][k], t["q4"][k]);
+      const Vec2 ea = model::calc_effector_position(p, q, model::Arm::a);
+      const Vec2 eb = model::calc_effector_position(p, q, model::Arm::b);
+      const double a1x = p.links[0].length * std::cos(q(0)), a1y = p.links[0].length * std::sin(q(0));
+      const double a2x = p.base_distance + p.links[1].length * std::cos(q(1)), a2y = p.links[1].length * std::sin(q(1));
+      xmin = std::min({xmin, a1x, a2x, ea(0)}), xmax = std::max({xmax, a1x, a2x, ea(0)});
+      ymin = std::min({ymin, a1y, a2y, ea(1)}), ymax = std::max({ymax, a1y, a2y, ea(1)});
+      if (k % stride == 0 || k + 1 == n) {
+        frames.push_back({t["t"][k], a1x, a1y, a2x, a2y, ea(0), ea(1), eb(0), eb(1)});
+        path << (frames.size() == 1 ? "M" : " L") << ea(0) << "," << ea(1);
+      }
+    }
+    const double pad = 0.06;
+    xmin -= pad, xmax += pad, ymin -= pad, ymax += pad;
+    o_ << "<figure id=\"fig-linkage\">\n<svg id=\"linkage-svg\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"" << num(xmin, "%.4f") << " "
+       << num(-ymax, "%.4f") << " " << num(xmax - xmin, "%.4f") << " " << num(ymax - ymin, "%.4f") << "\">\n"
+       << "<title>The five-bar over the run</title>\n<g transform=\"scale(1,-1)\" stroke-linecap=\"round\">\n"
+       << "<line x1=\"0\" y1=\"0\" x2=\"" << num(p.base_distance, "%.4f") << "\" y2=\"0\" stroke=\"#999\" stroke-width=\"0.012\"/>\n";
+    // five ghost snapshots, evenly spaced along the end effector's path
+    // (evenly in time they would all sit at the set point of a fast move)
+    std::vector<double> travelled(frames.size(), 0.0);
+    for (std::size_t k = 1; k < frames.size(); ++k) {
+      travelled[k] = travelled[k - 1] + std::hypot(frames[k][5] - frames[k - 1][5], frames[k][6] - frames[k - 1][6]);
+    }
+    for (int g = 0; g < 5; ++g) {
+      const double at = travelled.back() * g / 4.0;
+      const auto k = static_cast<std::size_t>(std::lower_bound(travelled.begin(), travelled.end(), at) - travelled.begin());
+      const auto& f = frames[std::min(k, frames.size() - 1)];
+      o_ << "<polyline class=\"ghost\" fill=\"none\" stroke=\"#bbb\" stroke-width=\"0.006\" points=\"0,0 " << num(f[1], "%.4f") << ","
+         << num(f[2], "%.4f") << " " << num(f[5], "%.4f") << "," << num(f[6], "%.4f") << " " << num(f[3], "%.4f") << "," << num(f[4], "%.4f")
+         << " " << num(p.base_distance, "%.4f") << ",0\"/>\n";
+    }
+    o_ << "<path id=\"effector-path\" d=\"" << path.str() << "\" fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"0.005\"/>\n";
+    const auto& f0 = frames.front();
+    auto line = [&](const char* id, const char* colour, double x1, double y1, double x2, double y2) {
+      o_ << "<line id=\"" << id << "\" x1=\"" << num(x1, "%.4f") << "\" y1=\"" << num(y1, "%.4f") << "\" x2=\"" << num(x2, "%.4f") << "\" y2=\""
+         << num(y2, "%.4f") << "\" stroke=\"" << colour << "\" stroke-width=\"0.014\"/>\n";
+    };
+    line("link1", "#1f77b4", 0, 0, f0[1], f0[2]);
+    line("link2", "#d62728", p.base_distance, 0, f0[3], f0[4]);
+    line("link3", "#1f77b4", f0[1], f0[2], f0[5], f0[6]);
+    line("link4", "#d62728", f0[3], f0[4], f0[7], f0[8]);
+    o_ << "<circle cx=\"0\" cy=\"0\" r=\"0.012\" fill=\"#333\"/><circle cx=\"" << num(p.base_distance, "%.4f")
+       << "\" cy=\"0\" r=\"0.012\" fill=\"#333\"/>\n"
+       << "<circle id=\"effector\" cx=\"" << num(f0[5], "%.4f") << "\" cy=\"" << num(f0[6], "%.4f") << "\" r=\"0.012\" fill=\"#ff7f0e\"/>\n"
+       << "</g>\n</svg>\n"
+       << "<div class=\"controls\"><button type=\"button\" id=\"linkage-play\">Play</button>"
+       << "<input type=\"range\" id=\"linkage-slider\" min=\"0\" max=\"" << frames.size() - 1 << "\" value=\"0\" step=\"1\"/>"
+       << "<span id=\"linkage-time\">t = " << num(f0[0], "%.3f") << " s</span></div>\n"
+       << "<figcaption>The robot as the " << (&t == &run_.dae ? "DAE" : "ODE") << " plant moved it (" << frames.size()
+       << " frames): links 1, 3 blue, links 2, 4 red, the end-effector path orange, five snapshots in grey. "
+          "Play or drag the slider.</figcaption>\n</figure>\n";
+    o_ << "<script type=\"application/json\" id=\"linkage-data\">{\"c\":" << num(p.base_distance, "%.6g") << ",\"frames\":[";
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      o_ << (k ? "," : "") << "[";
+      for (std::size_t i = 0; i < 9; ++i) o_ << (i ? "," : "") << num(frames[k][i], "%.6g");
+      o_ << "]";
+    }
+    o_ << "]}</script>\n</section>\n";
+  }
+
+  void solver() {
+    o_ << "<section id=\"solver\">\n<h2>Solver statistics</h2>\n<table id=\"solver-table\">\n"
+       << "<tr><th>plant</th><th>method</th><th>status</th><th>t reached [s]</th><th>steps</th><th>residual / RHS evaluations</th>"
+       << "<th>Jacobian evaluations</th><th>error-test failures</th><th>nonlinear failures</th><th>wall time [ms]</th></tr>\n";
+    for (const char* plant : {"dae", "ode"}) {
+      const json& p = s_["solver"][plant];
+      const bool dae = std::string(plant) == "dae";
+      o_ << "<tr><th>" << (dae ? "DAE (IDA)" : "ODE (Odeint)") << "</th><td>" << esc(p["method"].get<std::string>()) << "</td><td>"
+         << esc(p["status"].get<std::string>()) << "</td><td class=\"num\">" << num(p["t_reached"].get<double>(), "%g") << "</td><td class=\"num\">"
+         << p["steps"].dump() << "</td><td class=\"num\">" << p[dae ? "residual_evals" : "rhs_evals"].dump() << "</td><td class=\"num\">"
+         << p["jacobian_evals"].dump() << "</td><td class=\"num\">" << (dae ? p["error_test_failures"].dump() : "&#8212;")
+         << "</td><td class=\"num\">" << (dae ? p["nonlinear_failures"].dump() : "&#8212;") << "</td><td class=\"num\">"
+         << num(p["wall_time_s"].get<double>() * 1e3, "%.3g") << "</td></tr>\n";
+    }
+    o_ << "</table>\n<p class=\"muted\">Wall time is the integration alone, as measured during this run; "
+          "docs/benchmarks.md has medians.</p>\n</section>\n";
+  }
+
+  void script() {
+    o_ << "<script>//<![CDATA[\n" << R"JS((function () {
+  'use strict';
+  var body = document.body;
+  window.addEventListener('error', function (e) { body.setAttribute('data-js-error', String(e.message)); });
+  var data = JSON.parse(document.getElementById('linkage-data').textContent);
+  var frames = data.frames;
+  var slider = document.getElementById('linkage-slider');
+  var button = document.getElementById('linkage-play');
+  var label = document.getElementById('linkage-time');
+  function setLine(id, x1, y1, x2, y2) {
+    var l = document.getElementById(id);
+    l.setAttribute('x1', x1); l.setAttribute('y1', y1); l.setAttribute('x2', x2); l.setAttribute('y2', y2);
+  }
+  function show(k) {
+    var f = frames[k];
+    setLine('link1', 0, 0, f[1], f[2]);
+    setLine('link2', data.c, 0, f[3], f[4]);
+    setLine('link3', f[1], f[2], f[5], f[6]);
+    setLine('link4', f[3], f[4], f[7], f[8]);
+    var e = document.getElementById('effector');
+    e.setAttribute('cx', f[5]); e.setAttribute('cy', f[6]);
+    label.textContent = 't = ' + f[0].toFixed(3) + ' s';
+    slider.value = String(k);
+  }
+  var playing = false, startTime = 0, startFrame = 0;
+  var span = frames[frames.length - 1][0] - frames[0][0];
+  var playSeconds = Math.min(Math.max(span, 4), 20);
+  function frameAt(elapsed) {
+    var target = frames[startFrame][0] + span * elapsed / playSeconds;
+    var k = startFrame;
+    while (k + 1 < frames.length && frames[k + 1][0] <= target) k += 1;
+    return k;
+  }
+  function tick(now) {
+    if (!playing) return;
+    var k = frameAt((now - startTime) / 1000);
+    show(k);
+    if (k + 1 >= frames.length) { stop(); return; }
+    window.requestAnimationFrame(tick);
+  }
+  function stop() { playing = false; button.textContent = 'Play'; }
+  button.addEventListener('click', function () {
+    if (playing) { stop(); return; }
+    startFrame = Number(slider.value);
+    if (startFrame + 1 >= frames.length) startFrame = 0;
+    playing = true; button.textContent = 'Pause';
+    startTime = window.performance.now();
+    window.requestAnimationFrame(tick);
+  });
+  slider.addEventListener('input', function () { stop(); show(Number(slider.value)); });
+  show(0);
+  body.setAttribute('data-animation', 'ready');
+})();
+)JS" << "//]]></script>\n";
+  }
+};
+
+}  // namespace
+
+std::string render_report(const RunFiles& run, const std::vector<FigureSpec>& specs, const DrawResult& figures) {
+  return Page(run).render(specs, figures);
+}
+
+std::filesystem::path write_report(const std::filesystem::path& dir, const std::string& gnuplot) {
+  const RunFiles run = read_run(dir);
+  const std::vector<FigureSpec> specs = figure_specs(run);
+  const DrawResult figures = draw_figures(specs, gnuplot);
+  const std::filesystem::path page = dir / "report.html";
+  validation::write_file_atomically(page, render_report(run, specs, figures));
+  return page;
+}
+
+}  // namespace fivebar::report
