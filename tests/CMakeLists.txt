@@ -16,9 +16,21 @@ add_executable(fivebar_tests
   controller/output_feedback_test.cpp
   controller/closed_loop_test.cpp
   validation/scenario_test.cpp
-  validation/runner_test.cpp)
+  validation/runner_test.cpp
+  report/report_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# The report tests parse the page with libxml2, decode the browser's
+# screenshot with libpng and need Debian's chromium (scripts/install-deps).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+find_program(FIVEBAR_CHROMIUM chromium)
+if(NOT FIVEBAR_CHROMIUM)
+  message(FATAL_ERROR "chromium not found: the browser test of report.html needs it (scripts/install-deps installs Debian's chromium)")
+endif()
+target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_CHROMIUM="${FIVEBAR_CHROMIUM}")
+target_link_libraries(fivebar_tests PRIVATE fivebar_report PkgConfig::LIBXML2 PkgConfig::LIBPNG)
 target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
 
@@ -74,3 +86,11 @@ set_tests_properties(cli.validate_progress_line_on_a_terminal PROPERTIES PASS_RE
 add_test(NAME cli.validate_no_progress_line_in_a_pipe
   COMMAND sh -c "FIVEBAR_PROGRESS_AFTER_S=0 $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/progress-pipe --force 2>&1 | grep -c 'fivebar: t =' ; true")
 set_tests_properties(cli.validate_no_progress_line_in_a_pipe PROPERTIES PASS_REGULAR_EXPRESSION "^0\n")
+
+# fivebar report DIR: the same page as validate wrote; exit 2 without a run
+add_test(NAME cli.report_reproduces_the_validate_page
+  COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/report --force >/dev/null && cp ${cli_runs}/report/report.html ${cli_runs}/report-first.html && $<TARGET_FILE:fivebar> report ${cli_runs}/report && cmp ${cli_runs}/report/report.html ${cli_runs}/report-first.html")
+add_test(NAME cli.report_refuses_a_directory_without_a_run
+  COMMAND sh -c "mkdir -p ${cli_runs}/no-run && ${expect_exit} 2 'holds no run .no summary.json.' -- $<TARGET_FILE:fivebar> report ${cli_runs}/no-run")
+fivebar_cli_rejects(report_refuses_a_missing_directory "no such directory" report ${cli_runs}/does-not-exist)
+fivebar_cli_rejects(report_needs_a_directory "dir is required" report)

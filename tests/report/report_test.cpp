@@ -1,0 +1,351 @@
+// The report: its figures' data, the page's structure (parsed by libxml2's
+// XML parser: the page is polyglot HTML5, so well-formed XML), the run-file
+// reader's errors, and the page in a real browser (headless Chromium).
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <libxml/parser.h>
+#include <libxml/xpath.h>
+#include <libxml/xpathInternals.h>
+#include <png.h>
+
+#include "report/figures.hpp"
+#include "report/report.hpp"
+#include "report/run_files.hpp"
+#include "validation/output.hpp"
+#include "validation/runner.hpp"
+#include "validation/scenario.hpp"
+
+namespace fivebar::report {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("fivebar-report-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// The first 100 ms of the paper's Fig. 3 move (L = 800): a compensator run,
+/// so every figure applies, and the zoomed views too (it settles in 12 ms,
+/// within a fifth of the run).
+fs::path compensator_run(const std::string& name) {
+  validation::Scenario s = validation::builtin_paper_fig3();
+  s.t_end = 0.1;
+  const fs::path dir = fresh_dir(name);
+  validation::write_outputs(validation::run_scenario(s), dir, true);
+  return dir;
+}
+
+const xmlChar* xml_str(const std::string& s) { return reinterpret_cast<const xmlChar*>(s.c_str()); }
+
+/// A parsed page with XPath queries in the XHTML (h:) and SVG (s:) namespaces.
+class Xml {
+ public:
+  explicit Xml(const std::string& text) {
+    doc_ = xmlReadMemory(text.data(), static_cast<int>(text.size()), "report.html", nullptr, XML_PARSE_NONET);
+    if (!doc_) return;
+    ctx_ = xmlXPathNewContext(doc_);
+    xmlXPathRegisterNs(ctx_, xml_str("h"), xml_str("http://www.w3.org/1999/xhtml"));
+    xmlXPathRegisterNs(ctx_, xml_str("s"), xml_str("http://www.w3.org/2000/svg"));
+  }
+  ~Xml() {
+    if (ctx_) xmlXPathFreeContext(ctx_);
+    if (doc_) xmlFreeDoc(doc_);
+  }
+  Xml(const Xml&) = delete;
+  Xml& operator=(const Xml&) = delete;
+  bool ok() const { return doc_ != nullptr; }
+
+  int count(const std::string& xpath) const {
+    xmlXPathObjectPtr r = xmlXPathEvalExpression(xml_str(xpath), ctx_);
+    const int n = r && r->nodesetval ? r->nodesetval->nodeNr : -1;
+    xmlXPathFreeObject(r);
+    return n;
+  }
+  std::string text(const std::string& xpath) const {
+    xmlXPathObjectPtr r = xmlXPathEvalExpression(xml_str("string(" + xpath + ")"), ctx_);
+    std::string s = r && r->stringval ? reinterpret_cast<const char*>(r->stringval) : "";
+    xmlXPathFreeObject(r);
+    return s;
+  }
+
+ private:
+  xmlDocPtr doc_ = nullptr;
+  xmlXPathContextPtr ctx_ = nullptr;
+};
+
+TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
+  const fs::path dir = compensator_run("complete");
+  const fs::path page = write_report(dir);
+  const Xml xml(slurp(page));
+  ASSERT_TRUE(xml.ok()) << page << " is not well-formed XML";
+
+  EXPECT_THAT(xml.text("//h:header[@id='verdict']/h:h1"), HasSubstr("PASS: paper-fig3"));
+  EXPECT_EQ(xml.count("//h:p[@id='figures-notice']"), 0) << xml.text("//h:p[@id='figures-notice']");
+  // two plant columns and a threshold column, one row per metric
+  EXPECT_GE(xml.count("//h:table[@id='metric-table']/h:tr"), 15);
+  EXPECT_EQ(xml.count("//h:table[@id='solver-table']/h:tr"), 3);
+
+  const std::vector<FigureSpec> specs = figure_specs(read_run(dir));
+  std::vector<std::string> ids;
+  for (const FigureSpec& f : specs) ids.push_back(f.id);
+  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "angles-start", "disagreement", "drift", "torques", "torques-start",
+                                          "observer", "energy"));
+  for (const std::string& id : ids) {
+    EXPECT_EQ(xml.count("//h:figure[@id='fig-" + id + "']/s:svg"), 1) << id;
+    // gnuplot drew a curve for each series: one path per legend entry at least
+    EXPECT_GE(xml.count("//h:figure[@id='fig-" + id + "']/s:svg//s:path"), 4) << id;
+  }
+  // ids stay unique across the inlined SVGs
+  EXPECT_EQ(xml.count("//*[@id='gpPt0']"), 0);
+  EXPECT_EQ(xml.count("//*[@id='angles-gpPt0']"), 1);
+  EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg//s:line[@id='link3']"), 1);
+  EXPECT_EQ(xml.count("//h:input[@id='linkage-slider']"), 1);
+  EXPECT_EQ(xml.count("//h:button[@id='linkage-play']"), 1);
+}
+
+TEST(ReportPage, AnimationFramesAreClosedLinkagesOfTheRealLinkLengths) {
+  // An independent check of the drawing: every frame's end effector reached
+  // along arm A and along arm B must coincide (the DAE keeps |phi| near
+  // 1e-10 m at rtol 1e-8; frames are written with 6 significant digits,
+  // so 1e-5 m), and |A1 - O1| must be a1.
+  const fs::path dir = compensator_run("frames");
+  const Xml xml(slurp(write_report(dir)));
+  ASSERT_TRUE(xml.ok());
+  const nlohmann::json data = nlohmann::json::parse(xml.text("//h:script[@id='linkage-data']"));
+  const model::Parameters p;
+  ASSERT_GE(data["frames"].size(), 50U);
+  EXPECT_NEAR(data["c"].get<double>(), p.base_distance, 1e-9);
+  for (const nlohmann::json& f : data["frames"]) {
+    EXPECT_NEAR(f[5].get<double>(), f[7].get<double>(), 1e-5);
+    EXPECT_NEAR(f[6].get<double>(), f[8].get<double>(), 1e-5);
+    EXPECT_NEAR(std::hypot(f[1].get<double>(), f[2].get<double>()), p.links[0].length, 1e-5);
+    EXPECT_NEAR(std::hypot(f[3].get<double>() - p.base_distance, f[4].get<double>()), p.links[1].length, 1e-5);
+  }
+}
+
+TEST(ReportPage, WithoutGnuplotSaysSoAndStillShowsTheTables) {
+  const fs::path dir = compensator_run("no-gnuplot");
+  const Xml xml(slurp(write_report(dir, "/nonexistent/gnuplot")));
+  ASSERT_TRUE(xml.ok());
+  EXPECT_THAT(xml.text("//h:p[@id='figures-notice']"), HasSubstr("gnuplot was not found"));
+  EXPECT_EQ(xml.count("//h:section[@id='figures']//s:svg"), 0);
+  EXPECT_GE(xml.count("//h:table[@id='metric-table']/h:tr"), 15);
+  EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg"), 1);
+}
+
+TEST(ReportPage, NamesFailedChecksInWords) {
+  const fs::path dir = compensator_run("failed");
+  nlohmann::json summary = nlohmann::json::parse(slurp(dir / "summary.json"));
+  summary["verdict"] = "fail";
+  summary["failed_checks"] = {"max_constraint_drift_position = 3e-07 > 1e-07"};
+  validation::write_file_atomically(dir / "summary.json", summary.dump());
+  const Xml xml(slurp(write_report(dir)));
+  ASSERT_TRUE(xml.ok());
+  EXPECT_THAT(xml.text("//h:header[@id='verdict']/h:h1"), HasSubstr("FAIL"));
+  EXPECT_THAT(xml.text("//h:ul[@id='failed-checks']/h:li"), HasSubstr("position closure |phi| drifted to 3e-07 m; the check allows 1e-07"));
+  EXPECT_EQ(xml.text("//h:table[@id='metric-table']/h:tr[h:th[starts-with(., 'position drift')]]/h:td[4]"), "fail");
+}
+
+TEST(ReportPage, ReportOfTheSameFilesIsTheSamePage) {
+  const fs::path dir = compensator_run("same");
+  const std::string first = slurp(write_report(dir));
+  EXPECT_EQ(slurp(write_report(dir)), first);
+}
+
+// --- figure data, on hand-made tables -----------------------------------
+
+RunFiles synthetic_run(std::size_t rows) {
+  RunFiles r;
+  r.summary = {{"scenario",
+                {{"checks", {{"max_model_disagreement", 1e-5}, {"max_constraint_drift", 1e-7}, {"max_velocity_drift", 1e-5},
+                             {"max_energy_balance", 1e-4}}},
+                 {"simulation", {{"t_end", 1.0}}},
+                 {"controller", {{"type", "pd_gravity"}, {"torque_limit", {3.0, 4.0}}}}}},
+               {"metrics", {{"energy_scale", 10.0}, {"settling_time_dae", nullptr}}}};
+  for (Table* t : {&r.dae, &r.ode}) {
+    t->names = {"t", "q1", "q2", "q3", "q4", "u1", "u2", "energy", "work"};
+    if (t == &r.dae) t->names.insert(t->names.end(), {"phi1", "phi2", "dphi1", "dphi2"});
+    t->columns.assign(t->names.size(), std::vector<double>(rows, 0.0));
+    for (std::size_t k = 0; k < rows; ++k) t->columns[0][k] = static_cast<double>(k) / static_cast<double>(rows - 1);
+  }
+  return r;
+}
+
+const FigureSpec& spec(const std::vector<FigureSpec>& specs, const std::string& id) {
+  for (const FigureSpec& f : specs) {
+    if (f.id == id) return f;
+  }
+  throw std::runtime_error("no figure " + id);
+}
+
+TEST(FigureSpecs, DifferenceWrapsAnglesAcrossPi) {
+  RunFiles r = synthetic_run(3);
+  r.dae.columns[1] = {0.0, std::numbers::pi - 1e-3, 1.0};
+  r.ode.columns[1] = {0.0, -std::numbers::pi + 1e-3, 1.0 + 2 * std::numbers::pi};
+  const std::vector<FigureSpec> specs = figure_specs(r);
+  const FigureSpec& d = spec(specs, "disagreement");
+  EXPECT_TRUE(d.log_y);
+  EXPECT_NEAR(d.series[0].y[1], 2e-3, 1e-12);
+  EXPECT_NEAR(d.series[0].y[2], 0.0, 1e-12);
+}
+
+TEST(FigureSpecs, EnergyBalanceIsEnergyChangeMinusWork) {
+  RunFiles r = synthetic_run(3);
+  r.dae.columns[7] = {5.0, 6.0, 8.0};  // energy
+  r.dae.columns[8] = {0.0, 1.0, 2.0};  // work
+  const std::vector<FigureSpec> specs = figure_specs(r);
+  const FigureSpec& e = spec(specs, "energy");
+  EXPECT_THAT(e.series[0].y, ::testing::ElementsAre(0.0, 0.0, 1.0));
+  // the level is the relative check times the energy scale
+  EXPECT_DOUBLE_EQ(e.levels[0].y, 1e-4 * 10.0);
+}
+
+TEST(FigureSpecs, ThinsLongSeriesButKeepsTheLastRow) {
+  const RunFiles r = synthetic_run(10001);
+  const std::vector<FigureSpec> specs = figure_specs(r, 1500);
+  const FigureSpec& a = spec(specs, "angles");
+  EXPECT_LE(a.series[0].x.size(), 1501U);
+  EXPECT_GE(a.series[0].x.size(), 1000U);
+  EXPECT_DOUBLE_EQ(a.series[0].x.back(), 1.0);
+}
+
+TEST(FigureSpecs, TorqueLimitsBecomeLevelsAndObserverNeedsItsColumns) {
+  const std::vector<FigureSpec> specs = figure_specs(synthetic_run(5));
+  const FigureSpec& u = spec(specs, "torques");
+  ASSERT_EQ(u.levels.size(), 4U);
+  EXPECT_DOUBLE_EQ(u.levels[0].y, 3.0);
+  EXPECT_DOUBLE_EQ(u.levels[3].y, -4.0);
+  EXPECT_THROW(spec(specs, "observer"), std::runtime_error);     // no z2hat columns
+  EXPECT_THROW(spec(specs, "angles-start"), std::runtime_error);  // never settles: no zoom
+}
+
+// --- the run files --------------------------------------------------------
+
+TEST(RunFiles, CsvErrorsNameTheLineAndTheColumn) {
+  try {
+    parse_csv("t,q1\n0,1\n0.1\n", "x.csv");
+    FAIL();
+  } catch (const RunFilesError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.csv:3: 1 cells, the header has 2"));
+  }
+  try {
+    parse_csv("t,q1\n0,abc\n", "x.csv");
+    FAIL();
+  } catch (const RunFilesError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.csv:2: column q1: 'abc' is not a finite number"));
+  }
+  EXPECT_THROW(parse_csv("t,q1\n0,nan\n", "x.csv"), RunFilesError);
+  EXPECT_EQ(parse_csv("t,q1\n0,1.5\n1,-2e-3\n", "x.csv")["q1"][1], -2e-3);
+}
+
+TEST(RunFiles, ADirectoryWithoutARunIsRefusedByName) {
+  EXPECT_THROW(
+      {
+        try {
+          read_run("/nonexistent/run");
+        } catch (const RunFilesError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("/nonexistent/run: no such directory"));
+          throw;
+        }
+      },
+      RunFilesError);
+  const fs::path empty = fresh_dir("empty");
+  EXPECT_THROW(
+      {
+        try {
+          read_run(empty);
+        } catch (const RunFilesError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("holds no run (no summary.json)"));
+          throw;
+        }
+      },
+      RunFilesError);
+  std::ofstream(empty / "summary.json") << "{ not json";
+  EXPECT_THROW(read_run(empty), RunFilesError);
+}
+
+// --- the page in a browser --------------------------------------------------
+
+/// Decodes a PNG to 8-bit RGBA rows.
+struct Image {
+  png_uint_32 width = 0, height = 0;
+  std::vector<unsigned char> rgba;
+};
+
+Image read_png(const fs::path& path) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  Image out;
+  if (!png_image_begin_read_from_file(&img, path.c_str())) return out;
+  img.format = PNG_FORMAT_RGBA;
+  out.rgba.resize(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) return {};
+  out.width = img.width, out.height = img.height;
+  return out;
+}
+
+TEST(ReportInBrowser, LoadsFromDiskWithoutConsoleMessagesAndRendersAPage) {
+  const fs::path dir = compensator_run("browser");
+  const fs::path page = write_report(dir);
+  const fs::path work = fresh_dir("chromium");
+  // the flags this machine needs: no sandbox as root, and no background
+  // networking (the network is closed; see docs/report.md)
+  const std::string chromium = std::string(FIVEBAR_CHROMIUM) +
+                               " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
+                               " --disable-component-update --disable-sync --disable-extensions --enable-logging=stderr --v=0"
+                               " --user-data-dir=" + (work / "profile").string() + " --window-size=1100,2400 ";
+  const std::string url = "file://" + fs::absolute(page).string();
+  ASSERT_EQ(std::system(("timeout 120 " + chromium + "--dump-dom " + url + " > " + (work / "dom.html").string() + " 2> " +
+                         (work / "dom.log").string()).c_str()), 0)
+      << slurp(work / "dom.log");
+  ASSERT_EQ(std::system(("timeout 120 " + chromium + "--screenshot=" + (work / "shot.png").string() + " " + url + " > /dev/null 2> " +
+                         (work / "shot.log").string()).c_str()), 0)
+      << slurp(work / "shot.log");
+
+  // the page's script ran to its end and reported no error; the console stayed silent
+  const std::string dom = slurp(work / "dom.html");
+  EXPECT_THAT(dom, HasSubstr("data-animation=\"ready\""));
+  EXPECT_THAT(dom, ::testing::Not(HasSubstr("data-js-error=")));
+  for (const char* log : {"dom.log", "shot.log"}) {
+    EXPECT_THAT(slurp(work / log), ::testing::Not(HasSubstr(":CONSOLE"))) << log;
+  }
+
+  // non-blank: the verdict banner, tables and curves put many colours on
+  // a good part of the screen
+  const Image img = read_png(work / "shot.png");
+  ASSERT_EQ(img.width, 1100U);
+  ASSERT_EQ(img.height, 2400U);
+  std::size_t non_white = 0;
+  std::set<std::uint32_t> colours;
+  for (std::size_t i = 0; i + 3 < img.rgba.size(); i += 4) {
+    const unsigned char r = img.rgba[i], g = img.rgba[i + 1], b = img.rgba[i + 2];
+    if (r < 245 || g < 245 || b < 245) ++non_white;
+    colours.insert(static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(g) << 8 | b);
+  }
+  EXPECT_GT(static_cast<double>(non_white) / (img.width * img.height), 0.03);
+  EXPECT_GT(colours.size(), 50U);
+}
+
+}  // namespace
+}  // namespace fivebar::report
