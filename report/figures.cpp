@@ -59,8 +59,20 @@ std::vector<double> energy_balance(const Table& t) {
   return out;
 }
 
+/// base followed by the number: "q" and 3 give "q3". (Appending, not
+/// operator+ on a literal: GCC 12 at -O3 warns falsely, -Wrestrict, on
+/// "q" + std::to_string(i).)
+std::string numbered(const char* base, int i) {
+  std::string s(base);
+  s += std::to_string(i);
+  return s;
+}
+
 std::string plant_label(const char* base, int joint, const char* plant) {
-  return std::string(base) + "_" + std::to_string(joint) + " " + plant;
+  std::string s = numbered(base, joint);
+  s += ' ';
+  s += plant;
+  return s;
 }
 
 }  // namespace
@@ -75,7 +87,11 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
   const nlohmann::json& settle = run.summary["metrics"]["settling_time_dae"];
   const double t_end = run.summary["scenario"]["simulation"]["t_end"].get<double>();
   const double zoom = settle.is_number() && settle.get<double>() < 0.2 * t_end ? std::min(t_end, 4.0 * settle.get<double>()) : 0.0;
-  const std::string zoom_note = " The first " + std::to_string(static_cast<int>(std::lround(zoom * 1e3))) + " ms of the run.";
+  std::ostringstream zoom_words;
+  zoom_words << " The first " << std::lround(zoom * 1e3) << " ms of the run, drawn through its output points every "
+             << run.summary["scenario"]["simulation"]["output_dt"].get<double>() * 1e3
+             << " ms: what happens between two of them is not shown.";
+  const std::string zoom_note = zoom_words.str();
 
   auto angle_figure = [&](const std::string& id, double t_max, const std::string& note) {
     FigureSpec f{id, "Joint angles of both models" + std::string(note.empty() ? "" : ", start of the run"),
@@ -83,12 +99,12 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                  "The curves should lie on top of each other." + note,
                  "angle [deg]", false, {}, {}};
     for (int i = 1; i <= 4; ++i) {
-      const std::string q = "q" + std::to_string(i);
+      const std::string q = numbered("q", i);
       std::vector<double> deg_dae = dae[q], deg_ode = ode[q];
       for (double& v : deg_dae) v *= kRadToDeg;
       for (double& v : deg_ode) v *= kRadToDeg;
-      f.series.push_back(make_series(plant_label("q", i, "DAE"), dae["t"], deg_dae, i - 1, false, max_points, t_max));
-      f.series.push_back(make_series(plant_label("q", i, "ODE"), ode["t"], deg_ode, i - 1, true, max_points, t_max));
+      f.series.push_back(make_series(plant_label("q_", i, "DAE"), dae["t"], deg_dae, i - 1, false, max_points, t_max));
+      f.series.push_back(make_series(plant_label("q_", i, "ODE"), ode["t"], deg_ode, i - 1, true, max_points, t_max));
     }
     return f;
   };
@@ -101,14 +117,14 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                   "|difference| [rad]", true, {}, {{"limit", check(run, "max_model_disagreement")}}};
   const std::size_t shared = std::min(dae.rows(), ode.rows());
   for (int i = 1; i <= 4; ++i) {
-    const std::string q = "q" + std::to_string(i);
+    const std::string q = numbered("q", i);
     std::vector<double> d(shared);
     for (std::size_t k = 0; k < shared; ++k) {
       const double e = dae[q][k] - ode[q][k];
       d[k] = std::abs(std::atan2(std::sin(e), std::cos(e)));
     }
     std::vector<double> t(dae["t"].begin(), dae["t"].begin() + static_cast<std::ptrdiff_t>(shared));
-    diff.series.push_back(make_series("q_" + std::to_string(i), t, d, i - 1, false, max_points));
+    diff.series.push_back(make_series(numbered("q_", i), t, d, i - 1, false, max_points));
   }
   specs.push_back(std::move(diff));
 
@@ -127,16 +143,16 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     FigureSpec f{id, "Motor torques" + std::string(note.empty() ? "" : ", start of the run"),
                  "u1, u2 as applied to each plant; DAE solid, ODE dashed." + note, "torque [N m]", false, {}, {}};
     for (int i = 1; i <= 2; ++i) {
-      const std::string u = "u" + std::to_string(i);
-      f.series.push_back(make_series(plant_label("u", i, "DAE"), dae["t"], dae[u], i - 1, false, max_points, t_max));
-      f.series.push_back(make_series(plant_label("u", i, "ODE"), ode["t"], ode[u], i - 1, true, max_points, t_max));
+      const std::string u = numbered("u", i);
+      f.series.push_back(make_series(plant_label("u_", i, "DAE"), dae["t"], dae[u], i - 1, false, max_points, t_max));
+      f.series.push_back(make_series(plant_label("u_", i, "ODE"), ode["t"], ode[u], i - 1, true, max_points, t_max));
     }
     if (controller.contains("torque_limit")) {
       f.caption += " Dotted: the saturation limits.";
       for (int i = 0; i < 2; ++i) {
         const double limit = controller["torque_limit"][static_cast<std::size_t>(i)].get<double>();
-        f.levels.push_back({"+u_" + std::to_string(i + 1) + " limit", limit});
-        f.levels.push_back({"-u_" + std::to_string(i + 1) + " limit", -limit});
+        f.levels.push_back({numbered("+u_", i + 1) + " limit", limit});
+        f.levels.push_back({numbered("-u_", i + 1) + " limit", -limit});
       }
     }
     return f;

@@ -38,7 +38,13 @@ std::string num(double v, const char* fmt = "%.3g") {
 
 std::string num_or_dash(const json& v, const char* fmt = "%.3g") { return v.is_number() ? num(v.get<double>(), fmt) : "&#8212;"; }
 
-std::string vec_deg(const json& v) { return "(" + num(v[0].get<double>(), "%g") + ", " + num(v[1].get<double>(), "%g") + ") deg"; }
+std::string vec_deg(const json& v) {
+  std::string s = "(";  // appended: GCC 12 -O3 warns falsely (-Wrestrict) on "(" + std::string
+  s += num(v[0].get<double>(), "%g");
+  s += ", ";
+  s += num(v[1].get<double>(), "%g");
+  return s + ") deg";
+}
 
 model::Parameters robot_of(const json& scenario) {
   model::Parameters p;  // Table I when the summary predates the robot echo

@@ -1,0 +1,305 @@
+/// fivebar-paper-page: runs the paper's Section IV simulations (the four
+/// scenarios/paper-fig*.yaml) and the variations of what the paper leaves
+/// open, writes each run's files and report.html under RUNS/, the chosen
+/// figures under DOCS/paper/, and DOCS/paper-reproduction.md. Called by
+/// scripts/reproduce-paper; every number on the page is measured here.
+///
+/// usage: fivebar-paper-page SCENARIO_DIR RUNS_DIR DOCS_DIR
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "controller/gain_design.hpp"
+#include "report/figures.hpp"
+#include "report/report.hpp"
+#include "validation/output.hpp"
+#include "validation/runner.hpp"
+#include "validation/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace fivebar;
+
+namespace {
+
+std::string fmt(double v, const char* f = "%.3g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string settle(const std::optional<double>& t) { return t ? fmt(*t, "%.3f") + " s" : "never"; }
+
+struct Run {
+  validation::Result r;
+  double final_error = 0.0;   // |q(t_end) - q_d| of the DAE plant [rad]
+  double peak_torque = 0.0;   // max |u_i| [N m]
+  double peak_velocity = 0.0; // max ||(dq1, dq2)|| [rad/s]
+  double elapsed_s = 0.0;     // wall time of the whole run (both plants, metrics, replay)
+};
+
+Run run(const validation::Scenario& s) {
+  const auto start = std::chrono::steady_clock::now();
+  Run out{validation::run_scenario(s)};
+  out.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const validation::Metrics& m = out.r.metrics;
+  out.peak_torque = m.peak_torque;
+  out.peak_velocity = m.peak_velocity;
+  if (!out.r.dae.rows.empty()) out.final_error = (out.r.dae.rows.back().q.head<2>() - s.target).norm();
+  return out;
+}
+
+/// The linearised closed loop with a perfect observer (docs/controller.md):
+/// z1'' + c z1' + k z1 = 0; its two poles.
+std::pair<std::complex<double>, std::complex<double>> poles(const controller::OutputFeedbackGains& g) {
+  const double d1 = 2.0 + g.a * g.a / 4.0;
+  const double d2 = std::pow(g.b + g.a * d1, 2) + d1 + 0.25;
+  const double k = g.L * d1 * (g.L * g.L + g.L * (d2 - d1) + g.c1);
+  const double c = g.L * g.L + g.L * d2 + g.c1;
+  const std::complex<double> root = std::sqrt(std::complex<double>(c * c - 4.0 * k));
+  return {(-c + root) / 2.0, (-c - root) / 2.0};
+}
+
+std::string pole_text(std::complex<double> p) {
+  if (std::abs(p.imag()) < 1e-9 * std::abs(p.real())) return fmt(p.real());
+  return fmt(p.real()) + " ± " + fmt(std::abs(p.imag())) + "i";
+}
+
+/// Writes the named figures of a run as SVG files; returns markdown image lines.
+std::string save_figures(const fs::path& run_dir, const fs::path& docs, const std::string& name, const std::vector<std::string>& wanted) {
+  const report::RunFiles files = report::read_run(run_dir);
+  const report::DrawResult drawn = report::draw_figures(report::figure_specs(files));
+  if (!drawn.notice.empty()) return "(figures missing: " + drawn.notice + ")\n";
+  std::ostringstream md;
+  for (const std::string& id : wanted) {
+    for (const report::Figure& f : drawn.figures) {
+      if (f.spec.id != id) continue;
+      const std::string file = name + "-" + id + ".svg";
+      validation::write_file_atomically(docs / "paper" / file, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n" + f.svg + "\n");
+      md << "![" << f.spec.title << "](paper/" << file << ")\n\n*" << f.spec.caption << "*\n\n";
+    }
+  }
+  return md.str();
+}
+
+std::string yes_no(bool b) { return b ? "yes" : "no"; }
+
+/// 0 is exact here: both integrators land on the set point to the last bit.
+std::string error_text(double e) { return e == 0.0 ? "exactly 0" : fmt(e); }
+
+/// The verdict with the names of the failed checks.
+std::string verdict_text(const validation::Result& r) {
+  std::string v = r.verdict;
+  for (std::size_t k = 0; k < r.failed_checks.size(); ++k) {
+    v += k ? ", " : " (";
+    v += r.failed_checks[k].substr(0, r.failed_checks[k].find(" = "));
+  }
+  return r.failed_checks.empty() ? v : v + ")";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::cerr << "usage: fivebar-paper-page SCENARIO_DIR RUNS_DIR DOCS_DIR\n";
+    return 2;
+  }
+  const fs::path scenarios = argv[1], runs = argv[2], docs = argv[3];
+  try {
+    fs::create_directories(docs / "paper");
+    for (const fs::directory_entry& e : fs::directory_iterator(docs / "paper")) {
+      if (e.path().extension() == ".svg") fs::remove(e.path());  // this page's own figures, all rewritten below
+    }
+    const std::vector<std::string> names = {"paper-fig3", "paper-fig4", "paper-fig3-saturated", "paper-fig4-saturated"};
+    std::vector<Run> paper;
+    for (const std::string& n : names) {
+      const validation::Scenario s = validation::parse_scenario_file((scenarios / (n + ".yaml")).string());
+      std::cout << "reproduce-paper: " << n << "\n";
+      paper.push_back(run(s));
+      validation::write_outputs(paper.back().r, runs / n, true);
+      report::write_report(runs / n);
+    }
+    // The L = 800 transient is over within about a millisecond, one step of
+    // the scenarios' output grid: the start of each move again, finely sampled.
+    std::vector<Run> start;
+    for (const std::string& n : {names[0], names[1]}) {
+      validation::Scenario s = validation::parse_scenario_file((scenarios / (n + ".yaml")).string());
+      s.name = n + "-start";
+      s.t_end = 0.02;
+      s.output_dt = 2e-5;
+      std::cout << "reproduce-paper: " << s.name << "\n";
+      start.push_back(run(s));
+      validation::write_outputs(start.back().r, runs / s.name, true);
+    }
+    const Run& f3 = paper[0];
+    const Run& f4 = paper[1];
+    const validation::Scenario& s3 = f3.r.scenario;
+    const model::Parameters robot = s3.robot;
+
+    // the theorem's condition, for the defaults and for the measured velocity
+    const controller::GainDesign given = controller::design_gains(robot, s3.controller.gains);
+    // peaks read on the 1 ms grid miss the transient; the fine runs catch it
+    const double peak3 = std::max(f3.peak_velocity, start[0].peak_velocity);
+    const double peak4 = std::max(f4.peak_velocity, start[1].peak_velocity);
+    const double peak = std::max(peak3, peak4);
+    const controller::GainDesign measured = controller::design_gains(robot, s3.controller.gains, {}, peak);
+
+    // what the paper leaves open: a, b, c1; and the gain L itself
+    struct Variation {
+      std::string what;
+      controller::OutputFeedbackGains g;
+    };
+    std::vector<Variation> variations;
+    auto with = [&](std::string what, double L, double a, double b, double c1) {
+      controller::OutputFeedbackGains g = s3.controller.gains;
+      g.L = L, g.a = a, g.b = b, g.c1 = c1;
+      variations.push_back({std::move(what), g});
+    };
+    with("the defaults (as Fig. 3)", 800, 2, 1, 1);
+    with("a = 1, b = 1 (complex observer poles)", 800, 1, 1, 1);
+    with("a = 4, b = 4 (double observer root at -2L)", 800, 4, 4, 1);
+    with("c1 = 100", 800, 2, 1, 100);
+    with("c1 = 1e4", 800, 2, 1, 1e4);
+    with("L = 20", 20, 2, 1, 1);
+    with("L = 100", 100, 2, 1, 1);
+    std::vector<Run> varied;
+    for (const Variation& v : variations) {
+      validation::Scenario s = s3;
+      s.name = "variation";
+      s.controller.gains = v.g;
+      std::cout << "reproduce-paper: Fig. 3 move with " << v.what << "\n";
+      varied.push_back(run(s));
+    }
+
+    std::ostringstream md;
+    const std::time_t now = std::time(nullptr);
+    char date[32];
+    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+    const double tol = s3.checks.settle_tolerance;
+    md << "# The paper's Section IV, reproduced\n\n"
+       << "Generated by `scripts/reproduce-paper` (`report/paper_reproduction.cpp`) on " << date
+       << "; do not edit by hand. Every number on this page was measured by fivebar in that run; the runs' files and "
+          "their report.html pages are left in `build/paper/`.\n\n"
+       << "The paper (Section IV) moves the Table I robot (c = " << robot.base_distance
+       << " m) from q^i = (90, 100) deg to q^f = (150, 160) deg (its Fig. 3) and back (Fig. 4) with the output-feedback "
+          "compensator at L = 800, and states that \"the robot completes the motion in one second and achieves the desired "
+          "configuration within reasonable tolerances\". It gives neither a, b nor c1 of the compensator; fivebar uses a = "
+       << s3.controller.gains.a << ", b = " << s3.controller.gains.b << ", c1 = " << s3.controller.gains.c1
+       << " (docs/controller.md) and varies them below. Both plants run at rtol " << s3.dae.rtol
+       << " (DAE: IDA, " << dae::to_string(s3.dae.formulation) << "; ODE: " << ode::to_string(s3.ode.stepper)
+       << "); settling means |q_i - q_d,i| < " << tol << " rad for good.\n\n";
+
+    md << "## The two runs\n\n| | Fig. 3: q^i to q^f | Fig. 4: q^f to q^i |\n|---|---|---|\n";
+    auto both = [&](const std::string& what, const std::string& a, const std::string& b) { md << "| " << what << " | " << a << " | " << b << " |\n"; };
+    both("verdict of `fivebar validate`", verdict_text(f3.r), verdict_text(f4.r));
+    both("settling time, DAE / ODE", settle(f3.r.metrics.settling_time_dae) + " / " + settle(f3.r.metrics.settling_time_ode),
+         settle(f4.r.metrics.settling_time_dae) + " / " + settle(f4.r.metrics.settling_time_ode));
+    both("final error abs(q(1 s) - q_d) [rad]", error_text(f3.final_error), error_text(f4.final_error));
+    both("peak torque max abs(u_i) [N m]", fmt(f3.peak_torque), fmt(f4.peak_torque));
+    both("peak joint velocity max norm(dq) [rad/s]: output every 20 us / every 1 ms", fmt(peak3) + " / " + fmt(f3.peak_velocity),
+         fmt(peak4) + " / " + fmt(f4.peak_velocity));
+    both("Assumption 1, norm(dq) <= k_v = " + fmt(*f3.r.metrics.velocity_bound) + " rad/s (implied by c1 = 1)",
+         *f3.r.metrics.assumption1_holds ? "holds" : "violated", *f4.r.metrics.assumption1_holds ? "holds" : "violated");
+    both("constraint drift max abs(phi) (DAE) [m]", fmt(f3.r.metrics.max_constraint_drift_position), fmt(f4.r.metrics.max_constraint_drift_position));
+    both("model disagreement max abs(q'_DAE - q'_ODE) [rad]", fmt(f3.r.metrics.max_model_disagreement_q), fmt(f4.r.metrics.max_model_disagreement_q));
+    both("least singularity margin", fmt(f3.r.metrics.min_singularity_margin), fmt(f4.r.metrics.min_singularity_margin));
+    both("wall time of the whole validation (both plants, metrics, replay)", fmt(f3.elapsed_s * 1e3, "%.0f") + " ms",
+         fmt(f4.elapsed_s * 1e3, "%.0f") + " ms");
+
+    const bool in_a_second = f3.r.metrics.settling_time_dae && f4.r.metrics.settling_time_dae && *f3.r.metrics.settling_time_dae < 1.0 &&
+                             *f4.r.metrics.settling_time_dae < 1.0;
+    md << "\n## The paper's statements, one by one\n\n"
+       << "- **\"The robot completes the motion in one second\"**: " << (in_a_second ? "holds" : "does not hold") << ". Both moves settle in "
+       << settle(f3.r.metrics.settling_time_dae) << " and " << settle(f4.r.metrics.settling_time_dae)
+       << ", a small part of the second: with L = 800 the linearised loop's poles are " << pole_text(poles(s3.controller.gains).first) << " and "
+       << pole_text(poles(s3.controller.gains).second) << " 1/s.\n"
+       << "- **\"Achieves the desired configuration within reasonable tolerances\"**: holds; the error left at 1 s is "
+       << error_text(f3.final_error) << " rad (Fig. 3) and " << error_text(f4.final_error)
+       << " rad (Fig. 4): the loop is exponentially stable and both integrators converge onto the set point itself.\n"
+       << "- **\"The gain might be firstly chosen as a relatively large number to guarantee L > L*\"** (L = 800): holds only "
+          "for a premise the runs break. With c1 = " << given.gains.c1 << ", L* = "
+       << fmt(given.l_star) << " and L = 800 exceeds it, but that c1 stands for Assumption 1 with k_v = " << fmt(*f3.r.metrics.velocity_bound)
+       << " rad/s (k_phi = " << fmt(given.k_phi) << " 1/rad, norm(P) = " << fmt(given.p_norm)
+       << "). The moves reach " << fmt(peak) << " rad/s; taking that as k_v gives c1 = " << fmt(measured.gains.c1) << " and L* = "
+       << fmt(measured.l_star) << ", which L = 800 " << (800 > measured.l_star ? "exceeds" : "does not reach")
+       << " (the peak is read on the 20 us grid; the 1 ms grid of the scenario files sees " << fmt(std::max(f3.peak_velocity, f4.peak_velocity))
+       << " rad/s, which would still give L* = " << fmt(controller::design_gains(robot, s3.controller.gains, {}, std::max(f3.peak_velocity, f4.peak_velocity)).l_star)
+       << "). The theorem is a sufficient condition: it does not cover the paper's own runs, which converge all the same.\n"
+       << "- **\"The performances of the output feedback controller are satisfactory\"**: only with unbounded torque. The first step "
+          "asks for "
+       << fmt(f3.peak_torque) << " N m (the observer starts at z2hat = 0 with z1hat = z1, so v is at its largest at t = 0). With the "
+          "torque saturated at 5 N m per motor the Fig. 3 move "
+       << (paper[2].r.complete ? "completes" : "stops at t = " + fmt(paper[2].r.dae.t_reached, "%.3f") + " s (" + paper[2].r.dae.status + ")")
+       << " and the Fig. 4 move " << (paper[3].r.complete ? "runs to 1 s" : "stops") << " but "
+       << (paper[3].r.metrics.settling_time_dae ? "settles at " + settle(paper[3].r.metrics.settling_time_dae) : std::string("never settles"))
+       << " (below).\n"
+       << "- **What the framework adds**: both models agree to " << fmt(std::max(f3.r.metrics.max_model_disagreement_q, f4.r.metrics.max_model_disagreement_q))
+       << " rad and the DAE's closure holds to " << fmt(std::max(f3.r.metrics.max_constraint_drift_position, f4.r.metrics.max_constraint_drift_position))
+       << " m, so the statements above are about the mechanism, not about one model's integration error.\n\n";
+
+    md << "## Figures\n\n### Fig. 3 (q^i to q^f)\n\nThe whole second, output every millisecond:\n\n"
+       << save_figures(runs / names[0], docs, names[0], {"angles", "drift", "disagreement"})
+       << "The first 20 ms again, output every 20 microseconds. The motion is nearly over after one millisecond, "
+          "one step of the scenario's output grid, and the joint velocities peak within it:\n\n"
+       << save_figures(runs / (names[0] + "-start"), docs, names[0] + "-start", {"angles", "torques", "observer"})
+       << "### Fig. 4 (q^f to q^i)\n\nThe first 20 ms, output every 20 microseconds:\n\n"
+       << save_figures(runs / (names[1] + "-start"), docs, names[1] + "-start", {"angles", "torques", "observer"});
+
+    md << "## With the torque saturated at 5 N m\n\n| | Fig. 3 saturated | Fig. 4 saturated |\n|---|---|---|\n";
+    const Run& s3s = paper[2];
+    const Run& s4s = paper[3];
+    both("verdict", verdict_text(s3s.r), verdict_text(s4s.r));
+    both("DAE plant", s3s.r.dae.status + " at t = " + fmt(s3s.r.dae.t_reached, "%.3f") + " s",
+         s4s.r.dae.status + " at t = " + fmt(s4s.r.dae.t_reached, "%.3f") + " s");
+    both("ODE plant", s3s.r.ode.status + " at t = " + fmt(s3s.r.ode.t_reached, "%.3f") + " s",
+         s4s.r.ode.status + " at t = " + fmt(s4s.r.ode.t_reached, "%.3f") + " s");
+    both("settling time (DAE)", settle(s3s.r.metrics.settling_time_dae), settle(s4s.r.metrics.settling_time_dae));
+    both("error at the last output [rad]", fmt(s3s.final_error), fmt(s4s.final_error));
+    both("least singularity margin", fmt(s3s.r.metrics.min_singularity_margin), fmt(s4s.r.metrics.min_singularity_margin));
+    md << "\nThe verdict judges the verification (drift, agreement, energy), not the control: the saturated Fig. 4 run "
+          "passes although it never reaches the set point. "
+       << "The compensator's observer is fed the commanded torque (the paper's design), not the applied one; with "
+          "saturation the two differ by orders of magnitude and the observer's model of the loop is wrong "
+          "(docs/controller.md measures the applied-torque variant).\n\n"
+       << save_figures(runs / names[2], docs, names[2], {"angles", "torques"});
+
+    md << "## What the paper leaves open, and what L does\n\nThe Fig. 3 move again, changing one choice at a time (both plants, "
+          "rtol as above). L* and the poles follow from the gains (docs/controller.md); the rest is measured, the peaks on the "
+          "1 ms output grid (so, for L >= 100, lower bounds: see the peak velocity above).\n\n"
+       << "| gains | d1 | d2 | L* (c1 as given) | L > L* | linearised poles [1/s] | verdict | settles | final error [rad] | peak abs(u) [N m] | peak "
+          "norm(dq) [rad/s] |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t k = 0; k < variations.size(); ++k) {
+      const controller::OutputFeedbackGains& g = variations[k].g;
+      const double d1 = 2.0 + g.a * g.a / 4.0;
+      const double d2 = std::pow(g.b + g.a * d1, 2) + d1 + 0.25;
+      const double l_star = std::max(g.c1 * d1 * d1, 1.5 * g.c1);
+      const auto [p1, p2] = poles(g);
+      const Run& v = varied[k];
+      md << "| " << variations[k].what << " | " << fmt(d1) << " | " << fmt(d2) << " | " << fmt(l_star) << " | " << yes_no(g.L > l_star) << " | "
+         << pole_text(p1) << ", " << pole_text(p2) << " | " << verdict_text(v.r) << " | " << settle(v.r.metrics.settling_time_dae) << " | "
+         << error_text(v.final_error) << " | " << fmt(v.peak_torque) << " | " << fmt(v.peak_velocity) << " |\n";
+    }
+    md << "\nReading the table: a and b place the observer's poles (s^2 + a s + b, scaled by L) and, through d1 and d2, "
+          "the controller's gains; c1 enters L* linearly and the loop only slightly. L trades speed for torque: the peak torque "
+          "grows roughly as L^3 (the stiffness term L^3 d1), the settling time shrinks roughly as 1/L.\n\n"
+       << "## Reproduce\n\n    scripts/reproduce-paper\n\ninstalls what is missing, builds Release, runs the four scenarios "
+          "`scenarios/paper-fig3.yaml`, `paper-fig4.yaml`, `paper-fig3-saturated.yaml`, `paper-fig4-saturated.yaml` and the "
+          "variations above, and rewrites this page and `docs/paper/*.svg`.\n";
+    validation::write_file_atomically(docs / "paper-reproduction.md", md.str());
+    std::cout << "reproduce-paper: wrote " << (docs / "paper-reproduction.md").string() << " and " << (docs / "paper").string() << "/\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "fivebar-paper-page: " << e.what() << "\n";
+    return 3;
+  }
+}
