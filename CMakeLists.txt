@@ -39,6 +39,4 @@ if(FIVEBAR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(FIVEBAR_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()
+add_subdirectory(bench)  # the micro-benchmarks inside only with FIVEBAR_BUILD_BENCHMARKS

@@ -43,7 +43,7 @@ Series make_series(std::string label, const std::vector<double>& t, const std::v
   return s;
 }
 
-double check(const RunFiles& run, const char* name) { return run.summary["scenario"]["checks"][name].get<double>(); }
+double check(const RunFiles& run, const char* name) { return run.summary.at("scenario").at("checks").at(name).get<double>(); }
 
 std::vector<double> hypot_of(const Table& t, const std::string& a, const std::string& b) {
   std::vector<double> out;
@@ -84,13 +84,15 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
 
   // A motion that settles within the first fifth of the run gets a second,
   // zoomed view of its start (the L = 800 move settles in 12 ms of 1 s).
-  const nlohmann::json& settle = run.summary["metrics"]["settling_time_dae"];
-  const double t_end = run.summary["scenario"]["simulation"]["t_end"].get<double>();
+  const nlohmann::json& settle = run.summary.at("metrics").at("settling_time_dae");
+  const double t_end = run.summary.at("scenario").at("simulation").at("t_end").get<double>();
   const double zoom = settle.is_number() && settle.get<double>() < 0.2 * t_end ? std::min(t_end, 4.0 * settle.get<double>()) : 0.0;
   std::ostringstream zoom_words;
-  zoom_words << " The first " << std::lround(zoom * 1e3) << " ms of the run, drawn through its output points every "
-             << run.summary["scenario"]["simulation"]["output_dt"].get<double>() * 1e3
-             << " ms: what happens between two of them is not shown.";
+  if (zoom > 0.0) {
+    zoom_words << " The first " << std::lround(zoom * 1e3) << " ms of the run, drawn through its output points every "
+               << run.summary.at("scenario").at("simulation").value("output_dt", 0.0) * 1e3
+               << " ms: what happens between two of them is not shown.";
+  }
   const std::string zoom_note = zoom_words.str();
 
   auto angle_figure = [&](const std::string& id, double t_max, const std::string& note) {
@@ -138,7 +140,7 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                     make_series("|Phi_q dq'|", dae["t"], hypot_of(dae, "dphi1", "dphi2"), 1, false, max_points)},
                    {{"|phi| limit", check(run, "max_constraint_drift")}, {"|Phi_q dq'| limit", check(run, "max_velocity_drift")}}});
 
-  const nlohmann::json& controller = run.summary["scenario"]["controller"];
+  const nlohmann::json& controller = run.summary.at("scenario").at("controller");
   auto torque_figure = [&](const std::string& id, double t_max, const std::string& note) {
     FigureSpec f{id, "Motor torques" + std::string(note.empty() ? "" : ", start of the run"),
                  "u1, u2 as applied to each plant; DAE solid, ODE dashed." + note, "torque [N m]", false, {}, {}};
@@ -150,7 +152,7 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     if (controller.contains("torque_limit")) {
       f.caption += " Dotted: the saturation limits.";
       for (int i = 0; i < 2; ++i) {
-        const double limit = controller["torque_limit"][static_cast<std::size_t>(i)].get<double>();
+        const double limit = controller.at("torque_limit").at(static_cast<std::size_t>(i)).get<double>();
         f.levels.push_back({numbered("+u_", i + 1) + " limit", limit});
         f.levels.push_back({numbered("-u_", i + 1) + " limit", -limit});
       }
@@ -172,7 +174,7 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     specs.push_back(std::move(obs));
   }
 
-  const double energy_limit = check(run, "max_energy_balance") * run.summary["metrics"]["energy_scale"].get<double>();
+  const double energy_limit = check(run, "max_energy_balance") * run.summary.at("metrics").at("energy_scale").get<double>();
   specs.push_back({"energy",
                    "Energy balance of both plants",
                    "E(t) - E(0) - W(t): zero for exact integration, W the work of the motor torques; dotted: the "
@@ -222,11 +224,12 @@ class ScratchDir {
 
 /// Writes one series; on a log axis a value <= 0 becomes a gap. Returns
 /// whether any point can be drawn.
-bool write_series(const std::filesystem::path& file, const Series& s, bool log_y) {
+bool write_series(const std::filesystem::path& file, const Series& s, bool log_y, bool log_x = false) {
   std::ofstream out(file);
   out.precision(10);
   bool any = false;
   for (std::size_t k = 0; k < s.x.size(); ++k) {
+    if (log_x && !(s.x[k] > 0.0)) continue;
     out << s.x[k] << ' ';
     if (log_y && !(s.y[k] > 0.0)) {
       out << "?\n";
@@ -303,17 +306,17 @@ DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string&
   ScratchDir scratch;
   std::ostringstream gp;
   gp << "set terminal svg size 760,320 dynamic enhanced font 'Liberation Sans,12' linewidth 1.2 background rgb 'white'\n"
-     << "set datafile missing '?'\nset grid lc rgb '#dddddd'\nset key outside right top\nset xlabel 't [s]'\n";
+     << "set datafile missing '?'\nset grid lc rgb '#dddddd'\nset key outside right top\n";
   std::vector<const FigureSpec*> drawn;
   for (const FigureSpec& f : specs) {
     std::vector<std::string> items;
     for (std::size_t k = 0; k < f.series.size(); ++k) {
       const Series& s = f.series[k];
       const std::filesystem::path dat = scratch.path() / (f.id + "-" + std::to_string(k) + ".dat");
-      if (!write_series(dat, s, f.log_y)) continue;
+      if (!write_series(dat, s, f.log_y, f.log_x)) continue;
       std::ostringstream item;
-      item << quoted(dat.string()) << " using 1:2 with lines lw 1.6 lc rgb '" << kPalette[s.colour % 6] << "' dt "
-           << (s.dashed ? 2 : 1) << " title " << quoted(s.label);
+      item << quoted(dat.string()) << " using 1:2 with " << (f.points ? "linespoints pt 7 ps 0.6" : "lines") << " lw 1.6 lc rgb '"
+           << kPalette[s.colour % 6] << "' dt " << (s.dashed ? 2 : 1) << " title " << quoted(s.label);
       items.push_back(item.str());
     }
     if (items.empty()) continue;  // nothing a log axis can show: the page says so
@@ -325,11 +328,13 @@ DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string&
     for (std::size_t k = 0; k < f.levels.size(); ++k) {
       const Level& l = f.levels[k];
       const std::filesystem::path dat = scratch.path() / (f.id + "-level" + std::to_string(k) + ".dat");
-      if (!write_series(dat, {l.label, {x0, x1}, {l.y, l.y}, 0, false}, f.log_y)) continue;
+      if (!write_series(dat, {l.label, {x0, x1}, {l.y, l.y}, 0, false}, f.log_y, f.log_x)) continue;
       items.push_back(quoted(dat.string()) + " using 1:2 with lines lw 1 lc rgb '#555555' dt 3 title " + quoted(l.label));
     }
     gp << "set output " << quoted((scratch.path() / (f.id + ".svg")).string()) << "\nset ylabel " << quoted(f.ylabel) << "\n"
-       << (f.log_y ? "set logscale y\nset format y '10^{%L}'\n" : "unset logscale y\nset format y '% h'\n") << "plot ";
+       << "set xlabel " << quoted(f.xlabel) << "\n"
+       << (f.log_y ? "set logscale y\nset format y '10^{%L}'\n" : "unset logscale y\nset format y '% h'\n")
+       << (f.log_x ? "set logscale x\nset format x '10^{%L}'\n" : "unset logscale x\nset format x '% h'\n") << "plot ";
     for (std::size_t k = 0; k < items.size(); ++k) gp << (k ? ", \\\n  " : "") << items[k];
     gp << "\n";
     drawn.push_back(&f);

@@ -40,6 +40,10 @@ struct FigureSpec {
   bool log_y = false;
   std::vector<Series> series;
   std::vector<Level> levels;
+  std::string xlabel = "t [s]";
+  bool log_x = false;
+  /// mark each point (for a few points per series, as in a work-precision diagram)
+  bool points = false;
 };
 
 /// The figures a run's files support: joint angles of both models, their

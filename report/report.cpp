@@ -40,22 +40,22 @@ std::string num_or_dash(const json& v, const char* fmt = "%.3g") { return v.is_n
 
 std::string vec_deg(const json& v) {
   std::string s = "(";  // appended: GCC 12 -O3 warns falsely (-Wrestrict) on "(" + std::string
-  s += num(v[0].get<double>(), "%g");
+  s += num(v.at(0).get<double>(), "%g");
   s += ", ";
-  s += num(v[1].get<double>(), "%g");
+  s += num(v.at(1).get<double>(), "%g");
   return s + ") deg";
 }
 
 model::Parameters robot_of(const json& scenario) {
   model::Parameters p;  // Table I when the summary predates the robot echo
   if (!scenario.contains("robot")) return p;
-  const json& r = scenario["robot"];
+  const json& r = scenario.at("robot");
   for (std::size_t i = 0; i < 4; ++i) {
-    const json& l = r["links"][i];
-    p.links[i] = {l["mass"].get<double>(), l["length"].get<double>(), l["com"].get<double>(), l["inertia"].get<double>()};
+    const json& l = r.at("links").at(i);
+    p.links[i] = {l.at("mass").get<double>(), l.at("length").get<double>(), l.at("com").get<double>(), l.at("inertia").get<double>()};
   }
-  p.base_distance = r["base_distance"].get<double>();
-  p.gravity = r["gravity"].get<double>();
+  p.base_distance = r.at("base_distance").get<double>();
+  p.gravity = r.at("gravity").get<double>();
   return p;
 }
 
@@ -107,7 +107,7 @@ std::string in_words(const std::string& check) {
 
 class Page {
  public:
-  explicit Page(const RunFiles& run) : run_(run), s_(run.summary), sc_(s_["scenario"]) {}
+  explicit Page(const RunFiles& run) : run_(run), s_(run.summary), sc_(s_.at("scenario")) {}
 
   std::string render(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
     head();
@@ -131,7 +131,7 @@ class Page {
   std::ostringstream o_;
 
   std::string failed_class(const char* name) const {
-    for (const json& f : s_["failed_checks"]) {
+    for (const json& f : s_.at("failed_checks")) {
       if (f.get<std::string>().rfind(name, 0) == 0) return "fail";
     }
     return "pass";
@@ -140,7 +140,7 @@ class Page {
   void head() {
     o_ << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
        << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n"
-       << "<title>fivebar report: " << esc(sc_["name"].get<std::string>()) << "</title>\n<style>\n"
+       << "<title>fivebar report: " << esc(sc_.at("name").get<std::string>()) << "</title>\n<style>\n"
        << "body{font-family:'Liberation Sans',Arial,sans-serif;max-width:1040px;margin:1.5em auto;padding:0 1em;color:#222}\n"
        << "h1{margin:0 0 .3em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}\n"
        << ".verdict{padding:1em 1.2em;border-radius:6px;border:2px solid}\n"
@@ -157,68 +157,68 @@ class Page {
   }
 
   void verdict() {
-    const std::string v = s_["verdict"].get<std::string>();
+    const std::string v = s_.at("verdict").get<std::string>();
     std::string upper = v;
     std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-    o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(sc_["name"].get<std::string>())
+    o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(sc_.at("name").get<std::string>())
        << "</h1>\n";
-    const double t_end = sc_["simulation"]["t_end"].get<double>();
+    const double t_end = sc_.at("simulation").at("t_end").get<double>();
     if (v == "pass") {
       o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s and every check holds.</p>\n";
     } else if (v == "fail") {
       o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s, but these checks fail:</p>\n<ul id=\"failed-checks\">\n";
-      for (const json& f : s_["failed_checks"]) o_ << "<li>" << in_words(f.get<std::string>()) << "</li>\n";
+      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f.get<std::string>()) << "</li>\n";
       o_ << "</ul>\n";
     } else {
       o_ << "<p>The run aborted before t_end = " << num(t_end, "%g") << " s:</p>\n<ul id=\"failed-checks\">\n";
       for (const char* plant : {"dae", "ode"}) {
-        const json& p = s_["solver"][plant];
-        if (p["status"] == "complete") continue;
-        o_ << "<li>the " << (std::string(plant) == "dae" ? "DAE" : "ODE") << " plant stopped at t = " << num(p["t_reached"].get<double>(), "%.4g")
-           << " s: <b>" << esc(p["status"].get<std::string>()) << "</b>" << (p["reason"].get<std::string>().empty() ? "" : ": ")
-           << esc(p["reason"].get<std::string>()) << "</li>\n";
+        const json& p = s_.at("solver").at(plant);
+        if (p.at("status") == "complete") continue;
+        o_ << "<li>the " << (std::string(plant) == "dae" ? "DAE" : "ODE") << " plant stopped at t = " << num(p.at("t_reached").get<double>(), "%.4g")
+           << " s: <b>" << esc(p.at("status").get<std::string>()) << "</b>" << (p.at("reason").get<std::string>().empty() ? "" : ": ")
+           << esc(p.at("reason").get<std::string>()) << "</li>\n";
       }
-      for (const json& f : s_["failed_checks"]) o_ << "<li>" << in_words(f.get<std::string>()) << " (up to the stop)</li>\n";
+      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f.get<std::string>()) << " (up to the stop)</li>\n";
       o_ << "</ul>\n";
     }
     o_ << "</header>\n";
   }
 
   std::string controller_text() const {
-    const json& c = sc_["controller"];
-    const std::string type = c["type"].get<std::string>();
+    const json& c = sc_.at("controller");
+    const std::string type = c.at("type").get<std::string>();
     std::ostringstream os;
     os << "<code>" << esc(type) << "</code>";
     if (type == "output_feedback") {
-      os << ": L = " << num(c["L"].get<double>(), "%g") << ", a = " << num(c["a"].get<double>(), "%g") << ", b = " << num(c["b"].get<double>(), "%g");
-      if (c.contains("c1")) os << ", c1 = " << num(c["c1"].get<double>(), "%g");
-      if (c.contains("velocity_bound")) os << ", c1 from k_v = " << num(c["velocity_bound"].get<double>(), "%g") << " rad/s";
-      os << "; law " << esc(c["law"].get<std::string>()) << ", observer fed the " << esc(c["observer_input"].get<std::string>()) << " torque";
+      os << ": L = " << num(c.at("L").get<double>(), "%g") << ", a = " << num(c.at("a").get<double>(), "%g") << ", b = " << num(c.at("b").get<double>(), "%g");
+      if (c.contains("c1")) os << ", c1 = " << num(c.at("c1").get<double>(), "%g");
+      if (c.contains("velocity_bound")) os << ", c1 from k_v = " << num(c.at("velocity_bound").get<double>(), "%g") << " rad/s";
+      os << "; law " << esc(c.at("law").get<std::string>()) << ", observer fed the " << esc(c.at("observer_input").get<std::string>()) << " torque";
     }
-    if (c.contains("kp")) os << ": kp = " << esc(c["kp"].dump()) << ", kd = " << esc(c["kd"].dump());
-    if (c.contains("filter_tau")) os << ", filter tau = " << num(c["filter_tau"].get<double>(), "%g") << " s";
-    if (c.contains("torque")) os << ": u = " << esc(c["torque"].dump()) << " N m";
-    if (c.contains("torque_limit")) os << "; saturated at |u| &#8804; " << esc(c["torque_limit"].dump()) << " N m";
+    if (c.contains("kp")) os << ": kp = " << esc(c.at("kp").dump()) << ", kd = " << esc(c.at("kd").dump());
+    if (c.contains("filter_tau")) os << ", filter tau = " << num(c.at("filter_tau").get<double>(), "%g") << " s";
+    if (c.contains("torque")) os << ": u = " << esc(c.at("torque").dump()) << " N m";
+    if (c.contains("torque_limit")) os << "; saturated at |u| &#8804; " << esc(c.at("torque_limit").dump()) << " N m";
     if (c.contains("period")) {
-      os << "; sampled every " << num(c["period"].get<double>() * 1e3, "%g") << " ms, noise std " << num(c["noise_std"].get<double>(), "%g")
+      os << "; sampled every " << num(c.at("period").get<double>() * 1e3, "%g") << " ms, noise std " << num(c.at("noise_std").get<double>(), "%g")
          << " rad";
     }
     return os.str();
   }
 
   void scenario() {
-    const json& sim = sc_["simulation"];
+    const json& sim = sc_.at("simulation");
     o_ << "<section id=\"scenario\">\n<h2>Scenario</h2>\n<table>\n"
-       << "<tr><th>source</th><td>" << esc(sc_["source"].get<std::string>()) << "</td></tr>\n"
-       << "<tr><th>start, target</th><td>q = " << vec_deg(sc_["initial"]["q_deg"]) << ", dq = " << esc(sc_["initial"]["dq"].dump())
-       << " rad/s &#8594; q_d = " << vec_deg(sc_["target"]["q_deg"]) << "</td></tr>\n"
+       << "<tr><th>source</th><td>" << esc(sc_.at("source").get<std::string>()) << "</td></tr>\n"
+       << "<tr><th>start, target</th><td>q = " << vec_deg(sc_.at("initial").at("q_deg")) << ", dq = " << esc(sc_.at("initial").at("dq").dump())
+       << " rad/s &#8594; q_d = " << vec_deg(sc_.at("target").at("q_deg")) << "</td></tr>\n"
        << "<tr><th>controller</th><td>" << controller_text() << "</td></tr>\n"
-       << "<tr><th>simulation</th><td>t_end = " << num(sim["t_end"].get<double>(), "%g") << " s, output every "
-       << num(sim["output_dt"].get<double>() * 1e3, "%g") << " ms</td></tr>\n"
-       << "<tr><th>DAE plant</th><td>IDA, " << esc(sim["dae"]["formulation"].get<std::string>()) << ", rtol "
-       << num(sim["dae"]["rtol"].get<double>(), "%g") << ", atol " << num(sim["dae"]["atol"].get<double>(), "%g") << "</td></tr>\n"
-       << "<tr><th>ODE plant</th><td>Boost.Odeint " << esc(sim["ode"]["stepper"].get<std::string>()) << ", rtol "
-       << num(sim["ode"]["rtol"].get<double>(), "%g") << ", atol " << num(sim["ode"]["atol"].get<double>(), "%g") << "</td></tr>\n"
+       << "<tr><th>simulation</th><td>t_end = " << num(sim.at("t_end").get<double>(), "%g") << " s, output every "
+       << num(sim.at("output_dt").get<double>() * 1e3, "%g") << " ms</td></tr>\n"
+       << "<tr><th>DAE plant</th><td>IDA, " << esc(sim.at("dae").at("formulation").get<std::string>()) << ", rtol "
+       << num(sim.at("dae").at("rtol").get<double>(), "%g") << ", atol " << num(sim.at("dae").at("atol").get<double>(), "%g") << "</td></tr>\n"
+       << "<tr><th>ODE plant</th><td>Boost.Odeint " << esc(sim.at("ode").at("stepper").get<std::string>()) << ", rtol "
+       << num(sim.at("ode").at("rtol").get<double>(), "%g") << ", atol " << num(sim.at("ode").at("atol").get<double>(), "%g") << "</td></tr>\n"
        << "</table>\n</section>\n";
   }
 
@@ -232,56 +232,56 @@ class Page {
   }
 
   void metrics() {
-    const json& m = s_["metrics"];
-    const json& checks = sc_["checks"];
-    const json& dae_stats = s_["solver"]["dae"];
-    const json& ode_stats = s_["solver"]["ode"];
+    const json& m = s_.at("metrics");
+    const json& checks = sc_.at("checks");
+    const json& dae_stats = s_.at("solver").at("dae");
+    const json& ode_stats = s_.at("solver").at("ode");
     constexpr double kDegToRad = std::numbers::pi / 180.0;
-    const Vec2 target(sc_["target"]["q_deg"][0].get<double>() * kDegToRad, sc_["target"]["q_deg"][1].get<double>() * kDegToRad);
+    const Vec2 target(sc_.at("target").at("q_deg").at(0).get<double>() * kDegToRad, sc_.at("target").at("q_deg").at(1).get<double>() * kDegToRad);
     const PlantFigures pd = plant_figures(run_.dae, target), po = plant_figures(run_.ode, target);
-    const double scale = m["energy_scale"].get<double>();
+    const double scale = m.at("energy_scale").get<double>();
     const std::string dash = "&#8212;";
     auto ran = [&](const PlantFigures& f, double v, const char* fmt = "%.3g") { return f.ran ? num(v, fmt) : dash; };
 
     o_ << "<section id=\"metrics\">\n<h2>Metrics</h2>\n<table id=\"metric-table\">\n"
        << "<tr><th>quantity</th><th>DAE plant</th><th>ODE plant</th><th>threshold</th><th>check</th></tr>\n";
-    row("status", esc(dae_stats["status"].get<std::string>()), esc(ode_stats["status"].get<std::string>()), "complete",
-        s_["complete"].get<bool>() ? "pass" : "fail");
-    row("t reached [s]", num(dae_stats["t_reached"].get<double>(), "%g"), num(ode_stats["t_reached"].get<double>(), "%g"),
-        num(sc_["simulation"]["t_end"].get<double>(), "%g"), "");
-    row("position drift max |phi| [m]", num(m["max_constraint_drift_position"].get<double>()), "exact by construction",
-        num(checks["max_constraint_drift"].get<double>()), failed_class("max_constraint_drift_position"));
-    row("velocity drift max |Phi_q dq'| [m/s]", num(m["max_constraint_drift_velocity"].get<double>()), "exact by construction",
-        num(checks["max_velocity_drift"].get<double>()), failed_class("max_constraint_drift_velocity"));
-    shared_row("model disagreement max |q'_DAE - q'_ODE| [rad]", num(m["max_model_disagreement_q"].get<double>()),
-               num(checks["max_model_disagreement"].get<double>()), failed_class("max_model_disagreement_q"));
-    shared_row("velocity disagreement max |dq'_DAE - dq'_ODE| [rad/s]", num(m["max_model_disagreement_dq"].get<double>()), dash, "");
-    shared_row("torque disagreement max |u_DAE - u_ODE| [N m]", num(m["max_torque_disagreement"].get<double>()), dash, "");
+    row("status", esc(dae_stats.at("status").get<std::string>()), esc(ode_stats.at("status").get<std::string>()), "complete",
+        s_.at("complete").get<bool>() ? "pass" : "fail");
+    row("t reached [s]", num(dae_stats.at("t_reached").get<double>(), "%g"), num(ode_stats.at("t_reached").get<double>(), "%g"),
+        num(sc_.at("simulation").at("t_end").get<double>(), "%g"), "");
+    row("position drift max |phi| [m]", num(m.at("max_constraint_drift_position").get<double>()), "exact by construction",
+        num(checks.at("max_constraint_drift").get<double>()), failed_class("max_constraint_drift_position"));
+    row("velocity drift max |Phi_q dq'| [m/s]", num(m.at("max_constraint_drift_velocity").get<double>()), "exact by construction",
+        num(checks.at("max_velocity_drift").get<double>()), failed_class("max_constraint_drift_velocity"));
+    shared_row("model disagreement max |q'_DAE - q'_ODE| [rad]", num(m.at("max_model_disagreement_q").get<double>()),
+               num(checks.at("max_model_disagreement").get<double>()), failed_class("max_model_disagreement_q"));
+    shared_row("velocity disagreement max |dq'_DAE - dq'_ODE| [rad/s]", num(m.at("max_model_disagreement_dq").get<double>()), dash, "");
+    shared_row("torque disagreement max |u_DAE - u_ODE| [N m]", num(m.at("max_torque_disagreement").get<double>()), dash, "");
     o_ << "<tr><th>energy balance max |E - E0 - W| / energy scale</th><td class=\"num\">"
-       << num(m["energy_balance_residual_dae"].get<double>() / scale) << "</td><td class=\"num\">"
-       << num(m["energy_balance_residual_ode"].get<double>() / scale) << "</td><td class=\"num\">" << num(checks["max_energy_balance"].get<double>())
+       << num(m.at("energy_balance_residual_dae").get<double>() / scale) << "</td><td class=\"num\">"
+       << num(m.at("energy_balance_residual_ode").get<double>() / scale) << "</td><td class=\"num\">" << num(checks.at("max_energy_balance").get<double>())
        << "</td><td class=\"" << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "\">"
        << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "</td></tr>\n";
     row("energy scale [J]", num(scale), num(scale), dash, "");
-    const std::string tol = num(checks["settle_tolerance"].get<double>(), "%g");
-    row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m["settling_time_dae"]), settle(m["settling_time_ode"]), dash, "");
+    const std::string tol = num(checks.at("settle_tolerance").get<double>(), "%g");
+    row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
     row("final error |q(t_end) - q_d| [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
     row("peak torque max |u_i| [N m]", ran(pd, pd.peak_torque), ran(po, po.peak_torque), dash, "");
     row("peak joint velocity max ||(dq1, dq2)|| [rad/s]", ran(pd, pd.peak_velocity), ran(po, po.peak_velocity), dash, "");
     row("least singularity margin |sin(q1 + q3 - q2 - q4)|", ran(pd, pd.min_margin), ran(po, po.min_margin),
-        num(sc_.contains("robot") ? sc_["robot"]["singularity_threshold"].get<double>() : model::Parameters{}.singularity_threshold, "%g"),
+        num(sc_.contains("robot") ? sc_.at("robot").at("singularity_threshold").get<double>() : model::Parameters{}.singularity_threshold, "%g"),
         "");
     if (m.contains("premise")) {
-      const json& p = m["premise"];
-      const bool holds = p["assumption1_holds"].get<bool>();
+      const json& p = m.at("premise");
+      const bool holds = p.at("assumption1_holds").get<bool>();
       shared_row("Assumption 1: peak ||dq|| against the design's k_v [rad/s]",
-                 num(p["peak_velocity"].get<double>()) + " against " + num(p["velocity_bound"].get<double>()) + (holds ? " (holds)" : " (violated)"),
+                 num(p.at("peak_velocity").get<double>()) + " against " + num(p.at("velocity_bound").get<double>()) + (holds ? " (holds)" : " (violated)"),
                  "&#8804; k_v", holds ? "pass" : "premise violated");
-      shared_row("largest relative increase of V2 between samples", num(p["max_v2_increase"].get<double>()), "&#8804; 0", "");
+      shared_row("largest relative increase of V2 between samples", num(p.at("max_v2_increase").get<double>()), "&#8804; 0", "");
     }
     if (m.contains("replay")) {
       shared_row("replay: ODE driven by the DAE's torques, max |q' difference| [rad]",
-                 num_or_dash(m["replay"]["disagreement_q"]) + " (" + esc(m["replay"]["status"].get<std::string>()) + ")", dash, "");
+                 num_or_dash(m.at("replay").at("disagreement_q")) + " (" + esc(m.at("replay").at("status").get<std::string>()) + ")", dash, "");
     }
     o_ << "</table>\n<p class=\"muted\">Thresholds are the scenario's <code>checks</code>; only the rows with a check decide the "
           "verdict. Peak values, final error and margin are read from the CSV rows of each plant.</p>\n</section>\n";
@@ -390,14 +390,14 @@ class Page {
        << "<tr><th>plant</th><th>method</th><th>status</th><th>t reached [s]</th><th>steps</th><th>residual / RHS evaluations</th>"
        << "<th>Jacobian evaluations</th><th>error-test failures</th><th>nonlinear failures</th><th>wall time [ms]</th></tr>\n";
     for (const char* plant : {"dae", "ode"}) {
-      const json& p = s_["solver"][plant];
+      const json& p = s_.at("solver").at(plant);
       const bool dae = std::string(plant) == "dae";
-      o_ << "<tr><th>" << (dae ? "DAE (IDA)" : "ODE (Odeint)") << "</th><td>" << esc(p["method"].get<std::string>()) << "</td><td>"
-         << esc(p["status"].get<std::string>()) << "</td><td class=\"num\">" << num(p["t_reached"].get<double>(), "%g") << "</td><td class=\"num\">"
-         << p["steps"].dump() << "</td><td class=\"num\">" << p[dae ? "residual_evals" : "rhs_evals"].dump() << "</td><td class=\"num\">"
-         << p["jacobian_evals"].dump() << "</td><td class=\"num\">" << (dae ? p["error_test_failures"].dump() : "&#8212;")
-         << "</td><td class=\"num\">" << (dae ? p["nonlinear_failures"].dump() : "&#8212;") << "</td><td class=\"num\">"
-         << num(p["wall_time_s"].get<double>() * 1e3, "%.3g") << "</td></tr>\n";
+      o_ << "<tr><th>" << (dae ? "DAE (IDA)" : "ODE (Odeint)") << "</th><td>" << esc(p.at("method").get<std::string>()) << "</td><td>"
+         << esc(p.at("status").get<std::string>()) << "</td><td class=\"num\">" << num(p.at("t_reached").get<double>(), "%g") << "</td><td class=\"num\">"
+         << p.at("steps").dump() << "</td><td class=\"num\">" << p[dae ? "residual_evals" : "rhs_evals"].dump() << "</td><td class=\"num\">"
+         << p.at("jacobian_evals").dump() << "</td><td class=\"num\">" << (dae ? p.at("error_test_failures").dump() : "&#8212;")
+         << "</td><td class=\"num\">" << (dae ? p.at("nonlinear_failures").dump() : "&#8212;") << "</td><td class=\"num\">"
+         << num(p.at("wall_time_s").get<double>() * 1e3, "%.3g") << "</td></tr>\n";
     }
     o_ << "</table>\n<p class=\"muted\">Wall time is the integration alone, as measured during this run; "
           "docs/benchmarks.md has medians.</p>\n</section>\n";
@@ -469,11 +469,19 @@ std::string render_report(const RunFiles& run, const std::vector<FigureSpec>& sp
 
 std::filesystem::path write_report(const std::filesystem::path& dir, const std::string& gnuplot) {
   const RunFiles run = read_run(dir);
-  const std::vector<FigureSpec> specs = figure_specs(run);
-  const DrawResult figures = draw_figures(specs, gnuplot);
-  const std::filesystem::path page = dir / "report.html";
-  validation::write_file_atomically(page, render_report(run, specs, figures));
-  return page;
+  try {
+    const std::vector<FigureSpec> specs = figure_specs(run);
+    const DrawResult figures = draw_figures(specs, gnuplot);
+    const std::filesystem::path page = dir / "report.html";
+    validation::write_file_atomically(page, render_report(run, specs, figures));
+    return page;
+  } catch (const nlohmann::json::exception& e) {
+    // an entry missing from summary.json or of the wrong type
+    throw RunFilesError((dir / "summary.json").string() + ": " + e.what());
+  } catch (const RunFilesError& e) {
+    // a column missing from one of the CSVs
+    throw RunFilesError(dir.string() + ": " + e.what());
+  }
 }
 
 }  // namespace fivebar::report

@@ -45,7 +45,9 @@ struct RunFiles {
 
 /// Reads dir/summary.json, dir/dae.csv and dir/ode.csv. Throws
 /// RunFilesError when dir is not a directory, holds no summary.json, or a
-/// file is unreadable or malformed.
+/// file is unreadable or malformed. (Entries the page needs are looked up
+/// with json::at later; write_report turns a missing one into a
+/// RunFilesError naming summary.json.)
 RunFiles read_run(const std::filesystem::path& dir);
 
 }  // namespace fivebar::report

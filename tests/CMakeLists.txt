@@ -17,7 +17,8 @@ add_executable(fivebar_tests
   controller/closed_loop_test.cpp
   validation/scenario_test.cpp
   validation/runner_test.cpp
-  report/report_test.cpp)
+  report/report_test.cpp
+  bench/work_precision_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # The report tests parse the page with libxml2, decode the browser's
@@ -30,7 +31,7 @@ if(NOT FIVEBAR_CHROMIUM)
   message(FATAL_ERROR "chromium not found: the browser test of report.html needs it (scripts/install-deps installs Debian's chromium)")
 endif()
 target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_CHROMIUM="${FIVEBAR_CHROMIUM}")
-target_link_libraries(fivebar_tests PRIVATE fivebar_report PkgConfig::LIBXML2 PkgConfig::LIBPNG)
+target_link_libraries(fivebar_tests PRIVATE fivebar_report fivebar_work_precision PkgConfig::LIBXML2 PkgConfig::LIBPNG)
 target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
 

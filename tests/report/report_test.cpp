@@ -167,6 +167,32 @@ TEST(ReportPage, NamesFailedChecksInWords) {
   EXPECT_EQ(xml.text("//h:table[@id='metric-table']/h:tr[h:th[starts-with(., 'position drift')]]/h:td[4]"), "fail");
 }
 
+TEST(ReportPage, ASummaryMissingAnEntryIsRefusedByName) {
+  const fs::path dir = compensator_run("bad-summary");
+  const std::string good = slurp(dir / "summary.json");
+  nlohmann::json summary = nlohmann::json::parse(good);
+  summary["scenario"].erase("checks");
+  validation::write_file_atomically(dir / "summary.json", summary.dump());
+  try {
+    write_report(dir);
+    FAIL() << "a summary without scenario.checks was accepted";
+  } catch (const RunFilesError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("summary.json"));
+    EXPECT_THAT(e.what(), HasSubstr("checks"));
+  }
+  // a CSV without a column the page needs
+  validation::write_file_atomically(dir / "summary.json", good);
+  std::string csv = slurp(dir / "ode.csv");
+  csv.replace(csv.find("energy"), 6, "energi");
+  validation::write_file_atomically(dir / "ode.csv", csv);
+  try {
+    write_report(dir);
+    FAIL() << "an ode.csv without its energy column was accepted";
+  } catch (const RunFilesError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no column 'energy'"));
+  }
+}
+
 TEST(ReportPage, ReportOfTheSameFilesIsTheSamePage) {
   const fs::path dir = compensator_run("same");
   const std::string first = slurp(write_report(dir));
@@ -180,7 +206,7 @@ RunFiles synthetic_run(std::size_t rows) {
   r.summary = {{"scenario",
                 {{"checks", {{"max_model_disagreement", 1e-5}, {"max_constraint_drift", 1e-7}, {"max_velocity_drift", 1e-5},
                              {"max_energy_balance", 1e-4}}},
-                 {"simulation", {{"t_end", 1.0}}},
+                 {"simulation", {{"t_end", 1.0}, {"output_dt", 1e-3}}},
                  {"controller", {{"type", "pd_gravity"}, {"torque_limit", {3.0, 4.0}}}}}},
                {"metrics", {{"energy_scale", 10.0}, {"settling_time_dae", nullptr}}}};
   for (Table* t : {&r.dae, &r.ode}) {
