@@ -3,6 +3,7 @@
 /// and one SVG diagram per scenario, OUT/work-precision-<scenario>.svg, and
 /// prints a short table. scripts/bench runs it on a Release build.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -26,16 +27,20 @@ std::vector<report::FigureSpec> diagrams(const bench::Study& study) {
     report::FigureSpec f;
     f.id = "work-precision-" + ref.scenario;
     f.title = "Work-precision: " + ref.scenario;
-    f.caption = "max |q' - q'_ref| against wall time per simulated second, rtol 1e-4 ... 1e-10 along each line";
+    f.caption = "max |q' - q'_ref| against wall time per simulated second, one point per rtol; a configuration that "
+                "stopped early at every rtol has no line (work-precision.csv gives its status)";
     f.xlabel = "wall time per simulated second [ms]";
     f.ylabel = "max error in q' [rad]";
     f.log_x = f.log_y = f.points = true;
     std::map<std::string, report::Series> by_config;
-    int colour = 0;
+    const std::vector<bench::Config> configs = bench::all_configs();
     for (const bench::StudyRow& r : study.rows) {
       if (r.scenario != ref.scenario || !r.error || r.m.t_reached <= 0.0) continue;
       auto [it, fresh] = by_config.try_emplace(r.config.name);
-      if (fresh) it->second = {r.config.name, {}, {}, colour++, !r.config.dae};
+      // one colour per configuration across all diagrams
+      const auto colour = std::find_if(configs.begin(), configs.end(), [&](const bench::Config& c) { return c.name == r.config.name; }) -
+                          configs.begin();
+      if (fresh) it->second = {r.config.name, {}, {}, static_cast<int>(colour), !r.config.dae};
       it->second.x.push_back(r.m.wall_s * 1e3 / r.m.t_reached);
       it->second.y.push_back(*r.error);
     }
@@ -46,16 +51,20 @@ std::vector<report::FigureSpec> diagrams(const bench::Study& study) {
 }
 
 void print_table(const bench::Study& study, double rtol) {
-  std::printf("\n%-11s %-21s %10s %12s %8s %9s\n", "scenario", "config", "status", "error [rad]", "ms/sim-s", "steps");
+  std::printf("\nrtol %g (atol = rtol / 100)\n%-11s %-21s %14s %12s %9s %9s\n", rtol, "scenario", "config", "status", "error [rad]",
+              "ms/sim-s", "steps");
   for (const bench::StudyRow& r : study.rows) {
     if (r.rtol != rtol) continue;
     const double per = r.m.t_reached > 0 ? r.m.wall_s * 1e3 / r.m.t_reached : 0.0;
-    std::printf("%-11s %-21s %10s %12s %8.3f %9ld\n", r.scenario.c_str(), r.config.name.c_str(), r.m.status.c_str(),
-                r.error ? std::to_string(*r.error).c_str() : "-", per, r.m.steps);
+    char error[32] = "-";
+    if (r.error) std::snprintf(error, sizeof error, "%.2e", *r.error);
+    std::printf("%-11s %-21s %14s %12s %9.3f %9ld\n", r.scenario.c_str(), r.config.name.c_str(), r.m.status.c_str(), error, per,
+                r.m.steps);
   }
   for (const bench::ReferenceInfo& ref : study.references) {
-    std::printf("reference %s: ggl %s, cross-check against rosenbrock4 %s rad\n", ref.scenario.c_str(), ref.status.c_str(),
-                ref.cross_check ? std::to_string(*ref.cross_check).c_str() : "-");
+    char check[32] = "-";
+    if (ref.cross_check) std::snprintf(check, sizeof check, "%.2e", *ref.cross_check);
+    std::printf("reference %s: ggl at 1e-12 %s; against rosenbrock4 at 1e-12: %s rad\n", ref.scenario.c_str(), ref.status.c_str(), check);
   }
 }
 
