@@ -1,6 +1,8 @@
 #include "dae/dae_plant.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
@@ -57,14 +59,6 @@ struct IdaCallbacks {
     }
   }
 
-  /// g = margin - threshold: IDA locates its zero crossing.
-  static int singularity(sunrealtype /*t*/, N_Vector y, N_Vector /*yp*/, sunrealtype* g, void* user) {
-    auto* plant = static_cast<DaePlant*>(user);
-    g[0] = plant->system_.singularity_margin(N_VGetArrayPointer(y)) -
-           plant->system_.parameters().singularity_threshold;
-    return 0;
-  }
-
   static void error_handler(int /*code*/, const char* module, const char* function, char* msg, void* user) {
     auto* plant = static_cast<DaePlant*>(user);
     plant->last_message_ = std::string(module) + "/" + function + ": " + msg;
@@ -112,7 +106,6 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
     check_ida(IDASetErrHandlerFn(mem, &IdaCallbacks::error_handler, this), "IDASetErrHandlerFn");
     check_ida(IDASetLinearSolver(mem, ws_.linear_solver.get(), ws_.jacobian.get()), "IDASetLinearSolver");
     if (options_.analytic_jacobian) check_ida(IDASetJacFn(mem, &IdaCallbacks::jacobian), "IDASetJacFn");
-    check_ida(IDARootInit(mem, 1, &IdaCallbacks::singularity), "IDARootInit");
     initialised_ = true;
   } else {
     check_ida(IDAReInit(mem, t0, ws_.y.get(), ws_.yp.get()), "IDAReInit");
@@ -128,6 +121,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
+  pending_crossing_ = std::numeric_limits<double>::quiet_NaN();
   stopped_singular_ = false;
   stop_reason_.clear();
   callback_error_ = nullptr;
@@ -142,7 +136,7 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     throw std::invalid_argument("DaePlant::advance_to: t must not be before time()");
   }
   void* mem = ws_.ida.get();
-  // IDA_NORMAL lets IDA step past an output time and interpolate back, so
+  // IDA steps past an output time and the output is interpolated back, so
   // IDA's own time may already be beyond t. A stop there is then made by
   // interpolating to t and restarting at t (restart(), below).
   sunrealtype t_internal = t_;
@@ -151,18 +145,47 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   if (restart_after) stop_exactly = false;
   if (stop_exactly) check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
   callback_error_ = nullptr;
-  sunrealtype t_reached = t_;
+  const double threshold = system_.parameters().singularity_threshold;
   const auto start = std::chrono::steady_clock::now();
-  const int flag = IDASolve(mem, t, &t_reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
+  // One internal step at a time (IDA_ONE_STEP) until IDA's time covers t.
+  // After each step the singularity margin is checked at the new point and
+  // a crossing is located on IDA's interpolant (locate_crossing). This
+  // replaces IDA's root finder, whose checks at every output return cost
+  // about as much as fivebar's residuals (docs/benchmarks.md).
+  double crossing = pending_crossing_;
+  int flag = IDA_SUCCESS;
+  long steps = 0;
+  while (std::isnan(crossing) && t_internal < t) {
+    // IDA counts max_steps per IDASolve call, which is one step here: the
+    // bound per advance_to is kept by counting, with IDA's flag for it
+    if (++steps > options_.max_steps) {
+      flag = IDA_TOO_MUCH_WORK;
+      last_message_ = "more than max_steps = " + std::to_string(options_.max_steps) + " steps before t = " + std::to_string(t);
+      break;
+    }
+    const double t_before = t_internal;
+    flag = IDASolve(mem, t, &t_internal, ws_.y.get(), ws_.yp.get(), IDA_ONE_STEP);
+    if (flag < 0) break;
+    if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) <= threshold) {
+      crossing = locate_crossing(std::max(t_before, t_), t_internal, threshold);
+    }
+    if (flag == IDA_TSTOP_RETURN) break;
+  }
+  if (flag >= 0) {
+    // the output: at the crossing when it comes first, else at t
+    const double at = !std::isnan(crossing) && crossing <= t ? crossing : t;
+    // y only: nothing reads ws_.yp between steps, and restart() recomputes it
+    check_ida(IDAGetDky(mem, at, 0, ws_.y.get()), "IDAGetDky");
+  }
   wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // SUNDIALS 6.4 has no IDAClearStopTime, and IDA keeps a stop time it
   // reached through an ordinary return (nor does IDAReInit clear it): move it
   // out of reach so that the next advance_to runs free.
   if (stop_exactly && flag >= 0) check_ida(IDASetStopTime(mem, std::numeric_limits<double>::max()), "IDASetStopTime");
 
-  if (flag == IDA_ROOT_RETURN) {
+  if (flag >= 0 && !std::isnan(crossing) && crossing <= t) {
     stop_reason_ = "singularity margin fell to the threshold";
-    t_ = t_reached;
+    t_ = crossing;
     stopped_singular_ = true;
     return PlantStatus::singular;
   }
@@ -177,7 +200,6 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     std::free(const_cast<char*>(name));
     const double* y_last = N_VGetArrayPointer(ws_.y.get());
     const double margin = system_.singularity_margin(y_last);
-    const double threshold = system_.parameters().singularity_threshold;
     if (margin < plant::kSingularBand * threshold) {
       std::ostringstream why;
       why << flag_name << " at t = " << t_last << " s with singularity margin " << margin << " (threshold "
@@ -201,9 +223,29 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     const double* y = N_VGetArrayPointer(ws_.y.get());
     throw SolverError(os.str(), flag_name, t_last, std::vector<double>(y, y + system_.layout().size));
   }
-  t_ = t_reached;
+  // a crossing beyond t, inside the last step, is reported by a later call
+  pending_crossing_ = crossing;
+  t_ = t;
   if (restart_after) restart();
   return PlantStatus::ok;
+}
+
+double DaePlant::locate_crossing(double a, double b, double threshold) {
+  // Bisection on the margin of IDA's interpolant over [a, b]: above the
+  // threshold at a, at or below it at b. To a few ulps of t, as close as
+  // IDA's own root finder would get.
+  void* mem = ws_.ida.get();
+  const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(a), std::abs(b), b - a});
+  while (b - a > tol) {
+    const double mid = 0.5 * (a + b);
+    check_ida(IDAGetDky(mem, mid, 0, ws_.y.get()), "IDAGetDky");
+    if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) > threshold) {
+      a = mid;
+    } else {
+      b = mid;
+    }
+  }
+  return b;
 }
 
 double DaePlant::estimate_initial_step() const {
@@ -236,6 +278,7 @@ void DaePlant::restart() {
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.complete_consistent_values(t_, y, yp);
   check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
+  pending_crossing_ = std::numeric_limits<double>::quiet_NaN();  // the integration from t_ is new
   if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), estimate_initial_step()), "IDASetInitStep");
 }
 

@@ -86,6 +86,9 @@ class DaePlant {
   friend struct IdaCallbacks;
   /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at t_.
   double estimate_initial_step() const;
+  /// The time in [a, b] where the margin of IDA's interpolant falls to the
+  /// threshold (above it at a, not above at b). Leaves ws_.y scratched.
+  double locate_crossing(double a, double b, double threshold);
 
   std::unique_ptr<controller::Controller> controller_;
   DaeOptions options_;
@@ -94,6 +97,8 @@ class DaePlant {
   double t_ = 0.0;
   bool initialised_ = false;
   bool stopped_singular_ = false;
+  /// a crossing found inside IDA's last step but after the last output time (NaN: none)
+  double pending_crossing_ = 0.0;
   double wall_time_s_ = 0.0;
   std::exception_ptr callback_error_;
   std::string last_message_;
