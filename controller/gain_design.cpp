@@ -73,7 +73,7 @@ double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* 
         const double angle = 2.0 * M_PI * k / box.directions;
         const Vec2 e(std::cos(angle), std::sin(angle));
         model::ReducedTerms terms;
-        model::calc_reduced_terms(p, q, e, &terms);
+        model::calc_reduced_terms(p, q, e, &terms, model::PassiveAngles::skipped);
         worst = std::max(worst, terms.mass.llt().solve(terms.coriolis_torque).norm());
         ++n_samples;
       }

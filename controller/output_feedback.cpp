@@ -60,7 +60,7 @@ Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
 
 Vec2 OutputFeedback::torque(double /*t*/, std::span<const double> xi, const Measurement& y) const {
   model::ReducedTerms terms;
-  model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms);  // D and g at the measured q
+  model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);  // D and g at the measured q
   return terms.mass * calc_v(head(xi), tail(xi)) + terms.gravity;
 }
 
@@ -72,7 +72,7 @@ void OutputFeedback::derivative(double /*t*/, std::span<const double> xi, const 
   Vec2 v = calc_v(z1hat, z2hat);
   if (options_.observer_input == ObserverInput::applied) {
     model::ReducedTerms terms;
-    model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms);
+    model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);
     const Vec2 u = saturate(terms.mass * v + terms.gravity, *options_.torque_limit);
     v = terms.mass.llt().solve(u - terms.gravity);
   }

@@ -1,6 +1,7 @@
 #include "model/kinematics.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -28,7 +29,7 @@ Mat42 rho_from_jacobian(const Mat24& jacobian, Mat2* phi_d_inv) {
 
 }  // namespace
 
-Assembly try_assemble(const Parameters& p, const Vec2& q) noexcept {
+Assembly try_assemble(const Parameters& p, const Vec2& q, PassiveAngles angles) noexcept {
   const double a1 = p.links[0].length;
   const double a2 = p.links[1].length;
   const double a3 = p.links[2].length;
@@ -69,7 +70,12 @@ Assembly try_assemble(const Parameters& p, const Vec2& q) noexcept {
   // relative angles q3 = (q1 + q3) - q1 by the subtraction theorem
   t.c3 = t.c13 * c1 + t.s13 * s1, t.s3 = t.s13 * c1 - t.c13 * s1;
   t.c4 = t.c24 * c2 + t.s24 * s2, t.s4 = t.s24 * c2 - t.c24 * s2;
-  out.q_full << q(0), q(1), std::atan2(t.s3, t.c3), std::atan2(t.s4, t.c4);
+  if (angles == PassiveAngles::computed) {
+    out.q_full << q(0), q(1), std::atan2(t.s3, t.c3), std::atan2(t.s4, t.c4);
+  } else {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    out.q_full << q(0), q(1), nan, nan;
+  }
   out.p_world_effector = effector;
   return out;
 }
@@ -137,14 +143,14 @@ Mat42 calc_rho_dot(const Parameters& p, const Vec4& q_full, const Vec2& dq) {
   return rho_dot;
 }
 
-void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainState* state) {
+void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainState* state, PassiveAngles angles) {
   FIVEBAR_DEMAND(state != nullptr, "calc_chain_state needs an output");
-  const Assembly a = try_assemble(p, q);
+  const Assembly a = try_assemble(p, q, angles);
   if (a.status != AssemblyStatus::ok) calc_sigma(p, q);  // throws the detailed AssemblyError
   state->q_full = a.q_full;
   state->trig = a.trig;
   state->margin = calc_singularity_margin(a.trig);
-  if (state->margin < p.singularity_threshold) check_singularity(p, state->q_full);
+  if (state->margin < p.singularity_threshold) check_singularity(p, calc_sigma(p, q));  // the message names q
   state->jacobian = calc_constraint_jacobian(p, state->trig);
   Mat2 phi_d_inv;
   state->rho = rho_from_jacobian(state->jacobian, &phi_d_inv);

@@ -35,9 +35,14 @@ struct Assembly {
   JointTrig trig;
 };
 
+/// Whether a chain state needs the passive angles q3, q4 themselves, or
+/// only their sines and cosines (all the dynamics read). The angles cost two
+/// atan2 calls, about a tenth of a right-hand side of the reduced model.
+enum class PassiveAngles { computed, skipped };
+
 /// sigma(q) of (6) in closed form, without throwing (for callers inside
 /// integrator callbacks). q = (q1, q2) [rad].
-Assembly try_assemble(const Parameters& p, const Vec2& q) noexcept;
+Assembly try_assemble(const Parameters& p, const Vec2& q, PassiveAngles angles = PassiveAngles::computed) noexcept;
 
 /// q' = sigma(q) in R^4 [rad]. Throws AssemblyError naming the elbow distance
 /// and the limit it violates when the loop cannot close.
@@ -91,7 +96,9 @@ struct ChainState {
 };
 
 /// Fills *state from q [rad] and dq [rad/s]. Throws AssemblyError or
-/// SingularityError; allocation-free otherwise.
-void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainState* state);
+/// SingularityError; allocation-free otherwise. With PassiveAngles::skipped,
+/// state->q_full holds q1, q2 and NaN for q3, q4 (the trig is complete).
+void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainState* state,
+                      PassiveAngles angles = PassiveAngles::computed);
 
 }  // namespace fivebar::model

@@ -7,10 +7,10 @@
 
 namespace fivebar::model {
 
-void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, ReducedTerms* terms) {
+void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, ReducedTerms* terms, PassiveAngles angles) {
   FIVEBAR_DEMAND(terms != nullptr, "calc_reduced_terms needs an output");
   ChainState& chain = terms->chain;
-  calc_chain_state(p, q, dq, &chain);
+  calc_chain_state(p, q, dq, &chain, angles);
   const Mat4 d_serial = calc_serial_mass_matrix(p, chain.trig);
   const Mat42 d_rho = d_serial * chain.rho;
   terms->mass.noalias() = chain.rho.transpose() * d_rho;
@@ -40,7 +40,7 @@ Vec2 calc_reduced_gravity(const Parameters& p, const Vec2& q) {
   // Controllers call this in every right-hand side: one chain state (trig from
   // the geometry, no second sigma) keeps it cheap.
   ChainState chain;
-  calc_chain_state(p, q, Vec2::Zero(), &chain);
+  calc_chain_state(p, q, Vec2::Zero(), &chain, PassiveAngles::skipped);
   return chain.rho.transpose() * calc_serial_gravity(p, chain.trig);
 }
 
@@ -52,7 +52,7 @@ Vec2 calc_reduced_acceleration(const ReducedTerms& terms, const Vec2& u) {
 
 Vec2 calc_reduced_acceleration(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u) {
   ReducedTerms terms;
-  calc_reduced_terms(p, q, dq, &terms);
+  calc_reduced_terms(p, q, dq, &terms, PassiveAngles::skipped);
   return calc_reduced_acceleration(terms, u);
 }
 

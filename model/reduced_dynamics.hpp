@@ -27,7 +27,10 @@ struct ReducedTerms {
 };
 
 /// Fills *terms at q [rad], dq [rad/s]. Throws AssemblyError or SingularityError.
-void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, ReducedTerms* terms);
+/// PassiveAngles::skipped leaves q3, q4 of terms->chain.q_full NaN (for
+/// right-hand sides, which read only the trig).
+void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, ReducedTerms* terms,
+                        PassiveAngles angles = PassiveAngles::computed);
 
 /// D(q) = rho^T D' rho of (16) [kg m^2]
 Mat2 calc_reduced_mass_matrix(const Parameters& p, const Vec2& q);

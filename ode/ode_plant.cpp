@@ -38,6 +38,7 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
     throw std::invalid_argument("OdePlant::reset: q, dq and t0 must be finite");
   }
   system_.initial_state(q, dq, x_.data());
+  system_.forget_last_rhs();
   stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
   stepper_->initialize(x_.data(), t0, options_.initial_dt);
   system_.reset_counters();
@@ -133,6 +134,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
 
 void OdePlant::restart() {
   if (!initialised_) throw std::logic_error("OdePlant::restart before reset");
+  system_.forget_last_rhs();
   stepper_->initialize(x_.data(), t_, std::min(options_.initial_dt, std::max(stepper_->current_time_step(), 1e-12)));
 }
 

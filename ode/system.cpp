@@ -43,7 +43,7 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   const Layout& l = layout_;
   const CMap2 q(x + l.q), dq(x + l.dq);
   model::ReducedTerms terms;
-  model::calc_reduced_terms(rhs_params_, q, dq, &terms);
+  model::calc_reduced_terms(rhs_params_, q, dq, &terms, model::PassiveAngles::skipped);
   const auto n = static_cast<std::size_t>(l.n_xi);
   const std::span<const double> xi(x + l.xi, n);
   const controller::Measurement m = measure(x);
@@ -52,6 +52,11 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   Eigen::Map<Vec2>(dxdt + l.dq) = model::calc_reduced_acceleration(terms, u);
   if (n > 0) controller_.derivative(t, xi, m, {dxdt + l.xi, n});
   dxdt[l.work] = u.dot(dq);
+  const auto size = static_cast<std::size_t>(l.size);
+  last_x_.assign(x, x + size);
+  last_f_.assign(dxdt, dxdt + size);
+  last_t_ = t;
+  last_valid_ = true;
 }
 
 void OdeSystem::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -59,7 +64,11 @@ void OdeSystem::jacobian(double t, const double* x, double* jac, double* dfdt) c
   const auto size = static_cast<std::size_t>(layout_.size);
   const auto work = static_cast<std::size_t>(layout_.work);
   std::copy(x, x + layout_.size, x_scratch_.begin());
-  rhs(t, x_scratch_.data(), f0_scratch_.data());
+  if (last_valid_ && last_t_ == t && std::equal(x, x + layout_.size, last_x_.begin())) {
+    f0_scratch_ = last_f_;  // the stepper evaluated f here just before
+  } else {
+    rhs(t, x_scratch_.data(), f0_scratch_.data());
+  }
   const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
   for (std::size_t j = 0; j < size; ++j) {
     if (j == work) {  // f never reads W: its column is zero, no evaluation needed

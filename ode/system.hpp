@@ -72,6 +72,10 @@ class OdeSystem final : public OdeFunctions {
   long jacobian_evals() const { return jacobian_evals_; }
   /// Sets both counters to zero (a new run).
   void reset_counters() const { rhs_evals_ = jacobian_evals_ = 0; }
+  /// Drops the remembered last rhs (jacobian() reuses f at the point the
+  /// stepper evaluated just before): call when the controller's held input
+  /// may have changed at an unchanged (t, x), i.e. at a restart.
+  void forget_last_rhs() const { last_valid_ = false; }
 
  private:
   model::Parameters params_;      ///< as given: energy, sampling
@@ -83,6 +87,12 @@ class OdeSystem final : public OdeFunctions {
   mutable std::vector<double> x_scratch_;
   mutable std::vector<double> f0_scratch_;
   mutable std::vector<double> f1_scratch_;
+  // the last rhs evaluated: rosenbrock4 asks for f(t, x) and then for the
+  // Jacobian at the same (t, x), whose forward differences need f there
+  mutable std::vector<double> last_x_;
+  mutable std::vector<double> last_f_;
+  mutable double last_t_ = 0.0;
+  mutable bool last_valid_ = false;
 };
 
 }  // namespace fivebar::ode

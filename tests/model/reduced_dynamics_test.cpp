@@ -185,5 +185,29 @@ TEST(ReducedDynamics, ReportsUnassemblableAndSingularStates) {
   EXPECT_THROW(calc_reduced_mass_matrix(strict, fivebar::testing::paper_initial()), SingularityError);
 }
 
+TEST(ReducedDynamics, SkippingThePassiveAnglesChangesNothingTheDynamicsRead) {
+  // The right-hand sides skip the two atan2 calls for q3, q4: the terms must
+  // be the same to the last bit (they read only the trig, which is computed
+  // from the geometry either way), and the skipped angles must be NaN, not
+  // a stale value someone could read by mistake.
+  const Parameters p;
+  for (const Sample& s : sample_states(50)) {
+    ReducedTerms full, fast;
+    calc_reduced_terms(p, s.q, s.dq, &full);
+    calc_reduced_terms(p, s.q, s.dq, &fast, PassiveAngles::skipped);
+    EXPECT_EQ(fast.mass, full.mass);
+    EXPECT_EQ(fast.coriolis_torque, full.coriolis_torque);
+    EXPECT_EQ(fast.gravity, full.gravity);
+    EXPECT_EQ(fast.chain.rho, full.chain.rho);
+    EXPECT_EQ(fast.chain.q_full.head<2>(), full.chain.q_full.head<2>());
+    EXPECT_TRUE(std::isnan(fast.chain.q_full(2)) && std::isnan(fast.chain.q_full(3)));
+  }
+  Parameters strict = p;
+  strict.singularity_threshold = 0.99;
+  ReducedTerms terms;
+  EXPECT_THROW(calc_reduced_terms(strict, fivebar::testing::paper_initial(), Vec2::Zero(), &terms, PassiveAngles::skipped),
+               SingularityError);
+}
+
 }  // namespace
 }  // namespace fivebar::model
