@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "report/text.hpp"
+
 extern char** environ;
 
 namespace fivebar::report {
@@ -271,17 +273,6 @@ std::string read_text(const std::filesystem::path& p) {
 
 void replace_all(std::string* s, const std::string& from, const std::string& to) {
   for (std::size_t at = s->find(from); at != std::string::npos; at = s->find(from, at + to.size())) s->replace(at, from.size(), to);
-}
-
-std::string escape_xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
 }
 
 /// gnuplot's SVG made fit to inline: from <svg on, ids made unique per figure.

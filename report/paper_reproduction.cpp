@@ -23,6 +23,7 @@
 #include "controller/gain_design.hpp"
 #include "report/figures.hpp"
 #include "report/report.hpp"
+#include "report/text.hpp"
 #include "validation/output.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
@@ -32,11 +33,7 @@ using namespace fivebar;
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.3g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(double v, const char* f = "%.3g") { return report::format_number(v, f); }
 
 std::string settle(const std::optional<double>& t) { return t ? fmt(*t, "%.3f") + " s" : "never"; }
 

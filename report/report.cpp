@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "model/kinematics.hpp"
+#include "report/text.hpp"
 #include "validation/output.hpp"
 
 namespace fivebar::report {
@@ -15,26 +16,9 @@ namespace {
 
 using nlohmann::json;
 
-std::string esc(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string esc(const std::string& s) { return escape_xml(s); }
 
-std::string num(double v, const char* fmt = "%.3g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
+std::string num(double v, const char* fmt = "%.3g") { return format_number(v, fmt); }
 
 std::string num_or_dash(const json& v, const char* fmt = "%.3g") { return v.is_number() ? num(v.get<double>(), fmt) : "&#8212;"; }
 
