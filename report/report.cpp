@@ -249,7 +249,7 @@ class Page {
     row("energy scale [J]", num(scale), num(scale), dash, "");
     const std::string tol = num(checks.at("settle_tolerance").get<double>(), "%g");
     row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
-    row("final error |q(t_end) - q_d| [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
+    row("final error |q - q_d| at the last row [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
     row("peak torque max |u_i| [N m]", ran(pd, pd.peak_torque), ran(po, po.peak_torque), dash, "");
     row("peak joint velocity max ||(dq1, dq2)|| [rad/s]", ran(pd, pd.peak_velocity), ran(po, po.peak_velocity), dash, "");
     row("least singularity margin |sin(q1 + q3 - q2 - q4)|", ran(pd, pd.min_margin), ran(po, po.min_margin),
