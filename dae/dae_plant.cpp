@@ -121,6 +121,8 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
+  peaks_ = {};
+  add_peak(t0);
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();
   stopped_singular_ = false;
   stop_reason_.clear();
@@ -168,6 +170,8 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     if (flag < 0) break;
     if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) <= threshold) {
       crossing = locate_crossing(std::max(t_before, t_), t_internal, threshold);
+    } else {
+      add_peak(t_internal);
     }
     if (flag == IDA_TSTOP_RETURN) break;
   }
@@ -228,6 +232,12 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   t_ = t;
   if (restart_after) restart();
   return PlantStatus::ok;
+}
+
+void DaePlant::add_peak(double t) {
+  const Layout& l = system_.layout();
+  const double* y = N_VGetArrayPointer(ws_.y.get());
+  peaks_.add(std::hypot(y[l.v], y[l.v + 1]), system_.torque(t, y).cwiseAbs().maxCoeff());
 }
 
 double DaePlant::locate_crossing(double a, double b, double threshold) {

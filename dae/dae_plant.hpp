@@ -72,6 +72,8 @@ class DaePlant {
   DaeSample sample() const;
   /// Integration counters so far.
   SolverStats stats() const;
+  /// Peaks over the accepted steps since reset (plant::StepPeaks).
+  const plant::StepPeaks& step_peaks() const { return peaks_; }
   /// Current time [s].
   double time() const { return t_; }
   const DaeSystem& system() const { return system_; }
@@ -99,6 +101,9 @@ class DaePlant {
   bool stopped_singular_ = false;
   /// a crossing found inside IDA's last step but after the last output time (NaN: none)
   double pending_crossing_ = 0.0;
+  plant::StepPeaks peaks_;
+  /// folds the state in ws_.y at time t into peaks_
+  void add_peak(double t);
   double wall_time_s_ = 0.0;
   std::exception_ptr callback_error_;
   std::string last_message_;

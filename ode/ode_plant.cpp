@@ -48,6 +48,8 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   stop_reason_.clear();
   steps_ = 0;
   wall_time_s_ = 0.0;
+  peaks_ = {};
+  add_peak(t0, x_.data());
 }
 
 PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
@@ -108,7 +110,10 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     retries = 0;
     ++steps_;
     if (!all_finite(stepper_->current_state(), system_.layout().size)) fail("ODE_NONFINITE", "the state became NaN or infinite");
-    if (system_.singularity_margin(stepper_->current_state()) >= threshold) continue;
+    if (system_.singularity_margin(stepper_->current_state()) >= threshold) {
+      add_peak(stepper_->current_time(), stepper_->current_state());
+      continue;
+    }
     // The margin crossed the threshold inside [t_before, t_after]: bisect on
     // the dense output (its error is the step's local error).
     double lo = t_before, hi = stepper_->current_time();
@@ -152,6 +157,11 @@ OdeSample OdePlant::sample() const {
   s.margin = chain.margin;
   s.controller_state.assign(x_.begin() + l.xi, x_.begin() + l.xi + l.n_xi);
   return s;
+}
+
+void OdePlant::add_peak(double t, const double* x) {
+  const Layout& l = system_.layout();
+  peaks_.add(std::hypot(x[l.dq], x[l.dq + 1]), system_.torque(t, x).cwiseAbs().maxCoeff());
 }
 
 SolverStats OdePlant::stats() const {

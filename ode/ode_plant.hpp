@@ -72,6 +72,8 @@ class OdePlant {
   /// Integration counters so far (rejected steps are not counted by odeint:
   /// error_test_failures stays 0).
   SolverStats stats() const;
+  /// Peaks over the accepted steps since reset (plant::StepPeaks).
+  const plant::StepPeaks& step_peaks() const { return peaks_; }
   /// Current time [s].
   double time() const { return t_; }
   const OdeSystem& system() const { return system_; }
@@ -88,6 +90,9 @@ class OdePlant {
   bool initialised_ = false;
   bool stopped_singular_ = false;
   long steps_ = 0;
+  plant::StepPeaks peaks_;
+  /// folds the state x at time t into peaks_
+  void add_peak(double t, const double* x);
   double wall_time_s_ = 0.0;
   std::string stop_reason_;
 };

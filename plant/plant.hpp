@@ -35,6 +35,21 @@ struct SolverStats {
   double wall_time_s = 0.0;      ///< wall time inside the integrator [s]
 };
 
+/// Largest values at the plant's own accepted steps, not only at the output
+/// times: a transient shorter than the output step shows here (the paper's
+/// L = 800 move peaks inside its first millisecond). Steps whose end lies
+/// past a singularity crossing are left out; the last step of a run may end
+/// past t_end by less than one step.
+struct StepPeaks {
+  double velocity = 0.0;  ///< max ||(dq1, dq2)|| [rad/s]
+  double torque = 0.0;    ///< max |u_i| [N m]
+
+  void add(double v, double u) {
+    velocity = v > velocity ? v : velocity;
+    torque = u > torque ? u : torque;
+  }
+};
+
 /// The integrator could not continue: carries the solver's own name for the
 /// failure (IDA's flag name, or the ODE plant's reason), the time of the last
 /// good step and the state there.

@@ -41,7 +41,8 @@ struct Run {
   validation::Result r;
   double final_error = 0.0;   // |q(t_end) - q_d| of the DAE plant [rad]
   double peak_torque = 0.0;   // max |u_i| [N m]
-  double peak_velocity = 0.0; // max ||(dq1, dq2)|| [rad/s]
+  double peak_velocity = 0.0; // max ||(dq1, dq2)|| over rows and solver steps [rad/s]
+  double rows_peak_velocity = 0.0;  // the same over the output rows alone [rad/s]
   double elapsed_s = 0.0;     // wall time of the whole run (both plants, metrics, replay)
 };
 
@@ -52,6 +53,7 @@ Run run(const validation::Scenario& s) {
   const validation::Metrics& m = out.r.metrics;
   out.peak_torque = m.peak_torque;
   out.peak_velocity = m.peak_velocity;
+  for (const validation::Row& row : out.r.dae.rows) out.rows_peak_velocity = std::max(out.rows_peak_velocity, row.dq.head<2>().norm());
   if (!out.r.dae.rows.empty()) out.final_error = (out.r.dae.rows.back().q.head<2>() - s.target).norm();
   return out;
 }
@@ -146,9 +148,12 @@ int main(int argc, char** argv) {
     // the theorem's condition, for the defaults and for the measured velocity
     const controller::GainDesign given = controller::design_gains(robot, s3.controller.gains);
     // peaks read on the 1 ms grid miss the transient; the fine runs catch it
-    const double peak3 = std::max(f3.peak_velocity, start[0].peak_velocity);
-    const double peak4 = std::max(f4.peak_velocity, start[1].peak_velocity);
+    // the 1 ms rows miss the transient; the solvers' steps catch it, and the
+    // 20 us rows of the start runs confirm it independently
+    const double peak3 = f3.peak_velocity, peak4 = f4.peak_velocity;
     const double peak = std::max(peak3, peak4);
+    const double rows_peak = std::max(f3.rows_peak_velocity, f4.rows_peak_velocity);
+    const double fine_peak = std::max(start[0].rows_peak_velocity, start[1].rows_peak_velocity);
     const controller::GainDesign measured = controller::design_gains(robot, s3.controller.gains, {}, peak);
 
     // what the paper leaves open: a, b, c1; and the gain L itself
@@ -203,8 +208,9 @@ int main(int argc, char** argv) {
          settle(f4.r.metrics.settling_time_dae) + " / " + settle(f4.r.metrics.settling_time_ode));
     both("final error abs(q(1 s) - q_d) [rad]", error_text(f3.final_error), error_text(f4.final_error));
     both("peak torque max abs(u_i) [N m]", fmt(f3.peak_torque), fmt(f4.peak_torque));
-    both("peak joint velocity max norm(dq) [rad/s]: output every 20 us / every 1 ms", fmt(peak3) + " / " + fmt(f3.peak_velocity),
-         fmt(peak4) + " / " + fmt(f4.peak_velocity));
+    both("peak joint velocity max norm(dq) [rad/s]: at the solver steps / on 20 us rows / on the 1 ms rows",
+         fmt(peak3) + " / " + fmt(start[0].rows_peak_velocity) + " / " + fmt(f3.rows_peak_velocity),
+         fmt(peak4) + " / " + fmt(start[1].rows_peak_velocity) + " / " + fmt(f4.rows_peak_velocity));
     both("Assumption 1, norm(dq) <= k_v = " + fmt(*f3.r.metrics.velocity_bound) + " rad/s (implied by c1 = 1)",
          *f3.r.metrics.assumption1_holds ? "holds" : "violated", *f4.r.metrics.assumption1_holds ? "holds" : "violated");
     both("constraint drift max abs(phi) (DAE) [m]", fmt(f3.r.metrics.max_constraint_drift_position), fmt(f4.r.metrics.max_constraint_drift_position));
@@ -229,8 +235,9 @@ int main(int argc, char** argv) {
        << " rad/s (k_phi = " << fmt(given.k_phi) << " 1/rad, norm(P) = " << fmt(given.p_norm)
        << "). The moves reach " << fmt(peak) << " rad/s; taking that as k_v gives c1 = " << fmt(measured.gains.c1) << " and L* = "
        << fmt(measured.l_star) << ", which L = 800 " << (800 > measured.l_star ? "exceeds" : "does not reach")
-       << " (the peak is read on the 20 us grid; the 1 ms grid of the scenario files sees " << fmt(std::max(f3.peak_velocity, f4.peak_velocity))
-       << " rad/s, which would still give L* = " << fmt(controller::design_gains(robot, s3.controller.gains, {}, std::max(f3.peak_velocity, f4.peak_velocity)).l_star)
+       << " (at the solvers' steps; the 20 us rows show " << fmt(fine_peak) << " rad/s, the scenario files' 1 ms rows only "
+       << fmt(rows_peak) << " rad/s, which would still give L* = "
+       << fmt(controller::design_gains(robot, s3.controller.gains, {}, rows_peak).l_star)
        << "). The theorem is a sufficient condition: it does not cover the paper's own runs, which converge all the same.\n"
        << "- **\"The performances of the output feedback controller are satisfactory\"**: only with unbounded torque. The first step "
           "asks for "
@@ -271,8 +278,8 @@ int main(int argc, char** argv) {
        << save_figures(runs / names[2], docs, names[2], {"angles", "torques"});
 
     md << "## What the paper leaves open, and what L does\n\nThe Fig. 3 move again, changing one choice at a time (both plants, "
-          "rtol as above). L* and the poles follow from the gains (docs/controller.md); the rest is measured, the peaks on the "
-          "1 ms output grid (so, for L >= 100, lower bounds: see the peak velocity above).\n\n"
+          "rtol as above). L* and the poles follow from the gains (docs/controller.md); the rest is measured (peaks over the "
+          "output rows and the solvers' steps).\n\n"
        << "| gains | d1 | d2 | L* (c1 as given) | L > L* | linearised poles [1/s] | verdict | settles | final error [rad] | peak abs(u) [N m] | peak "
           "norm(dq) [rad/s] |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < variations.size(); ++k) {

@@ -49,10 +49,15 @@ struct PlantFigures {
   double peak_torque = 0, peak_velocity = 0, min_margin = 1, final_error = 0;
 };
 
-PlantFigures plant_figures(const Table& t, const Vec2& target) {
+/// From the plant's rows, and its step peaks from summary.json's solver
+/// entry where the summary has them (a transient shorter than the output
+/// step shows only there).
+PlantFigures plant_figures(const Table& t, const json& solver, const Vec2& target) {
   PlantFigures f;
   if (t.rows() == 0) return f;
   f.ran = true;
+  f.peak_torque = solver.value("step_peak_torque", 0.0);
+  f.peak_velocity = solver.value("step_peak_velocity", 0.0);
   for (std::size_t k = 0; k < t.rows(); ++k) {
     f.peak_torque = std::max({f.peak_torque, std::abs(t["u1"][k]), std::abs(t["u2"][k])});
     f.peak_velocity = std::max(f.peak_velocity, std::hypot(t["dq1"][k], t["dq2"][k]));
@@ -222,7 +227,7 @@ class Page {
     const json& ode_stats = s_.at("solver").at("ode");
     constexpr double kDegToRad = std::numbers::pi / 180.0;
     const Vec2 target(sc_.at("target").at("q_deg").at(0).get<double>() * kDegToRad, sc_.at("target").at("q_deg").at(1).get<double>() * kDegToRad);
-    const PlantFigures pd = plant_figures(run_.dae, target), po = plant_figures(run_.ode, target);
+    const PlantFigures pd = plant_figures(run_.dae, dae_stats, target), po = plant_figures(run_.ode, ode_stats, target);
     const double scale = m.at("energy_scale").get<double>();
     const std::string dash = "&#8212;";
     auto ran = [&](const PlantFigures& f, double v, const char* fmt = "%.3g") { return f.ran ? num(v, fmt) : dash; };
@@ -268,7 +273,8 @@ class Page {
                  num_or_dash(m.at("replay").at("disagreement_q")) + " (" + esc(m.at("replay").at("status").get<std::string>()) + ")", dash, "");
     }
     o_ << "</table>\n<p class=\"muted\">Thresholds are the scenario's <code>checks</code>; only the rows with a check decide the "
-          "verdict. Peak values, final error and margin are read from the CSV rows of each plant.</p>\n</section>\n";
+          "verdict. Peak values are over each plant's rows and accepted solver steps; final error and margin are read from its "
+          "rows.</p>\n</section>\n";
   }
 
   static std::string worst(const std::string& a, const std::string& b) { return a == "fail" || b == "fail" ? "fail" : "pass"; }

@@ -116,6 +116,7 @@ class PlantLoop {
       stopped_ = true;
     }
     run_->stats = plant_->stats();
+    run_->step_peaks = plant_->step_peaks();
     return !stopped_;
   }
 
@@ -207,6 +208,9 @@ Metrics compute_metrics(const Scenario& s, const PlantRun& dae, const PlantRun& 
     m.min_singularity_margin = std::min(m.min_singularity_margin, r.margin);
   }
   m.energy_scale = std::max({1.0, de_dae, de_ode, w_max});
+  // the output rows can miss a transient shorter than output_dt; the steps do not
+  m.peak_torque = std::max(m.peak_torque, dae.step_peaks.torque);
+  m.peak_velocity = std::max(m.peak_velocity, dae.step_peaks.velocity);
   for (std::size_t k = 0; k < n; ++k) {
     const Row& a = dae.rows[k];
     const Row& b = ode.rows[k];

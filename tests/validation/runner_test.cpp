@@ -36,6 +36,37 @@ TEST(Runner, PaperScenariosPassTheirChecks) {
   }
 }
 
+TEST(Runner, PeaksIncludeTheSolverStepsBetweenOutputTimes) {
+  // The L = 800 move peaks inside its first millisecond. On a 10 ms output
+  // grid the rows miss that; the plants' step peaks must not. The
+  // independent route: the same run on a 20 us grid, whose rows resolve the
+  // transient (the peak is smooth there, so the finer rows bound it to a
+  // few per cent; the tolerance, 5 %, is that sampling, not a solver one).
+  auto rows_peak = [](const PlantRun& p) {
+    double v = 0;
+    for (const Row& r : p.rows) v = std::max(v, r.dq.head<2>().norm());
+    return v;
+  };
+  Scenario s = builtin_paper_fig3();
+  s.t_end = 0.02;
+  RunOptions o;
+  o.replay = false;
+  s.output_dt = 2e-5;
+  const Result fine = run_scenario(s, o);
+  s.output_dt = 1e-2;
+  const Result coarse = run_scenario(s, o);
+  const double truth = rows_peak(fine.dae);
+  std::printf("peak ||dq||: 20 us rows %.1f, 10 ms rows %.1f, 10 ms run's DAE steps %.1f, ODE steps %.1f rad/s\n", truth,
+              rows_peak(coarse.dae), coarse.dae.step_peaks.velocity, coarse.ode.step_peaks.velocity);
+  EXPECT_LT(rows_peak(coarse.dae), 0.5 * truth);  // the coarse grid alone misses the peak
+  EXPECT_NEAR(coarse.dae.step_peaks.velocity, truth, 0.05 * truth);
+  EXPECT_NEAR(coarse.ode.step_peaks.velocity, truth, 0.05 * truth);
+  EXPECT_NEAR(coarse.metrics.peak_velocity, truth, 0.05 * truth);
+  EXPECT_GE(fine.metrics.peak_velocity, truth);
+  // the torque peaks at t = 0, which every grid sees
+  EXPECT_DOUBLE_EQ(coarse.metrics.peak_torque, fine.metrics.peak_torque);
+}
+
 TEST(Runner, AWrongInertiaInTheOdeModelFailsTheDisagreementCheck) {
   // A test-only broken ODE model: link 3's inertia 20 % too large.
   Scenario s = shipped("pd-gravity.yaml");
