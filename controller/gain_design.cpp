@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
@@ -69,12 +70,22 @@ double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* 
         ++n_skipped;
         continue;
       }
+      // C(q, e) e is a quadratic form in e (C' dq' and rho-dot dq are both
+      // quadratic in dq): h(e) = h11 e1^2 + h12 e1 e2 + h22 e2^2 follows
+      // exactly from three evaluations, and D^{-1} h(e) for every direction
+      // from D^{-1} applied to the three coefficients.
+      model::ReducedTerms t1, t2, t3;
+      model::calc_reduced_terms(p, q, Vec2(1.0, 0.0), &t1, model::PassiveAngles::skipped);
+      model::calc_reduced_terms(p, q, Vec2(0.0, 1.0), &t2, model::PassiveAngles::skipped);
+      model::calc_reduced_terms(p, q, Vec2(1.0, 1.0), &t3, model::PassiveAngles::skipped);
+      const Eigen::LLT<Mat2> mass(t1.mass);
+      const Vec2 h11 = mass.solve(t1.coriolis_torque);
+      const Vec2 h22 = mass.solve(t2.coriolis_torque);
+      const Vec2 h12 = mass.solve(t3.coriolis_torque) - h11 - h22;
       for (int k = 0; k < box.directions; ++k) {
         const double angle = 2.0 * M_PI * k / box.directions;
-        const Vec2 e(std::cos(angle), std::sin(angle));
-        model::ReducedTerms terms;
-        model::calc_reduced_terms(p, q, e, &terms, model::PassiveAngles::skipped);
-        worst = std::max(worst, terms.mass.llt().solve(terms.coriolis_torque).norm());
+        const double c = std::cos(angle), sn = std::sin(angle);
+        worst = std::max(worst, (c * c * h11 + c * sn * h12 + sn * sn * h22).norm());
         ++n_samples;
       }
     }
