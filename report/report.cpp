@@ -106,8 +106,9 @@ class Page {
     figure_section(specs, figures);
     linkage();
     solver();
-    o_ << "<footer><p>Made by <code>fivebar report</code> from summary.json, dae.csv and ode.csv in this run's directory. "
-          "Figures: gnuplot. Metrics and checks: docs/validation.md.</p></footer>\n";
+    o_ << "<footer><p>Made by <code>fivebar report</code> from <a href=\"summary.json\">summary.json</a>, "
+          "<a href=\"dae.csv\">dae.csv</a> and <a href=\"ode.csv\">ode.csv</a> in this run's directory (the full-resolution "
+          "data behind every figure). Figures: gnuplot. Metrics and checks: docs/validation.md.</p></footer>\n";
     script();
     o_ << "</body>\n</html>\n";
     return o_.str();

@@ -122,6 +122,10 @@ TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
   EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg//s:line[@id='link3']"), 1);
   EXPECT_EQ(xml.count("//h:input[@id='linkage-slider']"), 1);
   EXPECT_EQ(xml.count("//h:button[@id='linkage-play']"), 1);
+  // the data files, linked relative to the page
+  for (const char* file : {"summary.json", "dae.csv", "ode.csv"}) {
+    EXPECT_EQ(xml.count(std::string("//h:footer//h:a[@href='") + file + "']"), 1) << file;
+  }
 }
 
 TEST(ReportPage, AnimationFramesAreClosedLinkagesOfTheRealLinkLengths) {
