@@ -122,7 +122,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
   peaks_ = {};
-  add_peak(t0);
+  add_peak();
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();
   stopped_singular_ = false;
   stop_reason_.clear();
@@ -171,7 +171,7 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) <= threshold) {
       crossing = locate_crossing(std::max(t_before, t_), t_internal, threshold);
     } else {
-      add_peak(t_internal);
+      add_peak();
     }
     if (flag == IDA_TSTOP_RETURN) break;
   }
@@ -234,10 +234,10 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   return PlantStatus::ok;
 }
 
-void DaePlant::add_peak(double t) {
+void DaePlant::add_peak() {
   const Layout& l = system_.layout();
   const double* y = N_VGetArrayPointer(ws_.y.get());
-  peaks_.add(std::hypot(y[l.v], y[l.v + 1]), system_.torque(t, y).cwiseAbs().maxCoeff());
+  peaks_.add(std::hypot(y[l.v], y[l.v + 1]));
 }
 
 double DaePlant::locate_crossing(double a, double b, double threshold) {

@@ -102,8 +102,8 @@ class DaePlant {
   /// a crossing found inside IDA's last step but after the last output time (NaN: none)
   double pending_crossing_ = 0.0;
   plant::StepPeaks peaks_;
-  /// folds the state in ws_.y at time t into peaks_
-  void add_peak(double t);
+  /// folds the state in ws_.y into peaks_
+  void add_peak();
   double wall_time_s_ = 0.0;
   std::exception_ptr callback_error_;
   std::string last_message_;

@@ -49,7 +49,7 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   steps_ = 0;
   wall_time_s_ = 0.0;
   peaks_ = {};
-  add_peak(t0, x_.data());
+  add_peak(x_.data());
 }
 
 PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
@@ -111,7 +111,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     ++steps_;
     if (!all_finite(stepper_->current_state(), system_.layout().size)) fail("ODE_NONFINITE", "the state became NaN or infinite");
     if (system_.singularity_margin(stepper_->current_state()) >= threshold) {
-      add_peak(stepper_->current_time(), stepper_->current_state());
+      add_peak(stepper_->current_state());
       continue;
     }
     // The margin crossed the threshold inside [t_before, t_after]: bisect on
@@ -159,9 +159,9 @@ OdeSample OdePlant::sample() const {
   return s;
 }
 
-void OdePlant::add_peak(double t, const double* x) {
+void OdePlant::add_peak(const double* x) {
   const Layout& l = system_.layout();
-  peaks_.add(std::hypot(x[l.dq], x[l.dq + 1]), system_.torque(t, x).cwiseAbs().maxCoeff());
+  peaks_.add(std::hypot(x[l.dq], x[l.dq + 1]));
 }
 
 SolverStats OdePlant::stats() const {

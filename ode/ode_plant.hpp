@@ -91,8 +91,8 @@ class OdePlant {
   bool stopped_singular_ = false;
   long steps_ = 0;
   plant::StepPeaks peaks_;
-  /// folds the state x at time t into peaks_
-  void add_peak(double t, const double* x);
+  /// folds the state x into peaks_
+  void add_peak(const double* x);
   double wall_time_s_ = 0.0;
   std::string stop_reason_;
 };

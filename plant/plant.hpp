@@ -39,15 +39,13 @@ struct SolverStats {
 /// times: a transient shorter than the output step shows here (the paper's
 /// L = 800 move peaks inside its first millisecond). Steps whose end lies
 /// past a singularity crossing are left out; the last step of a run may end
-/// past t_end by less than one step.
+/// past t_end by less than one step. The velocity only: it is in the state,
+/// while the torque would cost a controller evaluation per step (7 % of the
+/// PD move's integration time, measured).
 struct StepPeaks {
   double velocity = 0.0;  ///< max ||(dq1, dq2)|| [rad/s]
-  double torque = 0.0;    ///< max |u_i| [N m]
 
-  void add(double v, double u) {
-    velocity = v > velocity ? v : velocity;
-    torque = u > torque ? u : torque;
-  }
+  void add(double v) { velocity = v > velocity ? v : velocity; }
 };
 
 /// The integrator could not continue: carries the solver's own name for the

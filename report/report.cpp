@@ -49,14 +49,13 @@ struct PlantFigures {
   double peak_torque = 0, peak_velocity = 0, min_margin = 1, final_error = 0;
 };
 
-/// From the plant's rows, and its step peaks from summary.json's solver
-/// entry where the summary has them (a transient shorter than the output
-/// step shows only there).
+/// From the plant's rows, and its velocity peak over the solver's steps
+/// from summary.json where the summary has it (a transient shorter than the
+/// output step shows only there).
 PlantFigures plant_figures(const Table& t, const json& solver, const Vec2& target) {
   PlantFigures f;
   if (t.rows() == 0) return f;
   f.ran = true;
-  f.peak_torque = solver.value("step_peak_torque", 0.0);
   f.peak_velocity = solver.value("step_peak_velocity", 0.0);
   for (std::size_t k = 0; k < t.rows(); ++k) {
     f.peak_torque = std::max({f.peak_torque, std::abs(t["u1"][k]), std::abs(t["u2"][k])});
@@ -274,7 +273,7 @@ class Page {
                  num_or_dash(m.at("replay").at("disagreement_q")) + " (" + esc(m.at("replay").at("status").get<std::string>()) + ")", dash, "");
     }
     o_ << "</table>\n<p class=\"muted\">Thresholds are the scenario's <code>checks</code>; only the rows with a check decide the "
-          "verdict. Peak values are over each plant's rows and accepted solver steps; final error and margin are read from its "
+          "verdict. The peak velocity is over each plant's rows and accepted solver steps; the other figures are read from its "
           "rows.</p>\n</section>\n";
   }
 

@@ -30,7 +30,6 @@ json stats_json(const PlantRun& p, bool dae) {
   }
   j["wall_time_s"] = p.stats.wall_time_s;
   j["step_peak_velocity"] = p.step_peaks.velocity;
-  j["step_peak_torque"] = p.step_peaks.torque;
   return j;
 }
 

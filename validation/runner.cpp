@@ -209,7 +209,6 @@ Metrics compute_metrics(const Scenario& s, const PlantRun& dae, const PlantRun& 
   }
   m.energy_scale = std::max({1.0, de_dae, de_ode, w_max});
   // the output rows can miss a transient shorter than output_dt; the steps do not
-  m.peak_torque = std::max(m.peak_torque, dae.step_peaks.torque);
   m.peak_velocity = std::max(m.peak_velocity, dae.step_peaks.velocity);
   for (std::size_t k = 0; k < n; ++k) {
     const Row& a = dae.rows[k];

@@ -37,7 +37,7 @@ struct PlantRun {
   std::string reason;           ///< empty when complete
   double t_reached = 0.0;       ///< last output time written [s]
   plant::SolverStats stats;
-  /// peaks over the plant's accepted steps (finer than the rows in a fast transient)
+  /// the velocity peak over the plant's accepted steps (finer than the rows in a fast transient)
   plant::StepPeaks step_peaks;
   std::vector<Row> rows;
 };
@@ -54,7 +54,7 @@ struct Metrics {
   double energy_scale = 1.0;                   ///< max(1 J, max |E - E0|, max |W|) over both [J]
   std::optional<double> settling_time_dae;     ///< [s]; empty if it never settles
   std::optional<double> settling_time_ode;
-  double peak_torque = 0.0;                    ///< max |u_i|, DAE, over rows and accepted steps [N m]
+  double peak_torque = 0.0;                    ///< max |u_i|, DAE, over the rows [N m]
   double peak_velocity = 0.0;                  ///< max ||(dq1, dq2)||, DAE, over rows and accepted steps [rad/s]
   double min_singularity_margin = 1.0;         ///< over both plants
   // premise checks of the paper's compensator (output_feedback only)

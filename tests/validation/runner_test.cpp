@@ -63,7 +63,7 @@ TEST(Runner, PeaksIncludeTheSolverStepsBetweenOutputTimes) {
   EXPECT_NEAR(coarse.ode.step_peaks.velocity, truth, 0.05 * truth);
   EXPECT_NEAR(coarse.metrics.peak_velocity, truth, 0.05 * truth);
   EXPECT_GE(fine.metrics.peak_velocity, truth);
-  // the torque peaks at t = 0, which every grid sees
+  // the torque is read on the rows; it peaks at t = 0, which every grid sees
   EXPECT_DOUBLE_EQ(coarse.metrics.peak_torque, fine.metrics.peak_torque);
 }
 
