@@ -120,7 +120,7 @@ GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& g
   d.gains.validate();
   d.d1 = d.gains.d1();
   d.d2 = d.gains.d2();
-  d.l_star = std::max(d.gains.c1 * d.d1 * d.d1, 1.5 * d.gains.c1);
+  d.l_star = d.gains.l_star();
   d.l_exceeds_l_star = d.gains.L > d.l_star;
   return d;
 }

@@ -14,6 +14,7 @@
 /// (docs/paper-erratum.md); it is available, for the erratum test only, as
 /// ControlLaw::printed_second_line.
 
+#include <algorithm>
 #include <optional>
 
 #include "controller/controller.hpp"
@@ -48,6 +49,8 @@ struct OutputFeedbackGains {
   double d1() const { return 2.0 + 0.25 * a * a; }
   /// d2 = (b + a d1)^2 + d1 + 1/4 of (31)
   double d2() const { const double k = b + a * d1(); return k * k + d1() + 0.25; }
+  /// L* = max{c1 d1^2, 3 c1 / 2} of Remark 1: the theorem needs L > L*
+  double l_star() const { return std::max(c1 * d1() * d1(), 1.5 * c1); }
   /// Throws std::invalid_argument naming the field ("OutputFeedbackGains::L = 0.5: must be > 1").
   void validate() const;
 };

@@ -61,8 +61,7 @@ Run run(const validation::Scenario& s) {
 /// The linearised closed loop with a perfect observer (docs/controller.md):
 /// z1'' + c z1' + k z1 = 0; its two poles.
 std::pair<std::complex<double>, std::complex<double>> poles(const controller::OutputFeedbackGains& g) {
-  const double d1 = 2.0 + g.a * g.a / 4.0;
-  const double d2 = std::pow(g.b + g.a * d1, 2) + d1 + 0.25;
+  const double d1 = g.d1(), d2 = g.d2();
   const double k = g.L * d1 * (g.L * g.L + g.L * (d2 - d1) + g.c1);
   const double c = g.L * g.L + g.L * d2 + g.c1;
   const std::complex<double> root = std::sqrt(std::complex<double>(c * c - 4.0 * k));
@@ -284,12 +283,10 @@ int main(int argc, char** argv) {
           "norm(dq) [rad/s] |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t k = 0; k < variations.size(); ++k) {
       const controller::OutputFeedbackGains& g = variations[k].g;
-      const double d1 = 2.0 + g.a * g.a / 4.0;
-      const double d2 = std::pow(g.b + g.a * d1, 2) + d1 + 0.25;
-      const double l_star = std::max(g.c1 * d1 * d1, 1.5 * g.c1);
+      const double l_star = g.l_star();
       const auto [p1, p2] = poles(g);
       const Run& v = varied[k];
-      md << "| " << variations[k].what << " | " << fmt(d1) << " | " << fmt(d2) << " | " << fmt(l_star) << " | " << yes_no(g.L > l_star) << " | "
+      md << "| " << variations[k].what << " | " << fmt(g.d1()) << " | " << fmt(g.d2()) << " | " << fmt(l_star) << " | " << yes_no(g.L > l_star) << " | "
          << pole_text(p1) << ", " << pole_text(p2) << " | " << verdict_text(v.r) << " | " << settle(v.r.metrics.settling_time_dae) << " | "
          << error_text(v.final_error) << " | " << fmt(v.peak_torque) << " | " << fmt(v.peak_velocity) << " |\n";
     }

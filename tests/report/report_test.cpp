@@ -131,8 +131,9 @@ TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
 TEST(ReportPage, AnimationFramesAreClosedLinkagesOfTheRealLinkLengths) {
   // An independent check of the drawing: every frame's end effector reached
   // along arm A and along arm B must coincide (the DAE keeps |phi| near
-  // 1e-10 m at rtol 1e-8; frames are written with 6 significant digits,
-  // so 1e-5 m), and |A1 - O1| must be a1.
+  // 1e-10 m at rtol 1e-8), and |A1 - O1| must be a1. The frames are written
+  // with 6 significant digits of coordinates below 1 m: each is rounded by
+  // at most 5e-7 m, a difference or a length by at most 2e-6 m.
   const fs::path dir = compensator_run("frames");
   const Xml xml(slurp(write_report(dir)));
   ASSERT_TRUE(xml.ok());
@@ -141,10 +142,10 @@ TEST(ReportPage, AnimationFramesAreClosedLinkagesOfTheRealLinkLengths) {
   ASSERT_GE(data["frames"].size(), 50U);
   EXPECT_NEAR(data["c"].get<double>(), p.base_distance, 1e-9);
   for (const nlohmann::json& f : data["frames"]) {
-    EXPECT_NEAR(f[5].get<double>(), f[7].get<double>(), 1e-5);
-    EXPECT_NEAR(f[6].get<double>(), f[8].get<double>(), 1e-5);
-    EXPECT_NEAR(std::hypot(f[1].get<double>(), f[2].get<double>()), p.links[0].length, 1e-5);
-    EXPECT_NEAR(std::hypot(f[3].get<double>() - p.base_distance, f[4].get<double>()), p.links[1].length, 1e-5);
+    EXPECT_NEAR(f[5].get<double>(), f[7].get<double>(), 2e-6);
+    EXPECT_NEAR(f[6].get<double>(), f[8].get<double>(), 2e-6);
+    EXPECT_NEAR(std::hypot(f[1].get<double>(), f[2].get<double>()), p.links[0].length, 2e-6);
+    EXPECT_NEAR(std::hypot(f[3].get<double>() - p.base_distance, f[4].get<double>()), p.links[1].length, 2e-6);
   }
 }
 
