@@ -1,6 +1,7 @@
 /// The `fivebar` command line. Subcommands live in their own files; this one
 /// only parses arguments and maps failures to the exit codes of exit_codes.hpp.
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -120,7 +121,8 @@ int main(int argc, char** argv) {
   fivebar::app::ValidateArgs run_args;
   std::string formulation, stepper;
   double rtol = 0.0;
-  std::vector<CLI::Option*> rtol_options;  // one per subcommand; any given counts
+  // one per subcommand; any given counts, an empty value included (refused later)
+  std::vector<CLI::Option*> rtol_options, formulation_options, stepper_options;
   CLI::App* validate = app.add_subcommand(
       "validate", "Run a scenario on both plants side by side and judge it (default: the paper's Fig. 3 run)");
   CLI::App* simulate = app.add_subcommand("simulate", "Run a scenario on one plant only");
@@ -128,8 +130,8 @@ int main(int argc, char** argv) {
     sub->add_option("scenario", run_args.scenario, "scenario file (YAML, docs/scenarios.md)")->check(CLI::ExistingFile);
     sub->add_option("--out", run_args.out, "output directory (default: runs/<scenario name>/)");
     sub->add_flag("--force", run_args.force, "overwrite the outputs of an earlier run");
-    sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3");
-    sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5");
+    formulation_options.push_back(sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3"));
+    stepper_options.push_back(sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5"));
     rtol_options.push_back(sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)"));
   }
   simulate->add_option("--model", run_args.model, "which plant: dae or ode")
@@ -154,11 +156,12 @@ int main(int argc, char** argv) {
   try {
     if (model->parsed()) return run_model(q_deg, dq, as_json);
     if (gains->parsed()) return run_gains(gains_args);
-    if (!formulation.empty()) run_args.formulation = formulation;
-    if (!stepper.empty()) run_args.stepper = stepper;
-    for (const CLI::Option* o : rtol_options) {
-      if (o->count() > 0) run_args.rtol = rtol;
-    }
+    auto given = [](const std::vector<CLI::Option*>& options) {
+      return std::any_of(options.begin(), options.end(), [](const CLI::Option* o) { return o->count() > 0; });
+    };
+    if (given(formulation_options)) run_args.formulation = formulation;
+    if (given(stepper_options)) run_args.stepper = stepper;
+    if (given(rtol_options)) run_args.rtol = rtol;
     if (validate->parsed()) return fivebar::app::run_validate(run_args);
     if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
     if (report->parsed()) return fivebar::app::run_report(report_dir);

@@ -21,8 +21,16 @@ namespace {
 validation::Scenario load(const ValidateArgs& args) {
   validation::Scenario s = args.scenario.empty() ? validation::builtin_paper_fig3()
                                                  : validation::parse_scenario_file(args.scenario);
-  if (args.formulation) s.dae.formulation = dae::parse_formulation(*args.formulation);
-  if (args.stepper) s.ode.stepper = ode::parse_stepper(*args.stepper);
+  try {
+    if (args.formulation) s.dae.formulation = dae::parse_formulation(*args.formulation);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--formulation: ") + e.what());
+  }
+  try {
+    if (args.stepper) s.ode.stepper = ode::parse_stepper(*args.stepper);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--stepper: ") + e.what());
+  }
   if (args.rtol) {
     if (!(*args.rtol > 0.0 && *args.rtol < 1.0)) throw std::invalid_argument("--rtol must be in (0, 1)");
     s.dae.rtol = s.ode.rtol = *args.rtol;

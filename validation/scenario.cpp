@@ -4,12 +4,15 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
+
+#include "validation/input_file.hpp"
 
 #include "controller/gain_design.hpp"
 #include "controller/saturation.hpp"
@@ -37,6 +40,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+/// Why a string cannot be used (empty when it can): not UTF-8, or a NUL.
+std::string text_problem(std::string_view text) {
+  if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+    return "contains a NUL character (at byte " + std::to_string(nul) + ")";
+  }
+  if (const std::optional<std::size_t> bad = first_invalid_utf8(text)) {
+    return "is not valid UTF-8 (byte " + std::to_string(*bad) + ")";
+  }
+  return {};
+}
+
 /// Reads one scenario, remembering the source for messages.
 class Reader {
  public:
@@ -53,9 +67,16 @@ class Reader {
   /// A mapping whose keys must all be in `allowed`.
   void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
+    std::map<std::string, YAML::Mark> seen;
     for (const auto& kv : n) {
       if (!kv.first.IsScalar()) fail(kv.first, path, "keys must be plain names");
       const std::string key = kv.first.Scalar();
+      // yaml-cpp keeps both entries of a repeated key and lookups find the
+      // first: a second `t_end` would be silently ignored
+      if (const auto [at, fresh] = seen.emplace(key, kv.first.Mark()); !fresh) {
+        fail(kv.first, join_path(path, key),
+             "duplicate key (first given at line " + std::to_string(at->second.line + 1) + "); give each key once");
+      }
       if (allowed.count(key)) continue;
       std::string best;
       std::size_t best_d = std::numeric_limits<std::size_t>::max();
@@ -82,6 +103,18 @@ class Reader {
     return v;
   }
 
+  /// A whole number in [1, max]: a count (max_steps), range-checked before
+  /// it becomes an integer.
+  long count(const YAML::Node& n, const std::string& path, double max) const {
+    const double v = number(n, path);
+    if (!(v >= 1.0 && v <= max) || v != std::floor(v)) {
+      std::ostringstream os;
+      os << "must be a whole number from 1 to " << max << ", got " << n.Scalar();
+      fail(n, path, os.str());
+    }
+    return static_cast<long>(v);
+  }
+
   double positive(const YAML::Node& n, const std::string& path) const {
     const double v = number(n, path);
     if (v <= 0.0) fail(n, path, "must be > 0, got " + n.Scalar());
@@ -99,8 +132,10 @@ class Reader {
     return {number(n[0], path + "[0]"), number(n[1], path + "[1]")};
   }
 
+  /// A string: UTF-8 without NUL (it reaches file names and summary.json).
   std::string text(const YAML::Node& n, const std::string& path) const {
     if (!n.IsScalar()) fail(n, path, "expected a string");
+    if (const std::string bad = text_problem(n.Scalar()); !bad.empty()) fail(n, path, bad);
     return n.Scalar();
   }
 
@@ -218,8 +253,9 @@ void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
 }
 
 void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
-  r.require_map(n, "simulation", {"t_end", "output_dt", "dae", "ode"});
+  r.require_map(n, "simulation", {"t_end", "output_dt", "max_steps", "dae", "ode"});
   if (n["t_end"]) s->t_end = r.positive(n["t_end"], "simulation.t_end");
+  if (n["max_steps"]) s->max_steps = r.count(n["max_steps"], "simulation.max_steps", kMaxStepCount);
   if (n["output_dt"]) s->output_dt = r.positive(n["output_dt"], "simulation.output_dt");
   if (s->output_dt > s->t_end) r.fail(n["output_dt"], "simulation.output_dt", "must not exceed simulation.t_end");
   if (s->t_end / s->output_dt + 1.0 > kMaxOutputRows) {
@@ -241,7 +277,7 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     if (d["atol"]) s->dae.atol = r.positive(d["atol"], "simulation.dae.atol");
     if (d["baumgarte_alpha"]) s->dae.baumgarte_alpha = r.nonnegative(d["baumgarte_alpha"], "simulation.dae.baumgarte_alpha");
     if (d["baumgarte_beta"]) s->dae.baumgarte_beta = r.nonnegative(d["baumgarte_beta"], "simulation.dae.baumgarte_beta");
-    if (d["max_steps"]) s->dae.max_steps = static_cast<long>(r.positive(d["max_steps"], "simulation.dae.max_steps"));
+    if (d["max_steps"]) s->dae.max_steps = r.count(d["max_steps"], "simulation.dae.max_steps", kMaxStepCount);
     if (d["initial_step"]) s->dae.initial_step = r.positive(d["initial_step"], "simulation.dae.initial_step");
     try {
       s->dae.validate();
@@ -260,7 +296,7 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     }
     if (o["rtol"]) s->ode.rtol = r.positive(o["rtol"], "simulation.ode.rtol");
     if (o["atol"]) s->ode.atol = r.positive(o["atol"], "simulation.ode.atol");
-    if (o["max_steps"]) s->ode.max_steps = static_cast<long>(r.positive(o["max_steps"], "simulation.ode.max_steps"));
+    if (o["max_steps"]) s->ode.max_steps = r.count(o["max_steps"], "simulation.ode.max_steps", kMaxStepCount);
     try {
       s->ode.validate();
     } catch (const std::invalid_argument& e) {
@@ -287,8 +323,14 @@ void read_checks(const Reader& r, const YAML::Node& n, Checks* c) {
   if (n["settle_tolerance"]) c->settle_tolerance = r.positive(n["settle_tolerance"], "checks.settle_tolerance");
 }
 
-/// The start must be a configuration the robot can take, away from the singularity.
+/// The start and the target must be configurations the robot can take, in
+/// the assembly mode of the model, away from the singularity.
 void check_start(const Reader& r, const YAML::Node& at, const Scenario& s, const char* path, const Vec2& q) {
+  if (q.cwiseAbs().maxCoeff() > kMaxAngle) {
+    std::ostringstream os;
+    os << "angles must lie within +-360 deg (+-2 pi rad), got (" << q(0) << ", " << q(1) << ") rad";
+    r.fail(at, path, os.str());
+  }
   try {
     model::calc_rho(s.robot, model::calc_sigma(s.robot, q));
   } catch (const model::AssemblyError& e) {
@@ -320,8 +362,15 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   r.require_map(target, "target", {"q", "q_deg"});
   s.target = r.angles(target, "target", "q", true);
   check_start(r, initial, s, "initial", s.q0);
+  check_start(r, target, s, "target", s.target);
   read_controller(r, root["controller"], &s.controller);
   if (root["simulation"]) read_simulation(r, root["simulation"], &s);
+  if (s.controller.period && s.t_end / *s.controller.period > kMaxSamples) {
+    std::ostringstream os;
+    os << "t_end / period = " << s.t_end / *s.controller.period << " samples exceeds the limit of " << kMaxSamples
+       << " (raise controller.period or lower simulation.t_end)";
+    r.fail(root["controller"]["period"], "controller.period", os.str());
+  }
   set_default_checks(&s);
   if (root["checks"]) read_checks(r, root["checks"], &s.checks);
   return s;
@@ -330,9 +379,23 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
 }  // namespace
 
 Scenario parse_scenario_text(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxScenarioBytes) {
+    throw ScenarioError(source + ": " + std::to_string(text.size()) + " bytes exceeds the limit of " +
+                        std::to_string(kMaxScenarioBytes) + " bytes for a scenario file");
+  }
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // every document is parsed: a second one is refused, not silently dropped
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      const YAML::Mark m = documents[1].Mark();
+      std::ostringstream os;
+      os << source;
+      if (m.line >= 0) os << ":" << m.line + 1 << ":" << m.column + 1;
+      os << ": (top level): a second YAML document; a scenario file holds exactly one (remove the '---' and what follows)";
+      throw ScenarioError(os.str());
+    }
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": not valid YAML: " << e.msg;
@@ -349,11 +412,15 @@ Scenario parse_scenario_text(const std::string& text, const std::string& source)
 }
 
 Scenario parse_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scenario_text(text.str(), path);
+  // the path is echoed into summary.json and every message
+  if (const std::string bad = text_problem(path); !bad.empty()) {
+    throw ScenarioError("the scenario file's path " + bad + "; rename the file");
+  }
+  try {
+    return parse_scenario_text(read_bounded_file(path, kMaxScenarioBytes, "scenario file"), path);
+  } catch (const InputFileError& e) {
+    throw ScenarioError(e.what());
+  }
 }
 
 Scenario builtin_paper_fig3() {

@@ -3,7 +3,9 @@
 /// controller, the simulation settings of both plants and the checks.
 /// Read from YAML by parse_scenario_file (schema: docs/scenarios.md).
 
+#include <cstddef>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -21,6 +23,17 @@ namespace fivebar::validation {
 
 /// Most output rows a run may write (per plant); more is refused at parse time.
 inline constexpr double kMaxOutputRows = 1e7;
+/// Most controller samples (t_end / period) a run may take.
+inline constexpr double kMaxSamples = 1e7;
+/// Largest step count a scenario may give (simulation.max_steps and the
+/// plants' per-interval max_steps).
+inline constexpr double kMaxStepCount = 1e12;
+/// Default whole-run step budget of each plant (simulation.max_steps).
+inline constexpr long kDefaultRunSteps = 10'000'000;
+/// Largest |angle| of a start or target [rad]: one turn either way.
+inline constexpr double kMaxAngle = 2.0 * std::numbers::pi;
+/// Largest scenario file read [bytes].
+inline constexpr std::size_t kMaxScenarioBytes = 1 << 20;
 
 /// A scenario that cannot be used. what() is one line:
 /// "<file>:<line>:<column>: <key path>: <what is wrong>" (line and column
@@ -84,6 +97,10 @@ struct Scenario {
   ControllerSpec controller;
   double t_end = 1.0;
   double output_dt = 1e-3;
+  /// accepted steps each plant may take over the whole run (a clean stop
+  /// with status step_limit beyond); the plants' own max_steps bound one
+  /// output interval
+  long max_steps = kDefaultRunSteps;
   dae::DaeOptions dae;
   ode::OdeOptions ode;
   Checks checks;

@@ -7,9 +7,10 @@ find_package(yaml-cpp REQUIRED)
 add_executable(fivebar_scenario_fuzz
   scenario_fuzz.cpp
   ${PROJECT_SOURCE_DIR}/validation/scenario.cpp
+  ${PROJECT_SOURCE_DIR}/validation/input_file.cpp
   ${PROJECT_SOURCE_DIR}/dae/options.cpp
   ${PROJECT_SOURCE_DIR}/ode/options.cpp)
 target_include_directories(fivebar_scenario_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(fivebar_scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_options(fivebar_scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_compile_options(fivebar_scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+target_link_options(fivebar_scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
 target_link_libraries(fivebar_scenario_fuzz PRIVATE fivebar_model fivebar_controller yaml-cpp nlohmann_json::nlohmann_json)

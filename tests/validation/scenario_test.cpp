@@ -1,10 +1,15 @@
 #include "validation/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+
+#include <sys/stat.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "validation/input_file.hpp"
 
 namespace fivebar::validation {
 namespace {
@@ -131,7 +136,100 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{"name: t\ninitial: {q_deg, [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
                   "keys must be plain names"},
         Rejection{"name: a/b\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
-                  "name: must be a non-empty file name"}));
+                  "name: must be a non-empty file name"},
+        // a repeated key would be read as its first occurrence, the second ignored
+        Rejection{with("controller: {type: none}", "simulation: {t_end: 1}\nsimulation: {t_end: 200}"),
+                  "bad.yaml:6:1: simulation: duplicate key (first given at line 5)"},
+        Rejection{with("controller: {type: none}", "simulation:\n  t_end: 1\n  t_end: 2"), "simulation.t_end: duplicate key (first given at line 6)"},
+        Rejection{with("controller: {type: none}\ncontroller: {type: output_feedback}"), "controller: duplicate key"},
+        Rejection{with("controller: {type: none}", "---\nname: other"), "bad.yaml:6:1: (top level): a second YAML document"},
+        // integers from doubles: range-checked before the cast
+        Rejection{with("controller: {type: none}", "simulation: {dae: {max_steps: 1e300}}"),
+                  "simulation.dae.max_steps: must be a whole number from 1 to 1e+12, got 1e300"},
+        Rejection{with("controller: {type: none}", "simulation: {ode: {max_steps: 2.5}}"), "simulation.ode.max_steps: must be a whole number"},
+        Rejection{with("controller: {type: none}", "simulation: {max_steps: 0}"), "simulation.max_steps: must be a whole number"},
+        // strings reach file names and summary.json: UTF-8 without NUL
+        Rejection{"name: \"a\\0b\"\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "name: contains a NUL character (at byte 1)"},
+        Rejection{"name: \"a\xff\"\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "name: is not valid UTF-8 (byte 1)"},
+        // the target: finite, within a turn, assemblable, off the singularity
+        Rejection{"name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [180, 0]}\ncontroller: {type: none}\n",
+                  "target: cannot assemble the five-bar"},
+        Rejection{"name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [1e300, 0]}\ncontroller: {type: none}\n",
+                  "target: angles must lie within +-360 deg"},
+        Rejection{"name: t\ninitial: {q_deg: [-361, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
+                  "initial: angles must lie within +-360 deg"},
+        // a period so short that the run would never end
+        Rejection{with("controller: {type: none, period: 1e-300}"),
+                  "controller.period: t_end / period = 1e+300 samples exceeds the limit of 1e+07"}));
+
+TEST(Scenario, RefusesATargetAtTheSingularity) {
+  // With q1 = 150 deg, lowering q2 stretches links 3 and 4 until they line
+  // up (margin 0) and then cannot close (|E1 - E2| > a3 + a4, at 80 deg).
+  // Bisection on the parser's verdict between an accepted and a refused q2
+  // finds the boundary; just past it the refusal must name the singularity,
+  // because the margin reaches the threshold before assembly fails.
+  double lo = 100.0, hi = 80.0;
+  const auto margin_ok = [](double q2) {
+    const std::string text = "name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, " + std::to_string(q2) +
+                             "]}\ncontroller: {type: none}\n";
+    try {
+      parse_scenario_text(text, "t.yaml");
+      return true;
+    } catch (const ScenarioError& e) {
+      EXPECT_THAT(e.what(), ::testing::AnyOf(HasSubstr("target: five-bar at the parallel singularity"),
+                                             HasSubstr("target: cannot assemble")));
+      return false;
+    }
+  };
+  ASSERT_TRUE(margin_ok(lo));
+  ASSERT_FALSE(margin_ok(hi));
+  // 15 halvings: 6e-4 deg wide, wider than to_string's rounding (5e-7 deg)
+  for (int i = 0; i < 15; ++i) (margin_ok(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+  const std::string text = "name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, " + std::to_string(hi) +
+                           "]}\ncontroller: {type: none}\n";
+  EXPECT_THAT([&] { parse_scenario_text(text, "t.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("target: five-bar at the parallel singularity")));
+}
+
+TEST(Scenario, RefusesAnOversizedText) {
+  const std::string text = std::string(kValid) + "#" + std::string(kMaxScenarioBytes, 'x') + "\n";
+  EXPECT_THAT([&] { parse_scenario_text(text, "big.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("big.yaml: 1048" )));
+}
+
+TEST(Scenario, RefusesDevicesFifosAndDirectoriesWithoutReading) {
+  EXPECT_THAT([] { parse_scenario_file("/dev/zero"); }, ::testing::ThrowsMessage<ScenarioError>(HasSubstr("/dev/zero: the scenario file is a device")));
+  EXPECT_THAT([] { parse_scenario_file("/tmp"); }, ::testing::ThrowsMessage<ScenarioError>(HasSubstr("is a directory")));
+  const std::string fifo = ::testing::TempDir() + "/fivebar-scenario-fifo";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // no writer: a blocking open would hang here
+  EXPECT_THAT([&] { parse_scenario_file(fifo); }, ::testing::ThrowsMessage<ScenarioError>(HasSubstr("is a FIFO")));
+  std::remove(fifo.c_str());
+}
+
+TEST(Scenario, RefusesAPathThatIsNotUtf8) {
+  EXPECT_THAT([] { parse_scenario_file("/tmp/bad-\xff.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("path is not valid UTF-8 (byte 9)")));
+}
+
+TEST(Utf8, AgreesWithTheUnicodeTableOfWellFormedSequences) {
+  // Table 3-7 of the Unicode standard and the classic decoder stress cases:
+  // each ill-formed sequence with the offset of its first bad lead byte
+  EXPECT_EQ(first_invalid_utf8("plain ascii"), std::nullopt);
+  EXPECT_EQ(first_invalid_utf8("\xc3\xa9t\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80"), std::nullopt);  // été € 😀
+  EXPECT_EQ(first_invalid_utf8("\xf4\x8f\xbf\xbf"), std::nullopt);                          // U+10FFFF, the last code point
+  EXPECT_EQ(first_invalid_utf8("\xed\x9f\xbf"), std::nullopt);                               // U+D7FF, below the surrogates
+  EXPECT_EQ(first_invalid_utf8("ab\xff"), 2u);                                               // never a UTF-8 byte
+  EXPECT_EQ(first_invalid_utf8("\xc0\xaf"), 0u);                                             // overlong '/'
+  EXPECT_EQ(first_invalid_utf8("\xe0\x80\xaf"), 0u);                                         // overlong, 3 bytes
+  EXPECT_EQ(first_invalid_utf8("x\xed\xa0\x80"), 1u);                                        // U+D800, a surrogate
+  EXPECT_EQ(first_invalid_utf8("\xf4\x90\x80\x80"), 0u);                                     // above U+10FFFF
+  EXPECT_EQ(first_invalid_utf8("\xe2\x82"), 0u);                                             // cut short
+  EXPECT_EQ(first_invalid_utf8("\xc3("), 0u);                                                // bad continuation
+}
 
 TEST(Scenario, MissingFileIsAnError) {
   EXPECT_THAT([] { parse_scenario_file("/nonexistent/x.yaml"); },
