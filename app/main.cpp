@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <iostream>
 #include <numbers>
 #include <optional>
@@ -22,6 +23,7 @@
 #include "model/parameters.hpp"
 #include "report/run_files.hpp"
 #include "validation/output.hpp"
+#include "validation/run_directory.hpp"
 #include "validation/scenario.hpp"
 
 namespace {
@@ -89,6 +91,9 @@ int run_gains(const GainsArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // a file-size limit (ulimit -f) makes write() fail with EFBIG, reported
+  // as a write error, instead of killing the process
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"fivebar: verification of controllers for the planar five-bar parallel robot"};
   app.require_subcommand(1);
 
@@ -122,7 +127,8 @@ int main(int argc, char** argv) {
   std::string formulation, stepper;
   double rtol = 0.0;
   // one per subcommand; any given counts, an empty value included (refused later)
-  std::vector<CLI::Option*> rtol_options, formulation_options, stepper_options;
+  std::vector<CLI::Option*> rtol_options, formulation_options, stepper_options, timeout_options;
+  double timeout_s = 0.0;
   CLI::App* validate = app.add_subcommand(
       "validate", "Run a scenario on both plants side by side and judge it (default: the paper's Fig. 3 run)");
   CLI::App* simulate = app.add_subcommand("simulate", "Run a scenario on one plant only");
@@ -133,6 +139,8 @@ int main(int argc, char** argv) {
     formulation_options.push_back(sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3"));
     stepper_options.push_back(sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5"));
     rtol_options.push_back(sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)"));
+    timeout_options.push_back(sub->add_option("--timeout", timeout_s,
+                                              "wall-clock limit [s]: the run stops cleanly there, files written (exit 3)"));
   }
   simulate->add_option("--model", run_args.model, "which plant: dae or ode")
       ->required()
@@ -162,9 +170,17 @@ int main(int argc, char** argv) {
     if (given(formulation_options)) run_args.formulation = formulation;
     if (given(stepper_options)) run_args.stepper = stepper;
     if (given(rtol_options)) run_args.rtol = rtol;
+    if (given(timeout_options)) {
+      if (!(timeout_s > 0.0 && std::isfinite(timeout_s))) throw std::invalid_argument("--timeout must be a positive number of seconds");
+      run_args.timeout_s = timeout_s;
+    }
     if (validate->parsed()) return fivebar::app::run_validate(run_args);
     if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
     if (report->parsed()) return fivebar::app::run_report(report_dir);
+  } catch (const fivebar::validation::WriteError& e) {
+    // staged files removed, an earlier run in the directory untouched
+    std::cerr << "fivebar: " << e.what() << "\n";
+    return fivebar::app::kExitAborted;
   } catch (const fivebar::report::RunFilesError& e) {
     std::cerr << "fivebar: " << e.what() << "\n";
     return fivebar::app::kExitBadInput;

@@ -7,11 +7,20 @@
 #include <iomanip>
 #include <iostream>
 
+#include <atomic>
+#include <csignal>
+#include <memory>
+
+#include <signal.h>
 #include <unistd.h>
+
+#include <nlohmann/json.hpp>
 
 #include "app/exit_codes.hpp"
 #include "report/report.hpp"
+#include "report/figures.hpp"
 #include "validation/output.hpp"
+#include "validation/run_directory.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
 
@@ -87,7 +96,8 @@ void print_result(const validation::Result& r, const std::filesystem::path& dir)
     std::cout << "  Assumption 1 (||dq|| <= " << *m.velocity_bound << " rad/s): "
               << (*m.assumption1_holds ? "holds" : "violated") << "; largest V2 increase " << *m.max_v2_increase << "\n";
   }
-  std::cout << "  outputs in " << dir.string() << "/ (summary.json, dae.csv, ode.csv, report.html)\n";
+  std::cout << "  outputs in " << dir.string() << "/ (summary.json, dae.csv, ode.csv"
+            << (std::filesystem::exists(dir / "report.html") ? ", report.html" : "") << ")\n";
 }
 
 int exit_code(const validation::Result& r) {
@@ -95,48 +105,124 @@ int exit_code(const validation::Result& r) {
   return r.verdict == "pass" ? kExitOk : kExitVerificationFailed;
 }
 
+
+/// SIGINT and SIGTERM: the first asks the run to stop at its next step
+/// (the files are written, marked incomplete) and ends a gnuplot child; a
+/// second one ends the program at once. Installed for the command's life.
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_interrupted.exchange(true)) {
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);  // the second one: exit at once, by that signal
+    return;
+  }
+  if (const pid_t child = report::drawing_child().load(); child > 0) ::kill(child, SIGTERM);
+}
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_interrupted = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+/// Runs the scenario's plants with their rows streamed into the staging
+/// directory's CSV files, then writes summary.json there.
+validation::Result run_into(const validation::Scenario& s, validation::RunDirectory* out, validation::Plants plants,
+                            const ValidateArgs& args) {
+  const std::unique_ptr<controller::Controller> c = validation::make_controller(s);
+  const std::vector<std::string> names = validation::controller_state_names(*c);
+  std::vector<std::unique_ptr<validation::OutputFile>> files;
+  std::vector<std::string> which;
+  if (plants != validation::Plants::ode_only) which.push_back("dae");
+  if (plants != validation::Plants::dae_only) which.push_back("ode");
+  for (const std::string& p : which) {
+    files.push_back(std::make_unique<validation::OutputFile>(out->staging() / (p + ".csv")));
+    files.back()->write(validation::csv_header(p, names));
+  }
+  std::string line;
+  validation::RunOptions options;
+  options.plants = plants;
+  options.progress = progress_line();
+  options.keep_rows = false;
+  options.timeout_s = args.timeout_s;
+  options.interrupt = &g_interrupted;
+  options.on_row = [&](const validation::PlantRun& p, const validation::Row& row) {
+    line.clear();
+    validation::append_csv_row(&line, row, p.plant == "dae", names.size());
+    files[p.plant == which.front() ? 0 : 1]->write(line);
+  };
+  const validation::Result r = validation::run_scenario(s, *c, options);
+  validation::RunRecord record{out->run_id(), {}};
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    files[k]->close();
+    const validation::PlantRun& p = which[k] == "dae" ? r.dae : r.ode;
+    record.files.push_back({which[k] + ".csv", p.row_count, files[k]->bytes(), files[k]->digest()});
+  }
+  nlohmann::json summary = validation::make_summary(r);
+  summary["run"] = validation::run_record_json(record);
+  validation::OutputFile f(out->staging() / "summary.json");
+  f.write(summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  f.close();
+  return r;
+}
+
+bool interrupted(const validation::Result& r) { return r.dae.status == "interrupted" || r.ode.status == "interrupted"; }
+
 }  // namespace
 
 int run_validate(const ValidateArgs& args) {
   const validation::Scenario s = load(args);
-  const std::filesystem::path dir = out_dir(args, s);
-  if (!args.force && std::filesystem::exists(dir / "summary.json")) {
-    throw validation::OutputExistsError("output directory " + dir.string() +
-                                        " already holds a run (use --force to overwrite, or --out for another directory)");
+  validation::preflight(s);
+  // the output directory is checked, locked and staged before anything integrates
+  validation::RunDirectory out(out_dir(args, s), args.force);
+  const StopSignals signals;
+  const validation::Result r = run_into(s, &out, validation::Plants::both, args);
+  // a report that cannot be made is said and does not change the verdict's
+  // exit code; the run's data go in without it
+  if (interrupted(r)) {
+    std::cerr << "fivebar: interrupted: the files hold the run up to t = " << r.dae.t_reached
+              << " s; report.html skipped (`fivebar report DIR` makes it)\n";
+  } else {
+    try {
+      report::write_report(out.staging());
+    } catch (const std::exception& e) {
+      std::cerr << "fivebar: warning: report.html not written: " << e.what() << "\n";
+    }
   }
-  validation::RunOptions options;
-  options.progress = progress_line();
-  const validation::Result r = validation::run_scenario(s, options);
-  validation::write_outputs(r, dir, args.force);
-  print_result(r, dir);
-  // the data files are complete at this point; a report that cannot be made
-  // is said, and does not change the verdict's exit code
-  try {
-    report::write_report(dir);
-  } catch (const std::exception& e) {
-    std::cerr << "fivebar: warning: report.html not written: " << e.what() << "\n";
-  }
+  out.commit();
+  print_result(r, out.target());
   return exit_code(r);
 }
 
 int run_simulate(const ValidateArgs& args) {
   const validation::Scenario s = load(args);
-  const std::filesystem::path dir = out_dir(args, s);
-  const std::string csv = args.model + ".csv";
-  if (!args.force && std::filesystem::exists(dir / csv)) {
-    throw validation::OutputExistsError("output directory " + dir.string() + " already holds " + csv +
-                                        " (use --force to overwrite)");
-  }
+  validation::preflight(s);
+  validation::RunDirectory out(out_dir(args, s), args.force);
+  const StopSignals signals;
   const bool dae = args.model == "dae";
-  validation::RunOptions options;
-  options.progress = progress_line();
-  options.plants = dae ? validation::Plants::dae_only : validation::Plants::ode_only;
-  const validation::Result r = validation::run_scenario(s, options);
+  const validation::Result r =
+      run_into(s, &out, dae ? validation::Plants::dae_only : validation::Plants::ode_only, args);
+  out.commit();
   const validation::PlantRun& p = dae ? r.dae : r.ode;
-  std::filesystem::create_directories(dir);
-  validation::write_file_atomically(dir / csv, validation::make_csv(p, r.state_names));
   std::cout << s.name << ": " << p.plant << " (" << p.method << ") " << p.status << " at t = " << p.t_reached << " s, "
-            << p.stats.steps << " steps; " << (dir / csv).string() << "\n";
+            << p.stats.steps << " steps; " << (out.target() / (args.model + ".csv")).string() << "\n";
   if (p.status != "complete") {
     std::cout << "  " << p.reason << "\n";
     return kExitAborted;

@@ -14,6 +14,7 @@ struct ValidateArgs {
   std::optional<std::string> stepper;      ///< overrides simulation.ode.stepper
   std::optional<double> rtol;              ///< overrides both rtols (atol = rtol / 100)
   std::string model;               ///< simulate only: "dae" or "ode"
+  std::optional<double> timeout_s;  ///< wall-clock limit of the run [s]
 };
 
 /// Runs both plants, writes summary.json, dae.csv, ode.csv, prints the

@@ -39,7 +39,14 @@ struct IdaCallbacks {
   static int residual(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
     auto* plant = static_cast<DaePlant*>(user);
     try {
-      plant->system_.residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+      const int n = plant->system_.layout().size;
+      double* rr = N_VGetArrayPointer(r);
+      plant->system_.residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), rr);
+      if (const int bad = plant::first_nonfinite(rr, n);
+          bad >= 0 && plant::first_nonfinite(N_VGetArrayPointer(y), n) < 0 && plant::first_nonfinite(N_VGetArrayPointer(yp), n) < 0) {
+        const Vec2 u = plant->system_.torque(t, N_VGetArrayPointer(y));
+        throw plant::NonFiniteError(plant::describe_nonfinite(t, u(0), u(1), "residual equation", bad));
+      }
       return 0;
     } catch (...) {
       return store(plant);
@@ -124,7 +131,9 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   peaks_ = {};
   add_peak();
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();
-  stopped_singular_ = false;
+  stopped_ = PlantStatus::ok;
+  stop_cause_ = plant::StopCause::none;
+  steps_ = 0;
   stop_reason_.clear();
   callback_error_ = nullptr;
   last_message_.clear();
@@ -132,7 +141,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
 
 PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   if (!initialised_) throw std::logic_error("DaePlant::advance_to before reset");
-  if (stopped_singular_) return PlantStatus::singular;
+  if (stopped_ != PlantStatus::ok) return stopped_;
   if (!(t > t_)) {
     if (t == t_) return PlantStatus::ok;
     throw std::invalid_argument("DaePlant::advance_to: t must not be before time()");
@@ -168,6 +177,26 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     const double t_before = t_internal;
     flag = IDASolve(mem, t, &t_internal, ws_.y.get(), ws_.yp.get(), IDA_ONE_STEP);
     if (flag < 0) break;
+    ++steps_;
+    if (const int bad = plant::first_nonfinite(N_VGetArrayPointer(ws_.y.get()), system_.layout().size); bad >= 0) {
+      // IDA's error test does not catch a NaN (its norm compares false). The
+      // plant stops; its last output row is the last finite one it gave.
+      stop_reason_ = "the state component " + component_name(bad) + " became non-finite in the step from t = " +
+                     std::to_string(t_before) + " s";
+      stopped_ = PlantStatus::diverged;
+      wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return stopped_;
+    }
+    if (watch_) {
+      if (const plant::StopCause c = watch_->check(steps_); c != plant::StopCause::none) {
+        stop_cause_ = c;
+        stop_reason_ = plant::describe_stop(c, t_internal, watch_->max_steps());
+        t_ = t_internal;  // y holds the state at the step just taken
+        stopped_ = PlantStatus::stopped;
+        wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return stopped_;
+      }
+    }
     if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) <= threshold) {
       crossing = locate_crossing(std::max(t_before, t_), t_internal, threshold);
     } else {
@@ -190,13 +219,23 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   if (flag >= 0 && !std::isnan(crossing) && crossing <= t) {
     stop_reason_ = "singularity margin fell to the threshold";
     t_ = crossing;
-    stopped_singular_ = true;
+    stopped_ = PlantStatus::singular;
     return PlantStatus::singular;
   }
   if (flag < 0) {
     // IDA leaves y at the last successful step; the stored exception, if a
     // callback threw, is the root cause.
-    if (callback_error_ && flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) std::rethrow_exception(callback_error_);
+    if (callback_error_) {
+      try {
+        std::rethrow_exception(callback_error_);
+      } catch (const plant::NonFiniteError& e) {
+        stop_reason_ = e.what();
+        stopped_ = PlantStatus::diverged;
+        return stopped_;
+      } catch (...) {
+        if (flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) throw;
+      }
+    }
     sunrealtype t_last = t_;
     IDAGetCurrentTime(mem, &t_last);
     const char* name = IDAGetReturnFlagName(flag);
@@ -210,7 +249,7 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
           << threshold << "): the run reached the singular band";
       stop_reason_ = why.str();
       t_ = t_last;
-      stopped_singular_ = true;
+      stopped_ = PlantStatus::singular;
       return PlantStatus::singular;
     }
     std::ostringstream os;
@@ -232,6 +271,17 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   t_ = t;
   if (restart_after) restart();
   return PlantStatus::ok;
+}
+
+std::string DaePlant::component_name(int i) const {
+  const Layout& l = system_.layout();
+  auto in = [i](int first, int n) { return first >= 0 && i >= first && i < first + n; };
+  if (in(l.q, 4)) return "q" + std::to_string(i - l.q + 1);
+  if (in(l.v, 4)) return "dq" + std::to_string(i - l.v + 1);
+  if (in(l.lambda, 2)) return "lambda" + std::to_string(i - l.lambda + 1);
+  if (in(l.mu, 2)) return "mu" + std::to_string(i - l.mu + 1);
+  if (in(l.xi, l.n_xi)) return "xi" + std::to_string(i - l.xi + 1);
+  return "work";
 }
 
 void DaePlant::add_peak() {

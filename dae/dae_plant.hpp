@@ -56,8 +56,10 @@ class DaePlant {
   /// (for an input that changes there). Returns singular, at the time of the
   /// crossing, when the singularity margin falls to the threshold, or at the
   /// last good step when IDA fails inside the singular band (plant::kSingularBand);
-  /// after that the plant refuses to advance. Throws SolverError when IDA
-  /// fails elsewhere.
+  /// diverged when a step makes the state NaN or infinite (time() stays at
+  /// the last output time; sample() is then not meaningful); stopped, at the step just taken, when the watch says so.
+  /// After any of these the plant refuses to advance (returns the same
+  /// status again). Throws SolverError when IDA fails elsewhere.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
   /// Restarts IDA at the current state after an input jump (a sampled
@@ -79,8 +81,13 @@ class DaePlant {
   const DaeSystem& system() const { return system_; }
   const DaeOptions& options() const { return options_; }
 
-  /// Why the plant stopped singular (empty while it runs).
+  /// Why the plant stopped (empty while it runs).
   const std::string& stop_reason() const { return stop_reason_; }
+  /// What stopped it when advance_to returned stopped.
+  plant::StopCause stop_cause() const { return stop_cause_; }
+  /// The run's watch, consulted after every accepted step (null: none).
+  /// Borrowed: it must outlive the plant's use of it.
+  void set_watch(const plant::RunWatch* watch) { watch_ = watch; }
   /// Last message IDA's error handler produced (empty if none).
   const std::string& last_solver_message() const { return last_message_; }
 
@@ -98,7 +105,14 @@ class DaePlant {
   IdaWorkspace ws_;
   double t_ = 0.0;
   bool initialised_ = false;
-  bool stopped_singular_ = false;
+  /// ok while it runs; else how it stopped (advance_to then returns this)
+  PlantStatus stopped_ = PlantStatus::ok;
+  plant::StopCause stop_cause_ = plant::StopCause::none;
+  const plant::RunWatch* watch_ = nullptr;
+  /// accepted steps since reset (IDA's own count includes restarts' history)
+  long steps_ = 0;
+  /// "q3", "dq1", "lambda2", "xi4", "work": the name of state component i
+  std::string component_name(int i) const;
   /// a crossing found inside IDA's last step but after the last output time (NaN: none)
   double pending_crossing_ = 0.0;
   plant::StepPeaks peaks_;

@@ -12,10 +12,6 @@
 namespace fivebar::ode {
 namespace {
 
-bool all_finite(const double* x, int n) {
-  return std::all_of(x, x + n, [](double v) { return std::isfinite(v); });
-}
-
 DenseStepperKind kind_of(Stepper s) {
   return s == Stepper::rosenbrock4 ? DenseStepperKind::rosenbrock4 : DenseStepperKind::dopri5;
 }
@@ -44,7 +40,8 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   system_.reset_counters();
   t_ = t0;
   initialised_ = true;
-  stopped_singular_ = false;
+  stopped_ = PlantStatus::ok;
+  stop_cause_ = plant::StopCause::none;
   stop_reason_.clear();
   steps_ = 0;
   wall_time_s_ = 0.0;
@@ -54,7 +51,7 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
 
 PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
   if (!initialised_) throw std::logic_error("OdePlant::advance_to before reset");
-  if (stopped_singular_) return PlantStatus::singular;
+  if (stopped_ != PlantStatus::ok) return stopped_;
   if (!(t >= t_)) throw std::invalid_argument("OdePlant::advance_to: t must not be before time()");
   const double threshold = system_.parameters().singularity_threshold;
   const auto start = std::chrono::steady_clock::now();
@@ -81,7 +78,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     stop_reason_ = os.str();
     std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x_.begin());
     t_ = stepper_->current_time();
-    stopped_singular_ = true;
+    stopped_ = PlantStatus::singular;
     wall_time_s_ += elapsed();
     return PlantStatus::singular;
   };
@@ -95,6 +92,11 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
       failure = e.what();  // a trial stage left the workspace: only next to the singularity
     } catch (const model::SingularityError& e) {
       failure = e.what();
+    } catch (const plant::NonFiniteError& e) {
+      stop_reason_ = e.what();
+      stopped_ = PlantStatus::diverged;
+      wall_time_s_ += elapsed();
+      return stopped_;
     } catch (const std::runtime_error& e) {  // odeint's step_adjustment_error after repeated rejections
       return stop_or_fail("ODE_STEP_ADJUSTMENT", e.what());
     }
@@ -109,7 +111,25 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     }
     retries = 0;
     ++steps_;
-    if (!all_finite(stepper_->current_state(), system_.layout().size)) fail("ODE_NONFINITE", "the state became NaN or infinite");
+    if (const int bad = plant::first_nonfinite(stepper_->current_state(), system_.layout().size); bad >= 0) {
+      // the last output row given is the last finite one (x_ is untouched)
+      stop_reason_ = "the state component " + component_name(bad) + " became non-finite in the step from t = " +
+                     std::to_string(t_before) + " s";
+      stopped_ = PlantStatus::diverged;
+      wall_time_s_ += elapsed();
+      return stopped_;
+    }
+    if (watch_) {
+      if (const plant::StopCause c = watch_->check(steps_); c != plant::StopCause::none) {
+        stop_cause_ = c;
+        stop_reason_ = plant::describe_stop(c, stepper_->current_time(), watch_->max_steps());
+        std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x_.begin());
+        t_ = stepper_->current_time();
+        stopped_ = PlantStatus::stopped;
+        wall_time_s_ += elapsed();
+        return stopped_;
+      }
+    }
     if (system_.singularity_margin(stepper_->current_state()) >= threshold) {
       add_peak(stepper_->current_state());
       continue;
@@ -125,7 +145,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     if (hi > t) break;  // the crossing lies beyond t: deliver t, stop next time
     stepper_->calc_state(hi, x_.data());
     t_ = hi;
-    stopped_singular_ = true;
+    stopped_ = PlantStatus::singular;
     stop_reason_ = "singularity margin fell to the threshold";
     wall_time_s_ += elapsed();
     return PlantStatus::singular;
@@ -157,6 +177,14 @@ OdeSample OdePlant::sample() const {
   s.margin = chain.margin;
   s.controller_state.assign(x_.begin() + l.xi, x_.begin() + l.xi + l.n_xi);
   return s;
+}
+
+std::string OdePlant::component_name(int i) const {
+  const Layout& l = system_.layout();
+  if (i >= l.q && i < l.q + 2) return "q" + std::to_string(i - l.q + 1);
+  if (i >= l.dq && i < l.dq + 2) return "dq" + std::to_string(i - l.dq + 1);
+  if (i >= l.xi && i < l.xi + l.n_xi) return "xi" + std::to_string(i - l.xi + 1);
+  return "work";
 }
 
 void OdePlant::add_peak(const double* x) {

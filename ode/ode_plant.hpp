@@ -54,9 +54,12 @@ class OdePlant {
   /// step, or at the last accepted step when stepping fails inside the
   /// singular band (plant::kSingularBand); the plant then refuses to advance.
   /// A step whose evaluation leaves the workspace is retried from the last
-  /// accepted state with a 10x smaller step, up to 10 times. Throws
-  /// SolverError after max_steps steps in one call, on a non-finite state, or
-  /// on a failure outside the singular band.
+  /// accepted state with a 10x smaller step, up to 10 times. Returns
+  /// diverged when a step makes the state NaN or infinite (time() stays at
+  /// the last output time), stopped at the step just taken when the watch
+  /// says so; after a stop the plant refuses to advance. Throws SolverError
+  /// after max_steps steps in one call or on a failure outside the singular
+  /// band.
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
   /// Restarts the stepper at the current state after an input jump.
@@ -67,8 +70,12 @@ class OdePlant {
 
   /// The current state as one output row.
   OdeSample sample() const;
-  /// Why the plant stopped singular (empty while it runs).
+  /// Why the plant stopped (empty while it runs).
   const std::string& stop_reason() const { return stop_reason_; }
+  /// What stopped it when advance_to returned stopped.
+  plant::StopCause stop_cause() const { return stop_cause_; }
+  /// The run's watch, consulted after every accepted step (null: none).
+  void set_watch(const plant::RunWatch* watch) { watch_ = watch; }
   /// Integration counters so far (rejected steps are not counted by odeint:
   /// error_test_failures stays 0).
   SolverStats stats() const;
@@ -88,7 +95,12 @@ class OdePlant {
   std::vector<double> scratch_;  ///< bisection state, sized once
   double t_ = 0.0;
   bool initialised_ = false;
-  bool stopped_singular_ = false;
+  /// ok while it runs; else how it stopped (advance_to then returns this)
+  PlantStatus stopped_ = PlantStatus::ok;
+  plant::StopCause stop_cause_ = plant::StopCause::none;
+  const plant::RunWatch* watch_ = nullptr;
+  /// "q1", "dq2", "xi3", "work": the name of state component i
+  std::string component_name(int i) const;
   long steps_ = 0;
   plant::StepPeaks peaks_;
   /// folds the state x into peaks_

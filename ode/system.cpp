@@ -1,5 +1,7 @@
 #include "ode/system.hpp"
 
+#include "plant/plant.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -52,6 +54,9 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   Eigen::Map<Vec2>(dxdt + l.dq) = model::calc_reduced_acceleration(terms, u);
   if (n > 0) controller_.derivative(t, xi, m, {dxdt + l.xi, n});
   dxdt[l.work] = u.dot(dq);
+  if (const int bad = plant::first_nonfinite(dxdt, l.size); bad >= 0 && plant::first_nonfinite(x, l.size) < 0) {
+    throw plant::NonFiniteError(plant::describe_nonfinite(t, u(0), u(1), "right-hand side component", bad));
+  }
   const auto size = static_cast<std::size_t>(l.size);
   last_x_.assign(x, x + size);
   last_f_.assign(dxdt, dxdt + size);

@@ -86,9 +86,7 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
 
   // A motion that settles within the first fifth of the run gets a second,
   // zoomed view of its start (the L = 800 move settles in 12 ms of 1 s).
-  const nlohmann::json& settle = run.summary.at("metrics").at("settling_time_dae");
-  const double t_end = run.summary.at("scenario").at("simulation").at("t_end").get<double>();
-  const double zoom = settle.is_number() && settle.get<double>() < 0.2 * t_end ? std::min(t_end, 4.0 * settle.get<double>()) : 0.0;
+  const double zoom = start_zoom(run.summary);
   std::ostringstream zoom_words;
   if (zoom > 0.0) {
     zoom_words << " The first " << std::lround(zoom * 1e3) << " ms of the run, drawn through its output points every "
@@ -119,15 +117,22 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                   "|q_i(DAE) - q_i(ODE)| on the shared output grid (angles wrapped to (-pi, pi]); "
                   "the dotted line is the max_model_disagreement check.",
                   "|difference| [rad]", true, {}, {{"limit", check(run, "max_model_disagreement")}}};
-  const std::size_t shared = std::min(dae.rows(), ode.rows());
+  // the rows both plants kept at the same output time (the tables are thinned)
+  std::vector<std::pair<std::size_t, std::size_t>> shared;
+  for (std::size_t a = 0, b = 0; a < dae.rows() && b < ode.rows();) {
+    const double ta = dae["t"][a], tb = ode["t"][b];
+    if (ta == tb) shared.emplace_back(a++, b++);
+    else (ta < tb ? a : b)++;
+  }
+  std::vector<double> t;
+  for (const auto& [a, b] : shared) t.push_back(dae["t"][a]);
   for (int i = 1; i <= 4; ++i) {
     const std::string q = numbered("q", i);
-    std::vector<double> d(shared);
-    for (std::size_t k = 0; k < shared; ++k) {
-      const double e = dae[q][k] - ode[q][k];
-      d[k] = std::abs(std::atan2(std::sin(e), std::cos(e)));
+    std::vector<double> d;
+    for (const auto& [a, b] : shared) {
+      const double e = dae[q][a] - ode[q][b];
+      d.push_back(std::abs(std::atan2(std::sin(e), std::cos(e))));
     }
-    std::vector<double> t(dae["t"].begin(), dae["t"].begin() + static_cast<std::ptrdiff_t>(shared));
     diff.series.push_back(make_series(numbered("q_", i), t, d, i - 1, false, max_points));
   }
   specs.push_back(std::move(diff));
@@ -187,6 +192,11 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                     make_series("ODE", ode["t"], energy_balance(ode), 1, true, max_points)},
                    {{"+limit", energy_limit}, {"-limit", -energy_limit}}});
   return specs;
+}
+
+std::atomic<pid_t>& drawing_child() {
+  static std::atomic<pid_t> pid{0};
+  return pid;
 }
 
 std::string gnuplot_command() {
@@ -257,10 +267,15 @@ int run_gnuplot(const std::string& gnuplot, const std::filesystem::path& script,
   const int rc = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) return -rc;
+  drawing_child() = pid;
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -errno;
+    if (errno != EINTR) {
+      drawing_child() = 0;
+      return -errno;
+    }
   }
+  drawing_child() = 0;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

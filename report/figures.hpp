@@ -7,8 +7,11 @@
 /// Without gnuplot the figures are absent and `notice` says why; the
 /// report then shows its tables alone.
 
+#include <atomic>
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 #include "report/run_files.hpp"
 
@@ -67,6 +70,10 @@ struct DrawResult {
   /// ("gnuplot not found: ..."), shown in the report
   std::string notice;
 };
+
+/// The pid of the gnuplot process draw_figures is waiting for (0: none), so
+/// that a signal handler can end it (kill is async-signal-safe).
+std::atomic<pid_t>& drawing_child();
 
 /// The gnuplot command: $FIVEBAR_GNUPLOT when set, otherwise "gnuplot"
 /// looked up on PATH.

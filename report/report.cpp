@@ -56,12 +56,10 @@ PlantFigures plant_figures(const Table& t, const json& solver, const Vec2& targe
   PlantFigures f;
   if (t.rows() == 0) return f;
   f.ran = true;
-  f.peak_velocity = solver.value("step_peak_velocity", 0.0);
-  for (std::size_t k = 0; k < t.rows(); ++k) {
-    f.peak_torque = std::max({f.peak_torque, std::abs(t["u1"][k]), std::abs(t["u2"][k])});
-    f.peak_velocity = std::max(f.peak_velocity, std::hypot(t["dq1"][k], t["dq2"][k]));
-    f.min_margin = std::min(f.min_margin, std::abs(std::sin(t["q1"][k] + t["q3"][k] - t["q2"][k] - t["q4"][k])));
-  }
+  // over every row of the file (read_run folds them; the table is thinned)
+  f.peak_velocity = std::max(solver.value("step_peak_velocity", 0.0), t.folds.peak_velocity);
+  f.peak_torque = t.folds.peak_torque;
+  f.min_margin = t.folds.min_margin;
   const std::size_t last = t.rows() - 1;
   f.final_error = std::hypot(t["q1"][last] - target(0), t["q2"][last] - target(1));
   return f;

@@ -1,9 +1,13 @@
 #include "report/run_files.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdint>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+
 
 namespace fivebar::report {
 namespace {
@@ -43,32 +47,98 @@ const std::vector<double>& Table::operator[](const std::string& name) const {
   throw RunFilesError("no column '" + name + "'");
 }
 
-Table parse_csv(const std::string& text, const std::string& what) {
-  Table t;
-  std::istringstream in(text);
-  std::string line;
-  if (!std::getline(in, line) || line.empty()) throw RunFilesError(what + ": empty file, no header line");
-  for (std::string_view n : split(line)) t.names.emplace_back(n);
-  t.columns.resize(t.names.size());
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    const std::vector<std::string_view> cells = split(line);
-    if (cells.size() != t.names.size()) {
-      throw RunFilesError(what + ":" + std::to_string(number) + ": " + std::to_string(cells.size()) + " cells, the header has " +
-                          std::to_string(t.names.size()));
+namespace {
+
+/// Parses one CSV stream line by line into a Table, keeping rows by plan.
+class CsvReader {
+ public:
+  CsvReader(std::string what, const RowPlan& plan) : what_(std::move(what)), plan_(plan) {}
+
+  void line(const std::string& text) {
+    ++number_;
+    if (number_ == 1) {
+      if (text.empty()) throw RunFilesError(what_ + ": empty file, no header line");
+      for (std::string_view n : split(text)) t_.names.emplace_back(n);
+      t_.columns.resize(t_.names.size());
+      values_.resize(t_.names.size());
+      auto at = [&](const char* name) {
+        for (std::size_t i = 0; i < t_.names.size(); ++i) {
+          if (t_.names[i] == name) return static_cast<long>(i);
+        }
+        return -1L;
+      };
+      for (const char* n : {"t", "q1", "q2", "q3", "q4", "dq1", "dq2", "u1", "u2"}) index_.push_back(at(n));
+      return;
+    }
+    if (text.empty()) return;
+    const std::vector<std::string_view> cells = split(text);
+    if (cells.size() != t_.names.size()) {
+      throw RunFilesError(what_ + ":" + std::to_string(number_) + ": " + std::to_string(cells.size()) + " cells, the header has " +
+                          std::to_string(t_.names.size()));
     }
     for (std::size_t c = 0; c < cells.size(); ++c) {
-      double v = 0.0;
       const char* end = cells[c].data() + cells[c].size();
-      const auto [ptr, ec] = std::from_chars(cells[c].data(), end, v);
-      if (ec != std::errc() || ptr != end || !std::isfinite(v)) {
-        throw RunFilesError(what + ":" + std::to_string(number) + ": column " + t.names[c] + ": '" + std::string(cells[c]) +
+      const auto [ptr, ec] = std::from_chars(cells[c].data(), end, values_[c]);
+      if (ec != std::errc() || ptr != end || !std::isfinite(values_[c])) {
+        throw RunFilesError(what_ + ":" + std::to_string(number_) + ": column " + t_.names[c] + ": '" + std::string(cells[c]) +
                             "' is not a finite number");
       }
-      t.columns[c].push_back(v);
+    }
+    fold();
+    const std::size_t k = row_++;
+    const double t = index_[0] >= 0 ? values_[static_cast<std::size_t>(index_[0])] : 0.0;
+    const bool dense = t <= plan_.dense_until && k % std::max<std::size_t>(1, plan_.dense_stride) == 0;
+    if (k % std::max<std::size_t>(1, plan_.stride) == 0 || dense) {
+      keep();
+      last_kept_ = true;
+    } else {
+      last_ = values_;
+      last_kept_ = false;
     }
   }
-  return t;
+
+  Table finish() {
+    if (number_ == 0) throw RunFilesError(what_ + ": empty file, no header line");
+    if (!last_kept_ && !last_.empty()) {
+      values_ = last_;
+      keep();
+    }
+    t_.folds.rows = static_cast<long>(row_);
+    return std::move(t_);
+  }
+
+ private:
+  double v(std::size_t i) const { return values_[static_cast<std::size_t>(index_[i])]; }
+  void fold() {
+    RowFolds& f = t_.folds;
+    if (index_[7] >= 0 && index_[8] >= 0) f.peak_torque = std::max({f.peak_torque, std::abs(v(7)), std::abs(v(8))});
+    if (index_[5] >= 0 && index_[6] >= 0) f.peak_velocity = std::max(f.peak_velocity, std::hypot(v(5), v(6)));
+    if (index_[1] >= 0 && index_[2] >= 0 && index_[3] >= 0 && index_[4] >= 0) {
+      f.min_margin = std::min(f.min_margin, std::abs(std::sin(v(1) + v(3) - v(2) - v(4))));
+    }
+  }
+  void keep() {
+    for (std::size_t c = 0; c < values_.size(); ++c) t_.columns[c].push_back(values_[c]);
+  }
+
+  std::string what_;
+  RowPlan plan_;
+  Table t_;
+  std::vector<double> values_, last_;
+  std::vector<long> index_;
+  long number_ = 0;
+  std::size_t row_ = 0;
+  bool last_kept_ = true;
+};
+
+}  // namespace
+
+Table parse_csv(const std::string& text, const std::string& what, const RowPlan& plan) {
+  CsvReader reader(what, plan);
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) reader.line(line);
+  return reader.finish();
 }
 
 RunFiles read_run(const std::filesystem::path& dir) {
@@ -88,9 +158,62 @@ RunFiles read_run(const std::filesystem::path& dir) {
   for (const char* key : {"scenario", "metrics", "solver", "verdict"}) {
     if (!r.summary.contains(key)) throw RunFilesError(summary.string() + ": no '" + key + "' entry; not a fivebar summary");
   }
-  r.dae = parse_csv(slurp(dir / "dae.csv"), (dir / "dae.csv").string());
-  r.ode = parse_csv(slurp(dir / "ode.csv"), (dir / "ode.csv").string());
+  // Every file must be the one this summary's run wrote: its size and
+  // digest are recorded there. A summary from before the record is read as it is.
+  const nlohmann::json* files = nullptr;
+  if (r.summary.contains("run") && r.summary["run"].is_object() && r.summary["run"].contains("files")) files = &r.summary["run"]["files"];
+  // one plan for both files, so that their kept rows share output times
+  RowPlan plan;
+  try {
+    long rows = 0;
+    if (files) {
+      for (const auto& [name, f] : files->items()) rows = std::max(rows, f.value("rows", 0L));
+    }
+    plan.stride = static_cast<std::size_t>(std::max(1L, (rows + static_cast<long>(kReportRows) - 1) / static_cast<long>(kReportRows)));
+    plan.dense_until = start_zoom(r.summary);
+    const double dt = r.summary.at("scenario").at("simulation").value("output_dt", 0.0);
+    if (plan.dense_until > 0.0 && dt > 0.0) {
+      plan.dense_stride = static_cast<std::size_t>(std::max(1.0, std::ceil(plan.dense_until / dt / static_cast<double>(kReportRows))));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw RunFilesError(summary.string() + ": " + e.what());
+  }
+  auto read_csv = [&](const char* name) {
+    const std::filesystem::path path = dir / name;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw RunFilesError(path.string() + ": cannot be read");
+    CsvReader reader(path.string(), plan);
+    std::uint64_t bytes = 0, hash = 0xcbf29ce484222325ULL;
+    std::string line;
+    while (std::getline(in, line)) {
+      const bool newline = !in.eof();
+      for (const char c : line) hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+      if (newline) hash = (hash ^ static_cast<unsigned char>('\n')) * 0x100000001b3ULL;
+      bytes += line.size() + (newline ? 1 : 0);
+      reader.line(line);
+    }
+    if (files) {
+      if (!files->contains(name)) throw RunFilesError(summary.string() + ": its run record lists no " + name);
+      const nlohmann::json& f = files->at(name);
+      char digest[17];
+      std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
+      if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != digest) {
+        throw RunFilesError(path.string() + " is not the file of the run in " + summary.string() + " (run " +
+                            r.summary["run"].value("id", std::string("?")) + "): its size or digest differs from the record, "
+                            "so the directory mixes files of different runs; run `fivebar validate` again");
+      }
+    }
+    return reader.finish();
+  };
+  r.dae = read_csv("dae.csv");
+  r.ode = read_csv("ode.csv");
   return r;
+}
+
+double start_zoom(const nlohmann::json& summary) {
+  const nlohmann::json& settle = summary.at("metrics").at("settling_time_dae");
+  const double t_end = summary.at("scenario").at("simulation").at("t_end").get<double>();
+  return settle.is_number() && settle.get<double>() < 0.2 * t_end ? std::min(t_end, 4.0 * settle.get<double>()) : 0.0;
 }
 
 }  // namespace fivebar::report

@@ -20,11 +20,22 @@ class RunFilesError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// One CSV file, column by column.
+/// Folds over every row of a plant's file, whether the row is kept or not.
+struct RowFolds {
+  long rows = 0;              ///< rows in the file
+  double peak_torque = 0.0;   ///< max |u_i| [N m]
+  double peak_velocity = 0.0; ///< max ||(dq1, dq2)|| [rad/s]
+  double min_margin = 1.0;    ///< min |sin(q1 + q3 - q2 - q4)|
+};
+
+/// One CSV file, column by column: every row, or (read_run) a thinned set
+/// that always holds the first and the last row.
 struct Table {
   std::vector<std::string> names;
-  /// columns[i] holds the values of names[i], one per row
+  /// columns[i] holds the values of names[i], one per kept row
   std::vector<std::vector<double>> columns;
+  /// over all rows of the file (filled where the columns exist)
+  RowFolds folds;
 
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
   bool has(const std::string& name) const;
@@ -32,9 +43,22 @@ struct Table {
   const std::vector<double>& operator[](const std::string& name) const;
 };
 
+/// Which rows a read keeps: every stride-th, every dense_stride-th while
+/// t <= dense_until (the report's start-of-run zoom), and the last. A
+/// stride of 1 keeps all.
+struct RowPlan {
+  std::size_t stride = 1;
+  double dense_until = -1.0;
+  std::size_t dense_stride = 1;
+};
+
 /// Parses CSV text with a header line of column names and numeric cells.
 /// `what` names the source in error messages ("DIR/dae.csv").
-Table parse_csv(const std::string& text, const std::string& what);
+Table parse_csv(const std::string& text, const std::string& what, const RowPlan& plan = {});
+
+/// Rows kept per file by read_run, at most about this many (plus as many
+/// again in the start-of-run zoom): the figures draw 1500 points a series.
+inline constexpr std::size_t kReportRows = 6000;
 
 struct RunFiles {
   std::filesystem::path dir;
@@ -43,11 +67,18 @@ struct RunFiles {
   Table ode;
 };
 
-/// Reads dir/summary.json, dir/dae.csv and dir/ode.csv. Throws
-/// RunFilesError when dir is not a directory, holds no summary.json, or a
-/// file is unreadable or malformed. (Entries the page needs are looked up
+/// Reads dir/summary.json, dir/dae.csv and dir/ode.csv, each CSV in one
+/// streamed pass: folds over every row, kept rows thinned to about
+/// kReportRows (memory stays flat whatever the run's length). Throws
+/// RunFilesError when dir is not a directory, holds no summary.json, a file
+/// is unreadable or malformed, or a CSV is not the one the summary's run
+/// record describes (size and digest: files of different runs mixed). (Entries the page needs are looked up
 /// with json::at later; write_report turns a missing one into a
 /// RunFilesError naming summary.json.)
 RunFiles read_run(const std::filesystem::path& dir);
+
+/// The span of the report's start-of-run zoom [s]: 4 x the DAE settling
+/// time when the motion settles within the first fifth of the run, else 0.
+double start_zoom(const nlohmann::json& summary);
 
 }  // namespace fivebar::report

@@ -1,5 +1,6 @@
 #include "validation/output.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -75,14 +76,6 @@ json scenario_echo(const Scenario& s) {
   return j;
 }
 
-/// A number for a CSV cell: shortest round-trip form. Every value is finite
-/// by construction (the plants stop before NaN); a non-finite one would be
-/// an internal error, reported rather than written.
-void cell(std::ostringstream& os, double v) {
-  if (!std::isfinite(v)) throw std::logic_error("non-finite value in an output row");
-  os << ',' << v;
-}
-
 }  // namespace
 
 json make_summary(const Result& r) {
@@ -120,58 +113,60 @@ json make_summary(const Result& r) {
   return j;
 }
 
-std::string make_csv(const PlantRun& run, const std::vector<std::string>& state_names) {
-  const bool dae = run.plant == "dae";
-  std::ostringstream os;
-  os.precision(17);
-  os << "t,q1,q2,q3,q4,dq1,dq2,dq3,dq4,u1,u2";
-  if (dae) os << ",lambda1,lambda2,phi1,phi2,dphi1,dphi2";
-  os << ",energy,work";
-  for (const std::string& n : state_names) os << ',' << n;
-  os << '\n';
-  for (const Row& r : run.rows) {
-    os << r.t;
-    for (int i = 0; i < 4; ++i) cell(os, r.q(i));
-    for (int i = 0; i < 4; ++i) cell(os, r.dq(i));
-    cell(os, r.u(0)), cell(os, r.u(1));
-    if (dae) {
-      cell(os, r.lambda(0)), cell(os, r.lambda(1)), cell(os, r.phi(0)), cell(os, r.phi(1));
-      cell(os, r.dphi(0)), cell(os, r.dphi(1));
-    }
-    cell(os, r.energy), cell(os, r.work);
-    for (std::size_t i = 0; i < state_names.size(); ++i) cell(os, i < r.xi.size() ? r.xi[i] : 0.0);
-    os << '\n';
-  }
-  return os.str();
+std::string csv_header(const std::string& plant, const std::vector<std::string>& state_names) {
+  std::string h = "t,q1,q2,q3,q4,dq1,dq2,dq3,dq4,u1,u2";
+  if (plant == "dae") h += ",lambda1,lambda2,phi1,phi2,dphi1,dphi2";
+  h += ",energy,work";
+  for (const std::string& n : state_names) h += ',' + n;
+  return h + '\n';
 }
 
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("write failed for " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
+void append_csv_row(std::string* out, const Row& r, bool dae, std::size_t state_count) {
+  char buf[32];
+  auto put = [&](double v, bool first = false) {
+    // every value is finite: the runner stops a plant before a non-finite row
+    if (!std::isfinite(v)) throw std::logic_error("non-finite value in an output row");
+    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    if (!first) out->push_back(',');
+    out->append(buf, end);
+  };
+  put(r.t, true);
+  for (int i = 0; i < 4; ++i) put(r.q(i));
+  for (int i = 0; i < 4; ++i) put(r.dq(i));
+  put(r.u(0)), put(r.u(1));
+  if (dae) put(r.lambda(0)), put(r.lambda(1)), put(r.phi(0)), put(r.phi(1)), put(r.dphi(0)), put(r.dphi(1));
+  put(r.energy), put(r.work);
+  for (std::size_t i = 0; i < state_count; ++i) put(i < r.xi.size() ? r.xi[i] : 0.0);
+  out->push_back('\n');
+}
+
+std::string make_csv(const PlantRun& run, const std::vector<std::string>& state_names) {
+  std::string text = csv_header(run.plant, state_names);
+  for (const Row& r : run.rows) append_csv_row(&text, r, run.plant == "dae", state_names.size());
+  return text;
+}
+
+nlohmann::json run_record_json(const RunRecord& record) {
+  json files = json::object();
+  for (const RunRecord::File& f : record.files) files[f.name] = {{"rows", f.rows}, {"bytes", f.bytes}, {"fnv1a64", f.fnv1a64}};
+  return {{"id", record.run_id}, {"files", files}};
 }
 
 void write_outputs(const Result& r, const std::filesystem::path& dir, bool force) {
-  const char* names[] = {"summary.json", "dae.csv", "ode.csv"};
-  if (!force) {
-    for (const char* n : names) {
-      if (std::filesystem::exists(dir / n)) {
-        throw OutputExistsError("output directory " + dir.string() + " already holds " + n +
-                                " (use --force to overwrite, or --out for another directory)");
-      }
-    }
+  RunDirectory out(dir, force);
+  RunRecord record{out.run_id(), {}};
+  for (const PlantRun* p : {&r.dae, &r.ode}) {
+    OutputFile f(out.staging() / (p->plant + ".csv"));
+    f.write(make_csv(*p, r.state_names));
+    f.close();
+    record.files.push_back({p->plant + ".csv", static_cast<long>(p->rows.size()), f.bytes(), f.digest()});
   }
-  std::filesystem::create_directories(dir);
-  // the CSVs first, the summary last: a summary present means the run's files are all there
-  write_file_atomically(dir / "dae.csv", make_csv(r.dae, r.state_names));
-  write_file_atomically(dir / "ode.csv", make_csv(r.ode, r.state_names));
-  write_file_atomically(dir / "summary.json", make_summary(r).dump(2) + "\n");
+  json summary = make_summary(r);
+  summary["run"] = run_record_json(record);
+  OutputFile f(out.staging() / "summary.json");
+  f.write(summary.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
+  f.close();
+  out.commit();
 }
 
 }  // namespace fivebar::validation

@@ -25,13 +25,39 @@ Row to_row(const ode::OdeSample& s) {
   return r;
 }
 
+/// The first field of a row that is not finite ("u1", "energy"), or empty.
+std::string nonfinite_field(const Row& r) {
+  auto bad = [](double v) { return !std::isfinite(v); };
+  auto named = [](const char* base, Eigen::Index i) { return std::string(base) + std::to_string(i + 1); };
+  for (Eigen::Index i = 0; i < 4; ++i) {
+    if (bad(r.q(i))) return named("q", i);
+    if (bad(r.dq(i))) return named("dq", i);
+  }
+  for (Eigen::Index i = 0; i < 2; ++i) {
+    if (bad(r.u(i))) return named("u", i);
+    if (bad(r.lambda(i))) return named("lambda", i);
+    if (bad(r.phi(i))) return named("phi", i);
+    if (bad(r.dphi(i))) return named("dphi", i);
+  }
+  if (bad(r.energy)) return "energy";
+  if (bad(r.work)) return "work";
+  if (bad(r.margin)) return "margin";
+  for (std::size_t i = 0; i < r.xi.size(); ++i) {
+    if (bad(r.xi[i])) return named("xi", static_cast<Eigen::Index>(i));
+  }
+  return {};
+}
+
 /// One plant with its loop: continuous controllers are integrated by the
 /// plant; a SampledController is sampled at every k Ts, the plant stopped
-/// exactly there and restarted with the new held torque.
+/// exactly there and restarted with the new held torque. Every row goes to
+/// `emit` once it is known to be finite; a non-finite one stops the plant
+/// as `diverged` instead.
 template <typename Plant>
 class PlantLoop {
  public:
-  PlantLoop(Plant* plant, PlantRun* run) : plant_(plant), run_(run) {
+  PlantLoop(Plant* plant, PlantRun* run, std::function<void(const Row&)> emit, bool stop_at_rows = false)
+      : plant_(plant), run_(run), emit_(std::move(emit)), stop_at_rows_(stop_at_rows) {
     sampler_ = dynamic_cast<controller::SampledController*>(&plant_->controller());
   }
 
@@ -67,8 +93,17 @@ class PlantLoop {
           }
         }
       }
-      if (step_to(t, false)) record();
+      if (step_to(t, stop_at_rows_)) record();
     });
+  }
+
+  /// Ends the run here, at the last row written, for a reason found
+  /// outside the plant's steps (an interrupt between two output times).
+  void stop(const std::string& status, const std::string& reason) {
+    if (stopped_) return;
+    run_->status = status;
+    run_->reason = reason;
+    stopped_ = true;
   }
 
   bool stopped() const { return stopped_; }
@@ -83,10 +118,15 @@ class PlantLoop {
   }
 
   bool step_to(double t, bool exactly) {
-    if (plant_->advance_to(t, exactly) == plant::Status::ok) return true;
-    run_->status = "singular";
+    const plant::Status status = plant_->advance_to(t, exactly);
+    if (status == plant::Status::ok) return true;
     run_->reason = plant_->stop_reason();
-    record();  // the state where it stopped
+    switch (status) {
+      case plant::Status::singular: run_->status = "singular"; break;
+      case plant::Status::diverged: run_->status = "diverged"; break;
+      default: run_->status = plant::to_string(plant_->stop_cause()); break;
+    }
+    if (status != plant::Status::diverged) record();  // the state where it stopped
     stopped_ = true;
     return false;
   }
@@ -94,8 +134,16 @@ class PlantLoop {
   void record() {
     Row r = to_row(plant_->sample());
     if (sampler_) r.xi = sampler_->inner_state();
+    if (const std::string field = nonfinite_field(r); !field.empty()) {
+      run_->status = "diverged";
+      run_->reason = field + " is not finite at t = " + std::to_string(r.t) + " s" +
+                     (run_->row_count == 0 ? " (the start: a value of the scenario is too large for double arithmetic)" : "");
+      stopped_ = true;
+      return;
+    }
     run_->t_reached = r.t;
-    run_->rows.push_back(std::move(r));
+    ++run_->row_count;
+    emit_(r);
   }
 
   template <typename F>
@@ -122,106 +170,138 @@ class PlantLoop {
 
   Plant* plant_;
   PlantRun* run_;
+  std::function<void(const Row&)> emit_;
+  bool stop_at_rows_;
   controller::SampledController* sampler_ = nullptr;
   long next_sample_ = 1;
   bool stopped_ = false;
 };
 
-/// The DAE run's torque history as an open-loop input: linear between the
-/// output samples, or held (zero-order) for a sampled controller.
+/// The DAE run's torque history as an open-loop input, known one row at a
+/// time: linear between the last two DAE rows, or held (zero-order) for a
+/// sampled controller; before the first and after the last row, the
+/// nearest row's torque.
 class TorqueReplay final : public controller::Controller {
  public:
-  TorqueReplay(const std::vector<Row>* rows, bool hold) : rows_(rows), hold_(hold) {}
+  /// history: the DAE rows so far (the replay reads the last two)
+  TorqueReplay(const std::vector<std::pair<double, Vec2>>* history, bool hold) : history_(history), hold_(hold) {}
   std::string name() const override { return "replay"; }
   Vec2 torque(double t, std::span<const double> /*xi*/, const controller::Measurement& /*y*/) const override {
-    const std::vector<Row>& r = *rows_;
-    auto it = std::upper_bound(r.begin(), r.end(), t, [](double x, const Row& row) { return x < row.t; });
-    if (it == r.begin()) return r.front().u;
-    if (it == r.end()) return r.back().u;
-    const Row& b = *it;
-    const Row& a = *(it - 1);
-    if (hold_) return a.u;
-    const double w = (t - a.t) / (b.t - a.t);
-    return (1.0 - w) * a.u + w * b.u;
+    const std::vector<std::pair<double, Vec2>>& h = *history_;
+    if (h.size() == 1 || t >= h.back().first) return h.back().second;
+    const auto& a = h[h.size() - 2];
+    const auto& b = h.back();
+    if (t <= a.first) return a.second;
+    if (hold_) return a.second;
+    const double w = (t - a.first) / (b.first - a.first);
+    return (1.0 - w) * a.second + w * b.second;
   }
   std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<TorqueReplay>(*this); }
 
  private:
-  const std::vector<Row>* rows_;
+  const std::vector<std::pair<double, Vec2>>* history_;
   bool hold_;
 };
 
 double wrapped(double a) { return std::abs(std::remainder(a, 2.0 * M_PI)); }
 
-std::optional<double> settling_time(const std::vector<Row>& rows, const Vec2& qd, double tol, bool complete) {
-  if (!complete) return std::nullopt;
-  std::optional<double> settled;
-  for (const Row& r : rows) {
-    if ((r.q.head<2>() - qd).cwiseAbs().maxCoeff() < tol) {
-      if (!settled) settled = r.t;
-    } else {
-      settled.reset();
+/// Every metric of Metrics, folded row by row as the plants produce them:
+/// memory stays flat however long the run (docs/validation.md).
+class MetricsFold {
+ public:
+  explicit MetricsFold(const Scenario& s) : s_(s) {
+    if (s.controller.type == "output_feedback") {
+      design_ = controller::design_gains(s.robot, s.controller.gains, {}, s.controller.velocity_bound);
     }
   }
-  return settled;
-}
 
-/// The premise checks of the paper's compensator.
-void premise_checks(const Scenario& s, Metrics* m, const std::vector<Row>& rows) {
-  if (s.controller.type != "output_feedback" || rows.empty()) return;
-  const controller::GainDesign d = controller::design_gains(s.robot, s.controller.gains, {}, s.controller.velocity_bound);
-  m->velocity_bound = d.velocity_bound ? *d.velocity_bound : d.gains.c1 / (6.0 * d.p_norm * d.k_phi);
-  m->assumption1_holds = m->peak_velocity <= *m->velocity_bound;
-  double worst = 0.0;
-  auto v2 = [&](const Row& r) {
-    if (r.xi.size() < 4) return 0.0;
-    return controller::calc_lyapunov_v2(d.gains, d.p_matrix, r.q.head<2>() - s.target, r.dq.head<2>(),
+  void add_dae(const Row& r) {
+    if (!dae_e0_) dae_e0_ = r.energy;
+    m_.max_constraint_drift_position = std::max(m_.max_constraint_drift_position, r.phi.norm());
+    m_.max_constraint_drift_velocity = std::max(m_.max_constraint_drift_velocity, r.dphi.norm());
+    m_.energy_balance_residual_dae = std::max(m_.energy_balance_residual_dae, std::abs(r.energy - *dae_e0_ - r.work));
+    de_ = std::max(de_, std::abs(r.energy - *dae_e0_));
+    w_max_ = std::max(w_max_, std::abs(r.work));
+    m_.peak_torque = std::max(m_.peak_torque, r.u.cwiseAbs().maxCoeff());
+    m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
+    m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
+    settle(r, &dae_settled_);
+    premise(r);
+  }
+
+  void add_ode(const Row& r) {
+    if (!ode_e0_) ode_e0_ = r.energy;
+    m_.energy_balance_residual_ode = std::max(m_.energy_balance_residual_ode, std::abs(r.energy - *ode_e0_ - r.work));
+    de_ = std::max(de_, std::abs(r.energy - *ode_e0_));
+    w_max_ = std::max(w_max_, std::abs(r.work));
+    m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
+    settle(r, &ode_settled_);
+  }
+
+  /// The k-th rows of both plants (the same output time while both run).
+  void add_pair(const Row& a, const Row& b) {
+    for (int i = 0; i < 4; ++i) m_.max_model_disagreement_q = std::max(m_.max_model_disagreement_q, wrapped(a.q(i) - b.q(i)));
+    m_.max_model_disagreement_dq = std::max(m_.max_model_disagreement_dq, (a.dq - b.dq).cwiseAbs().maxCoeff());
+    m_.max_torque_disagreement = std::max(m_.max_torque_disagreement, (a.u - b.u).cwiseAbs().maxCoeff());
+  }
+
+  /// The k-th rows of the DAE plant and of the replay.
+  void add_replay(const Row& dae, const Row& replay) {
+    double gap = m_.replay_disagreement_q.value_or(0.0);
+    for (int i = 0; i < 4; ++i) gap = std::max(gap, wrapped(replay.q(i) - dae.q(i)));
+    m_.replay_disagreement_q = gap;
+  }
+
+  Metrics finish(const PlantRun& dae, bool complete) {
+    m_.energy_scale = std::max({1.0, de_, w_max_});
+    // the output rows can miss a transient shorter than output_dt; the steps do not
+    m_.peak_velocity = std::max(m_.peak_velocity, dae.step_peaks.velocity);
+    if (complete) m_.settling_time_dae = dae_settled_, m_.settling_time_ode = ode_settled_;
+    if (design_ && dae.row_count > 0) {
+      const controller::GainDesign& d = *design_;
+      m_.velocity_bound = d.velocity_bound ? *d.velocity_bound : d.gains.c1 / (6.0 * d.p_norm * d.k_phi);
+      m_.assumption1_holds = m_.peak_velocity <= *m_.velocity_bound;
+      m_.max_v2_increase = v2_worst_;
+    }
+    return m_;
+  }
+
+ private:
+  void settle(const Row& r, std::optional<double>* since) const {
+    if ((r.q.head<2>() - s_.target).cwiseAbs().maxCoeff() < s_.checks.settle_tolerance) {
+      if (!*since) *since = r.t;
+    } else {
+      since->reset();
+    }
+  }
+
+  /// V2 of the proof between consecutive DAE rows, until it falls to
+  /// 1e-14 of its start (round-off beyond)
+  void premise(const Row& r) {
+    if (!design_ || v2_done_) return;
+    double v2 = 0.0;
+    if (r.xi.size() >= 4) {
+      v2 = controller::calc_lyapunov_v2(design_->gains, design_->p_matrix, r.q.head<2>() - s_.target, r.dq.head<2>(),
                                         Vec2(r.xi[0], r.xi[1]), Vec2(r.xi[2], r.xi[3]));
-  };
-  const double floor = 1e-14 * std::max(v2(rows.front()), 1e-300);
-  for (std::size_t k = 1; k < rows.size(); ++k) {
-    const double prev = v2(rows[k - 1]);
-    if (prev < floor) break;
-    worst = std::max(worst, (v2(rows[k]) - prev) / prev);
+    }
+    if (!v2_prev_) {
+      v2_floor_ = 1e-14 * std::max(v2, 1e-300);
+    } else if (*v2_prev_ < v2_floor_) {
+      v2_done_ = true;
+      return;
+    } else {
+      v2_worst_ = std::max(v2_worst_, (v2 - *v2_prev_) / *v2_prev_);
+    }
+    v2_prev_ = v2;
   }
-  m->max_v2_increase = worst;
-}
 
-Metrics compute_metrics(const Scenario& s, const PlantRun& dae, const PlantRun& ode, bool complete) {
-  Metrics m;
-  const std::size_t n = std::min(dae.rows.size(), ode.rows.size());
-  double de_dae = 0, de_ode = 0, w_max = 0;
-  for (const Row& r : dae.rows) {
-    m.max_constraint_drift_position = std::max(m.max_constraint_drift_position, r.phi.norm());
-    m.max_constraint_drift_velocity = std::max(m.max_constraint_drift_velocity, r.dphi.norm());
-    m.energy_balance_residual_dae = std::max(m.energy_balance_residual_dae, std::abs(r.energy - dae.rows.front().energy - r.work));
-    de_dae = std::max(de_dae, std::abs(r.energy - dae.rows.front().energy));
-    w_max = std::max(w_max, std::abs(r.work));
-    m.peak_torque = std::max(m.peak_torque, r.u.cwiseAbs().maxCoeff());
-    m.peak_velocity = std::max(m.peak_velocity, r.dq.head<2>().norm());
-    m.min_singularity_margin = std::min(m.min_singularity_margin, r.margin);
-  }
-  for (const Row& r : ode.rows) {
-    m.energy_balance_residual_ode = std::max(m.energy_balance_residual_ode, std::abs(r.energy - ode.rows.front().energy - r.work));
-    de_ode = std::max(de_ode, std::abs(r.energy - ode.rows.front().energy));
-    w_max = std::max(w_max, std::abs(r.work));
-    m.min_singularity_margin = std::min(m.min_singularity_margin, r.margin);
-  }
-  m.energy_scale = std::max({1.0, de_dae, de_ode, w_max});
-  // the output rows can miss a transient shorter than output_dt; the steps do not
-  m.peak_velocity = std::max(m.peak_velocity, dae.step_peaks.velocity);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Row& a = dae.rows[k];
-    const Row& b = ode.rows[k];
-    for (int i = 0; i < 4; ++i) m.max_model_disagreement_q = std::max(m.max_model_disagreement_q, wrapped(a.q(i) - b.q(i)));
-    m.max_model_disagreement_dq = std::max(m.max_model_disagreement_dq, (a.dq - b.dq).cwiseAbs().maxCoeff());
-    m.max_torque_disagreement = std::max(m.max_torque_disagreement, (a.u - b.u).cwiseAbs().maxCoeff());
-  }
-  m.settling_time_dae = settling_time(dae.rows, s.target, s.checks.settle_tolerance, complete);
-  m.settling_time_ode = settling_time(ode.rows, s.target, s.checks.settle_tolerance, complete);
-  premise_checks(s, &m, dae.rows);
-  return m;
-}
+  const Scenario& s_;
+  Metrics m_;
+  std::optional<controller::GainDesign> design_;
+  std::optional<double> dae_e0_, ode_e0_, dae_settled_, ode_settled_, v2_prev_;
+  double de_ = 0.0, w_max_ = 0.0, v2_floor_ = 0.0, v2_worst_ = 0.0;
+  bool v2_done_ = false;
+};
 
 void judge(Result* r, Plants plants) {
   const Checks& c = r->scenario.checks;
@@ -248,7 +328,9 @@ void judge(Result* r, Plants plants) {
   }
 }
 
-std::vector<std::string> state_names_of(const controller::Controller& c) {
+}  // namespace
+
+std::vector<std::string> controller_state_names(const controller::Controller& c) {
   const auto* sampled = dynamic_cast<const controller::SampledController*>(&c);
   const controller::Controller& inner = sampled ? sampled->inner() : c;
   std::vector<std::string> names;
@@ -256,27 +338,31 @@ std::vector<std::string> state_names_of(const controller::Controller& c) {
   return names;
 }
 
-/// The replay comparison: the ODE plant driven open loop by the DAE's torques,
-/// over the span the DAE covered.
-void replay(const Scenario& s, const RunOptions& options, Result* r) {
-  Scenario open_loop = s;
-  open_loop.t_end = r->dae.rows.back().t;
-  RunOptions o;
-  o.plants = Plants::ode_only;
-  o.ode_robot = options.ode_robot;
-  o.replay = false;
-  const TorqueReplay input(&r->dae.rows, s.controller.period.has_value());
-  const Result rr = run_scenario(open_loop, input, o);
-  double gap = 0.0;
-  const std::size_t n = std::min(rr.ode.rows.size(), r->dae.rows.size());
-  for (std::size_t k = 0; k < n; ++k) {
-    for (int i = 0; i < 4; ++i) gap = std::max(gap, wrapped(rr.ode.rows[k].q(i) - r->dae.rows[k].q(i)));
+void preflight(const Scenario& s) {
+  std::unique_ptr<controller::Controller> c;
+  try {
+    c = make_controller(s);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(s.source + ": controller: " + e.what());
   }
-  r->metrics.replay_disagreement_q = gap;
-  r->metrics.replay_status = rr.ode.status;
+  auto check = [&](const char* plant, auto& p) {
+    try {
+      p.reset(s.q0, s.dq0);
+    } catch (const std::exception& e) {
+      throw ScenarioError(s.source + ": initial: the " + plant + " plant cannot start: " + e.what());
+    }
+    Row r = to_row(p.sample());
+    if (const std::string field = nonfinite_field(r); !field.empty()) {
+      throw ScenarioError(s.source + ": the " + plant + " plant's " + field +
+                          " is not finite at the start: a value of the scenario (a gain, a velocity) is too large for "
+                          "double arithmetic");
+    }
+  };
+  dae::DaePlant dae_plant(s.robot, s.dae, c->clone());
+  check("DAE", dae_plant);
+  ode::OdePlant ode_plant(s.robot, s.ode, c->clone());
+  check("ODE", ode_plant);
 }
-
-}  // namespace
 
 Result run_scenario(const Scenario& s, const RunOptions& options) {
   return run_scenario(s, *make_controller(s), options);
@@ -287,11 +373,23 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   const Progress& progress = options.progress;
   Result r;
   r.scenario = s;
-  r.state_names = state_names_of(prototype);
+  r.state_names = controller_state_names(prototype);
   r.dae.plant = "dae";
   r.dae.method = dae::to_string(s.dae.formulation);
   r.ode.plant = "ode";
   r.ode.method = ode::to_string(s.ode.stepper);
+  const plant::RunWatch watch(s.max_steps, options.timeout_s, options.interrupt);
+  MetricsFold fold(s);
+  // the latest row of each plant, paired while both have given the same number
+  Row last_dae, last_ode;
+  auto emit = [&](PlantRun* run, Row* last, void (MetricsFold::*add)(const Row&)) {
+    return [&, run, last, add](const Row& row) {
+      (fold.*add)(row);
+      if (options.on_row) options.on_row(*run, row);
+      if (options.keep_rows) run->rows.push_back(row);
+      *last = row;
+    };
+  };
   std::optional<dae::DaePlant> dae_plant;
   std::optional<ode::OdePlant> ode_plant;
   std::optional<PlantLoop<dae::DaePlant>> dae_loop;
@@ -299,30 +397,80 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   bool running = true;
   if (plants != Plants::ode_only) {
     dae_plant.emplace(s.robot, s.dae, prototype.clone());
-    dae_loop.emplace(&*dae_plant, &r.dae);
+    dae_plant->set_watch(&watch);
+    dae_loop.emplace(&*dae_plant, &r.dae, emit(&r.dae, &last_dae, &MetricsFold::add_dae));
     running = dae_loop->start(s.q0, s.dq0) && running;
   } else {
     r.dae.status = "not_run";
   }
   if (plants != Plants::dae_only) {
     ode_plant.emplace(options.ode_robot.value_or(s.robot), s.ode, prototype.clone());
-    ode_loop.emplace(&*ode_plant, &r.ode);
+    ode_plant->set_watch(&watch);
+    ode_loop.emplace(&*ode_plant, &r.ode, emit(&r.ode, &last_ode, &MetricsFold::add_ode));
     running = ode_loop->start(s.q0, s.dq0) && running;
   } else {
     r.ode.status = "not_run";
   }
+  // The replay: a second ODE plant driven open loop by the DAE's torques,
+  // one DAE row behind, stopped at every DAE row (the input has a kink there).
+  const bool with_replay = plants == Plants::both && options.replay;
+  std::vector<std::pair<double, Vec2>> history;  // the last two DAE rows' (t, u)
+  PlantRun replay_run;
+  replay_run.plant = "replay";
+  std::optional<ode::OdePlant> replay_plant;
+  std::optional<PlantLoop<ode::OdePlant>> replay_loop;
+  Row last_replay;
+  long replay_rows = 0;
+  auto pair_rows = [&] {
+    if (plants == Plants::both && r.dae.row_count == r.ode.row_count && r.dae.row_count > 0) fold.add_pair(last_dae, last_ode);
+    if (!with_replay || r.dae.row_count == 0 || r.dae.row_count == replay_rows) return;
+    history.emplace_back(last_dae.t, last_dae.u);
+    if (history.size() > 2) history.erase(history.begin());
+    const auto keep = [&](const Row& row) {
+      last_replay = row;
+      ++replay_rows;
+    };
+    if (!replay_plant) {
+      replay_plant.emplace(options.ode_robot.value_or(s.robot), s.ode,
+                           std::make_unique<TorqueReplay>(&history, s.controller.period.has_value()));
+      replay_plant->set_watch(&watch);
+      replay_loop.emplace(&*replay_plant, &replay_run, keep, true);
+      replay_loop->start(s.q0, s.dq0);
+    } else if (!replay_loop->stopped()) {
+      replay_loop->advance_to(last_dae.t);
+    }
+    if (replay_rows == r.dae.row_count) fold.add_replay(last_dae, last_replay);
+  };
+  pair_rows();
   const auto steps = static_cast<long>(std::ceil(s.t_end / s.output_dt - 1e-9));
   for (long k = 1; k <= steps && running; ++k) {
     const double t = std::min(static_cast<double>(k) * s.output_dt, s.t_end);
     // lockstep: the comparison ends where either plant stops
     if (dae_loop) running = dae_loop->advance_to(t) && running;
     if (ode_loop) running = ode_loop->advance_to(t) && running;
+    pair_rows();
     if (progress) progress(t, s.t_end);
+    // an interrupt or a timeout also between steps (a plant may take none)
+    if (const plant::StopCause c = watch.check_now(); running && c != plant::StopCause::none && k < steps) {
+      const std::string why = plant::describe_stop(c, t, s.max_steps);
+      if (dae_loop) dae_loop->stop(plant::to_string(c), why);
+      if (ode_loop) ode_loop->stop(plant::to_string(c), why);
+      running = false;
+    }
+  }
+  // lockstep: a plant still running where the other stopped did not complete
+  for (auto [run, other] : {std::pair{&r.dae, &r.ode}, std::pair{&r.ode, &r.dae}}) {
+    if (run->status == "complete" && other->status != "complete" && other->status != "not_run") {
+      run->status = "partner_stopped";
+      run->reason = "the " + other->plant + " plant stopped (" + other->status + ") at t = " + std::to_string(other->t_reached) +
+                    " s; the runs go in lockstep";
+    }
   }
   auto done = [](const PlantRun& p) { return p.status == "complete" || p.status == "not_run"; };
   r.complete = done(r.dae) && done(r.ode);
-  r.metrics = compute_metrics(s, r.dae, r.ode, r.complete);
-  if (plants == Plants::both && options.replay && r.dae.rows.size() > 1) replay(s, options, &r);
+  r.metrics = fold.finish(r.dae, r.complete);
+  if (with_replay && replay_plant) r.metrics.replay_status = replay_run.status;
+  if (!with_replay || r.dae.row_count < 2) r.metrics.replay_disagreement_q.reset(), r.metrics.replay_status.clear();
   judge(&r, plants);
   return r;
 }

@@ -3,6 +3,7 @@
 /// with its own controller instance, advanced together to every output time
 /// and compared (docs/validation.md).
 
+#include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
@@ -33,12 +34,17 @@ struct Row {
 struct PlantRun {
   std::string plant;            ///< "dae" or "ode"
   std::string method;           ///< formulation or stepper
-  std::string status = "complete";  ///< complete | singular | solver_failure | model_error
+  /// complete | singular | diverged | interrupted | timeout | step_limit |
+  /// solver_failure | model_error | not_run (docs/validation.md)
+  std::string status = "complete";
   std::string reason;           ///< empty when complete
   double t_reached = 0.0;       ///< last output time written [s]
   plant::SolverStats stats;
   /// the velocity peak over the plant's accepted steps (finer than the rows in a fast transient)
   plant::StepPeaks step_peaks;
+  /// rows written (emitted), kept or not
+  long row_count = 0;
+  /// the rows, when RunOptions::keep_rows (the default)
   std::vector<Row> rows;
 };
 
@@ -83,6 +89,11 @@ struct Result {
 /// Called after every output time with (t, t_end).
 using Progress = std::function<void(double, double)>;
 
+/// Called with every row as it is produced, with the plant's run (its
+/// `plant` says which). May throw (a write error): the run then ends with
+/// that exception.
+using RowCallback = std::function<void(const PlantRun&, const Row&)>;
+
 /// Which plants to run: both (validation), or one (`fivebar simulate`).
 enum class Plants { both, dae_only, ode_only };
 
@@ -95,7 +106,28 @@ struct RunOptions {
   std::optional<model::Parameters> ode_robot;
   /// run the replay comparison (both plants only)
   bool replay = true;
+  /// keep every row in the result (false: memory stays flat, rows reach
+  /// only on_row; metrics are folded as the rows come either way)
+  bool keep_rows = true;
+  /// every row of the DAE and the ODE plant, in order (not the replay's)
+  RowCallback on_row;
+  /// a wall-clock limit for the whole run [s]; a clean stop with status
+  /// `timeout` when it passes
+  std::optional<double> timeout_s;
+  /// once true, every plant stops at its next step with status
+  /// `interrupted` (set it from a signal handler)
+  const std::atomic<bool>* interrupt = nullptr;
 };
+
+/// The CSV column names of a controller's state (the inner controller's for
+/// a SampledController), as Result::state_names gives them.
+std::vector<std::string> controller_state_names(const controller::Controller& c);
+
+/// Checks what a run needs from its scenario before anything integrates:
+/// the controller can be built and both plants start with a finite state,
+/// torque and energy. Throws ScenarioError naming the quantity ("the DAE
+/// plant's energy is not finite at the start").
+void preflight(const Scenario& s);
 
 /// Runs the scenario with its own controller (make_controller).
 Result run_scenario(const Scenario& s, const RunOptions& options = {});

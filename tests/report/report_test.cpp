@@ -185,11 +185,17 @@ TEST(ReportPage, ASummaryMissingAnEntryIsRefusedByName) {
     EXPECT_THAT(e.what(), HasSubstr("summary.json"));
     EXPECT_THAT(e.what(), HasSubstr("checks"));
   }
-  // a CSV without a column the page needs
-  validation::write_file_atomically(dir / "summary.json", good);
+  // a CSV without a column the page needs: first refused as not the run's
+  // file (its digest changed), then, with the record made to match, by name
   std::string csv = slurp(dir / "ode.csv");
   csv.replace(csv.find("energy"), 6, "energi");
   validation::write_file_atomically(dir / "ode.csv", csv);
+  validation::write_file_atomically(dir / "summary.json", good);
+  EXPECT_THAT([&] { write_report(dir); }, ::testing::ThrowsMessage<RunFilesError>(HasSubstr("mixes files of different runs")));
+  summary = nlohmann::json::parse(good);
+  summary["run"]["files"]["ode.csv"]["bytes"] = csv.size();
+  summary["run"]["files"]["ode.csv"]["fnv1a64"] = validation::fnv1a64(csv);
+  validation::write_file_atomically(dir / "summary.json", summary.dump());
   try {
     write_report(dir);
     FAIL() << "an ode.csv without its energy column was accepted";
@@ -288,6 +294,31 @@ TEST(RunFiles, CsvErrorsNameTheLineAndTheColumn) {
   }
   EXPECT_THROW(parse_csv("t,q1\n0,nan\n", "x.csv"), RunFilesError);
   EXPECT_EQ(parse_csv("t,q1\n0,1.5\n1,-2e-3\n", "x.csv")["q1"][1], -2e-3);
+}
+
+TEST(RunFiles, AThinnedReadKeepsStrideRowsTheZoomAndTheLastAndFoldsEveryRow) {
+  // 11 rows; u1 peaks on row 4 and the margin dips on row 7, both dropped
+  // by a stride of 3 beyond t = 0.15: the folds must still see them
+  std::string csv = "t,q1,q2,q3,q4,dq1,dq2,u1,u2\n";
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.1 * k;
+    const double u1 = k == 4 ? 9.0 : 1.0;
+    const double q3 = k == 7 ? 0.001 : 0.5;  // q1 + q3 - q2 - q4 = q3 here
+    csv += std::to_string(t) + ",0,0," + std::to_string(q3) + ",0,0.3,0.4," + std::to_string(u1) + ",-2\n";
+  }
+  RowPlan plan;
+  plan.stride = 3;
+  plan.dense_until = 0.15;  // rows 0 and 1
+  const Table t = parse_csv(csv, "thin.csv", plan);
+  const std::vector<double> kept{0.0, 0.1, 0.3, 0.6, 0.9, 1.0};
+  ASSERT_EQ(t["t"].size(), kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) EXPECT_NEAR(t["t"][i], kept[i], 1e-12);
+  EXPECT_EQ(t.folds.rows, 11);
+  EXPECT_DOUBLE_EQ(t.folds.peak_torque, 9.0);
+  EXPECT_NEAR(t.folds.min_margin, std::sin(0.001), 1e-15);
+  EXPECT_DOUBLE_EQ(t.folds.peak_velocity, 0.5);  // hypot(0.3, 0.4)
+  // stride 1 keeps every row
+  EXPECT_EQ(parse_csv(csv, "all.csv")["t"].size(), 11u);
 }
 
 TEST(RunFiles, ADirectoryWithoutARunIsRefusedByName) {

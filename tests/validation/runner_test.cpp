@@ -1,7 +1,11 @@
 #include "validation/runner.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -112,6 +116,137 @@ TEST(Runner, SampledScenarioPasses) {
   EXPECT_EQ(r.verdict, "pass") << ::testing::PrintToString(r.failed_checks);
   EXPECT_EQ(r.state_names.size(), 4u);  // the observer, through the sampler
   EXPECT_EQ(r.dae.rows.back().xi.size(), 4u);
+}
+
+/// Zero torque until t_bad, then a NaN torque: a controller that breaks mid-run.
+class NanAfter final : public controller::Controller {
+ public:
+  explicit NanAfter(double t_bad) : t_bad_(t_bad) {}
+  std::string name() const override { return "nan-after"; }
+  Vec2 torque(double t, std::span<const double>, const controller::Measurement&) const override {
+    return t > t_bad_ ? Vec2::Constant(std::numeric_limits<double>::quiet_NaN()) : Vec2::Zero();
+  }
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<NanAfter>(*this); }
+
+ private:
+  double t_bad_;
+};
+
+bool all_finite(const std::vector<Row>& rows) {
+  return std::all_of(rows.begin(), rows.end(), [](const Row& r) {
+    return r.q.allFinite() && r.dq.allFinite() && r.u.allFinite() && std::isfinite(r.energy) && std::isfinite(r.work);
+  });
+}
+
+TEST(Runner, ANonFiniteTorqueStopsBothPlantsAsDivergedKeepingTheFiniteRows) {
+  Scenario s = shipped("free-fall.yaml");
+  s.t_end = 0.2;
+  const Result r = run_scenario(s, NanAfter(0.0505));
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.verdict, "aborted");
+  // the first plant to meet the NaN (the ODE's step may look past an output
+  // time) stops as diverged; the other stops with it in lockstep
+  const bool dae_first = r.dae.status == "diverged";
+  const PlantRun& first = dae_first ? r.dae : r.ode;
+  EXPECT_EQ(first.status, "diverged");
+  EXPECT_THAT(first.reason, ::testing::HasSubstr("torque (nan, nan) N m is not finite"));
+  EXPECT_THAT((dae_first ? r.ode : r.dae).status, ::testing::AnyOf("diverged", "partner_stopped"));
+  for (const PlantRun* p : {&r.dae, &r.ode}) {
+    EXPECT_TRUE(all_finite(p->rows)) << p->plant;
+    // rows up to an output time before the fault, and none after it
+    ASSERT_FALSE(p->rows.empty());
+    EXPECT_LE(p->rows.back().t, 0.0505) << p->plant;
+    EXPECT_GE(p->rows.back().t, 0.040) << p->plant;
+    EXPECT_EQ(p->row_count, static_cast<long>(p->rows.size()));
+  }
+}
+
+TEST(Runner, ANonFiniteStartIsDivergedAtTimeZeroWithNoRow) {
+  Scenario s = shipped("free-fall.yaml");
+  s.dq0 = Vec2(1e300, 0.0);  // finite, but its kinetic energy is not
+  const Result r = run_scenario(s);
+  EXPECT_EQ(r.dae.status, "diverged");
+  EXPECT_THAT(r.dae.reason, ::testing::HasSubstr("is not finite at t = 0"));
+  EXPECT_EQ(r.dae.row_count, 0);
+  EXPECT_EQ(r.verdict, "aborted");
+  EXPECT_NO_THROW(make_summary(r).dump());
+}
+
+TEST(Runner, TheWholeRunStepBudgetIsACleanStop) {
+  Scenario s = shipped("pd-gravity.yaml");
+  s.max_steps = 40;  // the move takes several hundred steps
+  const Result r = run_scenario(s);
+  // the DAE, first in lockstep, runs out first; the ODE stops with it
+  EXPECT_EQ(r.dae.status, "step_limit");
+  EXPECT_THAT(r.dae.reason, ::testing::HasSubstr("simulation.max_steps = 40"));
+  EXPECT_EQ(r.dae.stats.steps, 41);
+  EXPECT_GT(r.dae.rows.size(), 1u);
+  EXPECT_THAT(r.ode.status, ::testing::AnyOf("step_limit", "partner_stopped"));
+  EXPECT_EQ(r.verdict, "aborted");
+  s.max_steps = 10'000;
+  EXPECT_EQ(run_scenario(s).verdict, "pass");
+}
+
+TEST(Runner, ATimeoutAndAnInterruptStopAtTheNextStep) {
+  Scenario s = shipped("pd-gravity.yaml");
+  RunOptions o;
+  o.timeout_s = 0.0;
+  const Result late = run_scenario(s, o);
+  EXPECT_EQ(late.dae.status, "timeout");
+  EXPECT_LT(late.dae.t_reached, 0.1);
+  // an interrupt raised while the run goes (as a signal handler would)
+  std::atomic<bool> flag{false};
+  RunOptions i;
+  i.interrupt = &flag;
+  i.on_row = [&](const PlantRun&, const Row& row) {
+    if (row.t >= 0.1) flag = true;
+  };
+  const Result stopped = run_scenario(s, i);
+  for (const PlantRun* p : {&stopped.dae, &stopped.ode}) {
+    EXPECT_EQ(p->status, "interrupted") << p->plant;
+    EXPECT_GE(p->t_reached, 0.1);
+    EXPECT_LT(p->t_reached, 0.2);  // at the next step, not at t_end = 3 s
+  }
+  EXPECT_FALSE(stopped.complete);
+}
+
+TEST(Runner, MetricsFoldedOnTheFlyEqualThoseOfTheKeptRows) {
+  // The rows are streamed (keep_rows false) and folded as they come; the
+  // independent route recomputes the metrics from the kept rows of the same
+  // run. Bit-for-bit: the same operations on the same numbers.
+  Scenario s = shipped("pd-gravity.yaml");
+  s.t_end = 0.5;
+  RunOptions kept;
+  const Result a = run_scenario(s, kept);
+  RunOptions streamed;
+  streamed.keep_rows = false;
+  std::vector<Row> seen_dae, seen_ode;
+  streamed.on_row = [&](const PlantRun& p, const Row& row) { (p.plant == "dae" ? seen_dae : seen_ode).push_back(row); };
+  const Result b = run_scenario(s, streamed);
+  EXPECT_TRUE(b.dae.rows.empty());
+  EXPECT_EQ(b.dae.row_count, static_cast<long>(a.dae.rows.size()));
+  ASSERT_EQ(seen_dae.size(), a.dae.rows.size());
+  ASSERT_EQ(seen_ode.size(), a.ode.rows.size());
+  double drift = 0, dis = 0, res_dae = 0, res_ode = 0, peak_u = 0;
+  for (std::size_t k = 0; k < a.dae.rows.size(); ++k) {
+    const Row& d = a.dae.rows[k];
+    const Row& o = a.ode.rows[k];
+    EXPECT_EQ(d.q, seen_dae[k].q);
+    drift = std::max(drift, d.phi.norm());
+    for (int i = 0; i < 4; ++i) dis = std::max(dis, std::abs(std::remainder(d.q(i) - o.q(i), 2 * M_PI)));
+    res_dae = std::max(res_dae, std::abs(d.energy - a.dae.rows.front().energy - d.work));
+    res_ode = std::max(res_ode, std::abs(o.energy - a.ode.rows.front().energy - o.work));
+    peak_u = std::max(peak_u, d.u.cwiseAbs().maxCoeff());
+  }
+  for (const Metrics* m : {&a.metrics, &b.metrics}) {
+    EXPECT_EQ(m->max_constraint_drift_position, drift);
+    EXPECT_EQ(m->max_model_disagreement_q, dis);
+    EXPECT_EQ(m->energy_balance_residual_dae, res_dae);
+    EXPECT_EQ(m->energy_balance_residual_ode, res_ode);
+    EXPECT_EQ(m->peak_torque, peak_u);
+  }
+  EXPECT_EQ(a.metrics.settling_time_dae, b.metrics.settling_time_dae);
+  EXPECT_EQ(a.metrics.replay_disagreement_q, b.metrics.replay_disagreement_q);
 }
 
 TEST(Output, WritesTheThreeFilesAndRefusesToOverwrite) {
