@@ -205,10 +205,16 @@ int run_validate(const ValidateArgs& args) {
     } catch (const std::exception& e) {
       std::cerr << "fivebar: warning: report.html not written: " << e.what() << "\n";
     }
+    if (g_interrupted) {
+      // the signal ended the drawing: a page without its figures is not kept
+      std::filesystem::remove(out.staging() / "report.html");
+      std::cerr << "fivebar: interrupted while drawing the report: the run's files are complete, report.html skipped "
+                   "(`fivebar report DIR` makes it)\n";
+    }
   }
   out.commit();
   print_result(r, out.target());
-  return exit_code(r);
+  return g_interrupted ? kExitAborted : exit_code(r);
 }
 
 int run_simulate(const ValidateArgs& args) {

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "validation/run_directory.hpp"
+
 
 namespace fivebar::report {
 namespace {
@@ -183,21 +185,20 @@ RunFiles read_run(const std::filesystem::path& dir) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw RunFilesError(path.string() + ": cannot be read");
     CsvReader reader(path.string(), plan);
-    std::uint64_t bytes = 0, hash = 0xcbf29ce484222325ULL;
+    std::uint64_t bytes = 0;
+    validation::Fnv1a64 hash;
     std::string line;
     while (std::getline(in, line)) {
       const bool newline = !in.eof();
-      for (const char c : line) hash = (hash ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-      if (newline) hash = (hash ^ static_cast<unsigned char>('\n')) * 0x100000001b3ULL;
+      hash.add(line);
+      if (newline) hash.add("\n");
       bytes += line.size() + (newline ? 1 : 0);
       reader.line(line);
     }
     if (files) {
       if (!files->contains(name)) throw RunFilesError(summary.string() + ": its run record lists no " + name);
       const nlohmann::json& f = files->at(name);
-      char digest[17];
-      std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(hash));
-      if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != digest) {
+      if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != hash.hex()) {
         throw RunFilesError(path.string() + " is not the file of the run in " + summary.string() + " (run " +
                             r.summary["run"].value("id", std::string("?")) + "): its size or digest differs from the record, "
                             "so the directory mixes files of different runs; run `fivebar validate` again");

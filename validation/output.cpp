@@ -65,6 +65,7 @@ json scenario_echo(const Scenario& s) {
   j["controller"] = cj;
   j["simulation"] = {{"t_end", s.t_end},
                      {"output_dt", s.output_dt},
+                     {"max_steps", s.max_steps},
                      {"dae", {{"formulation", dae::to_string(s.dae.formulation)}, {"rtol", s.dae.rtol}, {"atol", s.dae.atol},
                               {"baumgarte_alpha", s.dae.baumgarte_alpha}, {"baumgarte_beta", s.dae.baumgarte_beta}}},
                      {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol}}}};

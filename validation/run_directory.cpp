@@ -56,12 +56,16 @@ void remove_quietly(const fs::path& p) {
 
 }  // namespace
 
-std::string fnv1a64(std::string_view text) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+std::string Fnv1a64::hex() const {
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h_));
   return hex;
+}
+
+std::string fnv1a64(std::string_view text) {
+  Fnv1a64 h;
+  h.add(text);
+  return h.hex();
 }
 
 OutputFile::OutputFile(fs::path path) : path_(std::move(path)) {
@@ -75,7 +79,7 @@ OutputFile::~OutputFile() {
 }
 
 void OutputFile::write(std::string_view text) {
-  for (const char c : text) hash_ = (hash_ ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  hash_.add(text);
   bytes_ += text.size();
   buffer_.append(text);
   if (buffer_.size() >= (1 << 16)) flush();
@@ -103,11 +107,7 @@ void OutputFile::close() {
   if (::close(fd) != 0) throw WriteError("cannot write " + path_.string() + ": " + errno_text(errno));
 }
 
-std::string OutputFile::digest() const {
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash_));
-  return hex;
-}
+std::string OutputFile::digest() const { return hash_.hex(); }
 
 RunDirectory::RunDirectory(fs::path dir, bool force) : dir_(std::move(dir)) {
   if (dir_.empty()) throw OutputDirError("the output directory is empty; give --out DIR");
@@ -198,8 +198,21 @@ RunDirectory::RunDirectory(fs::path dir, bool force) : dir_(std::move(dir)) {
   if (::ftruncate(lock_fd_, 0) == 0 && len > 0) {
     [[maybe_unused]] const ssize_t written = ::pwrite(lock_fd_, holder, static_cast<std::size_t>(len), 0);
   }
-  // another run may have finished between the first check and the lock
-  check_target();
+  try {
+    // another run may have finished between the first check and the lock
+    check_target();
+    stage(name);
+  } catch (...) {
+    ::unlink(lock_path_.c_str());
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+    throw;
+  }
+  run_id_ = random_hex(16);
+}
+
+void RunDirectory::stage(const std::string& name) {
+  std::error_code ec;
 
   // what a killed run left staged (only runs holding this lock make them)
   const std::string staged_prefix = "." + name + ".staging-";
@@ -208,14 +221,10 @@ RunDirectory::RunDirectory(fs::path dir, bool force) : dir_(std::move(dir)) {
   }
   std::string pattern = (parent_ / (staged_prefix + "XXXXXX")).string();
   if (!::mkdtemp(pattern.data())) {
-    const int e = errno;
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    throw OutputDirError("cannot write in " + parent_.string() + " (for --out " + dir_.string() + "): " + errno_text(e));
+    throw OutputDirError("cannot write in " + parent_.string() + " (for --out " + dir_.string() + "): " + errno_text(errno));
   }
   staging_ = pattern;
   ::chmod(staging_.c_str(), 0755);
-  run_id_ = random_hex(16);
 }
 
 RunDirectory::~RunDirectory() {

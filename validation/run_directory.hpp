@@ -41,6 +41,20 @@ class WriteError : public std::runtime_error {
 /// The files a run writes; a directory holding anything else is never replaced.
 inline constexpr const char* kRunFileNames[] = {"summary.json", "dae.csv", "ode.csv", "report.html"};
 
+/// FNV-1a, 64 bits: the digest of a run's files in its record (not a
+/// cryptographic hash: it tells files of different runs apart).
+class Fnv1a64 {
+ public:
+  void add(std::string_view text) {
+    for (const char c : text) h_ = (h_ ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  }
+  /// 16 hex digits
+  std::string hex() const;
+
+ private:
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
 /// A file being written, buffered, with its size and FNV-1a 64-bit digest
 /// kept as it goes (summary.json records both; `fivebar report` checks
 /// them). Every failure is a WriteError naming the path.
@@ -68,7 +82,7 @@ class OutputFile {
   int fd_ = -1;
   std::string buffer_;
   std::uint64_t bytes_ = 0;
-  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
+  Fnv1a64 hash_;
 };
 
 /// FNV-1a 64 of text, as 16 hex digits (the digest OutputFile records).
@@ -97,6 +111,8 @@ class RunDirectory {
   void commit();
 
  private:
+  /// clears what a killed run left staged and makes the staging directory
+  void stage(const std::string& name);
   std::filesystem::path dir_, parent_, staging_, lock_path_;
   std::string run_id_;
   int lock_fd_ = -1;

@@ -249,6 +249,54 @@ TEST(Runner, MetricsFoldedOnTheFlyEqualThoseOfTheKeptRows) {
   EXPECT_EQ(a.metrics.replay_disagreement_q, b.metrics.replay_disagreement_q);
 }
 
+TEST(RunDirectoryTest, IsLockedStagedPrivatelyAndCommittedAsAWhole) {
+  namespace fs = std::filesystem;
+  const fs::path parent = fs::temp_directory_path() / "fivebar_run_directory_test";
+  fs::remove_all(parent);
+  const fs::path dir = parent / "run";
+  {
+    RunDirectory a(dir, false);
+    EXPECT_EQ(a.run_id().size(), 32u);
+    EXPECT_FALSE(fs::exists(dir));  // nothing visible before commit
+    EXPECT_EQ(fs::status(a.staging()).permissions() & fs::perms::others_write, fs::perms::none);
+    // a second run on the same directory, even in this process, is refused at once
+    EXPECT_THAT([&] { RunDirectory b(dir, true); }, ::testing::ThrowsMessage<OutputDirError>(::testing::HasSubstr("in use by another fivebar run (pid")));
+    OutputFile f(a.staging() / "summary.json");
+    f.write("first\n");
+    f.close();
+    EXPECT_EQ(f.digest(), fnv1a64("first\n"));
+    a.commit();
+  }
+  // FNV-1a 64 of "a", the published test vector
+  EXPECT_EQ(fnv1a64("a"), "af63dc4c8601ec8c");
+  {
+    RunDirectory again(dir, true);
+    OutputFile f(again.staging() / "summary.json");
+    f.write("second\n");
+    f.close();
+    // not committed: dropped with the object, the first run untouched
+  }
+  std::ifstream in(dir / "summary.json");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "first");
+  {
+    RunDirectory replace(dir, true);
+    OutputFile f(replace.staging() / "summary.json");
+    f.write("third\n");
+    f.close();
+    replace.commit();
+  }
+  std::ifstream in3(dir / "summary.json");
+  std::getline(in3, line);
+  EXPECT_EQ(line, "third");
+  // only the run and nothing staged, no lock left
+  std::vector<std::string> entries;
+  for (const auto& e : fs::directory_iterator(parent)) entries.push_back(e.path().filename().string());
+  EXPECT_THAT(entries, ::testing::ElementsAre("run"));
+  fs::remove_all(parent);
+}
+
 TEST(Output, WritesTheThreeFilesAndRefusesToOverwrite) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fivebar_output_test";
   std::filesystem::remove_all(dir);
