@@ -276,11 +276,11 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
 std::string DaePlant::component_name(int i) const {
   const Layout& l = system_.layout();
   auto in = [i](int first, int n) { return first >= 0 && i >= first && i < first + n; };
-  if (in(l.q, 4)) return "q" + std::to_string(i - l.q + 1);
-  if (in(l.v, 4)) return "dq" + std::to_string(i - l.v + 1);
-  if (in(l.lambda, 2)) return "lambda" + std::to_string(i - l.lambda + 1);
-  if (in(l.mu, 2)) return "mu" + std::to_string(i - l.mu + 1);
-  if (in(l.xi, l.n_xi)) return "xi" + std::to_string(i - l.xi + 1);
+  if (in(l.q, 4)) return plant::numbered_name("q", i - l.q + 1);
+  if (in(l.v, 4)) return plant::numbered_name("dq", i - l.v + 1);
+  if (in(l.lambda, 2)) return plant::numbered_name("lambda", i - l.lambda + 1);
+  if (in(l.mu, 2)) return plant::numbered_name("mu", i - l.mu + 1);
+  if (in(l.xi, l.n_xi)) return plant::numbered_name("xi", i - l.xi + 1);
   return "work";
 }
 

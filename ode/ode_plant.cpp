@@ -181,9 +181,9 @@ OdeSample OdePlant::sample() const {
 
 std::string OdePlant::component_name(int i) const {
   const Layout& l = system_.layout();
-  if (i >= l.q && i < l.q + 2) return "q" + std::to_string(i - l.q + 1);
-  if (i >= l.dq && i < l.dq + 2) return "dq" + std::to_string(i - l.dq + 1);
-  if (i >= l.xi && i < l.xi + l.n_xi) return "xi" + std::to_string(i - l.xi + 1);
+  if (i >= l.q && i < l.q + 2) return plant::numbered_name("q", i - l.q + 1);
+  if (i >= l.dq && i < l.dq + 2) return plant::numbered_name("dq", i - l.dq + 1);
+  if (i >= l.xi && i < l.xi + l.n_xi) return plant::numbered_name("xi", i - l.xi + 1);
   return "work";
 }
 

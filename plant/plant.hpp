@@ -105,6 +105,14 @@ inline std::string describe_nonfinite(double t, double u1, double u2, const char
   return s + " at t = " + std::to_string(t) + " s";
 }
 
+/// base followed by the number: ("q", 3) gives "q3". (Appending, not
+/// operator+ on a literal: GCC 12 at -O3 warns falsely, -Wrestrict, there.)
+inline std::string numbered_name(const char* base, int i) {
+  std::string s(base);
+  s += std::to_string(i);
+  return s;
+}
+
 /// The first non-finite entry of x[0..n), or -1.
 inline int first_nonfinite(const double* x, int n) {
   for (int i = 0; i < n; ++i) {

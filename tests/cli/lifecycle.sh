@@ -159,6 +159,23 @@ PY
     expect 2 "unknown DAE formulation ''" -- "$fivebar" validate "$short" --formulation '' --out f
     head -c 2000000 /dev/zero | tr '\0' '#' >huge.yaml
     expect 2 "larger than the limit of 1048576 bytes" -- "$fivebar" validate huge.yaml --out huge ;;
+  report_never_outlives_its_run)
+    # a gnuplot that hangs, interrupted while drawing: the new run goes in
+    # without a page, and neither the earlier run's page nor the child is left
+    "$fivebar" validate "$short" --out out >/dev/null || fail "first run"
+    [ -f out/report.html ] || fail "no first report"
+    printf '#!/bin/sh\nexec sleep 60\n' >slow-gnuplot && chmod +x slow-gnuplot
+    FIVEBAR_GNUPLOT=$dir/slow-gnuplot "$fivebar" validate "$short" --out out --force >log 2>&1 &
+    pid=$!
+    for _ in $(seq 1 200); do pgrep -P $pid >/dev/null && break; sleep 0.1; done
+    child=$(pgrep -P $pid) || fail "gnuplot never started: $(cat log)"
+    kill -INT $pid; wait $pid; rc=$?
+    [ $rc -eq 3 ] || fail "exit $rc: $(cat log)"
+    grep -q "interrupted while drawing the report" log || fail "$(cat log)"
+    [ ! -e out/report.html ] || fail "a report.html is beside the new run"
+    ! kill -0 "$child" 2>/dev/null || fail "the gnuplot child $child is still running"
+    expect 0 "" -- "$fivebar" report out
+    no_staging . ;;
   report_refuses_mixed_files)
     "$fivebar" validate "$short" --out a >/dev/null || fail "run a"
     sed 's/t_end: 0.5/t_end: 0.3/' "$short" >shorter.yaml
