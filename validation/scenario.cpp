@@ -10,14 +10,15 @@
 #include <sstream>
 #include <vector>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
-
-#include "validation/input_file.hpp"
 
 #include "controller/gain_design.hpp"
 #include "controller/saturation.hpp"
 #include "model/errors.hpp"
 #include "model/kinematics.hpp"
+#include "validation/input_file.hpp"
 
 namespace fivebar::validation {
 namespace {
@@ -49,6 +50,33 @@ std::string text_problem(std::string_view text) {
     return "is not valid UTF-8 (byte " + std::to_string(*bad) + ")";
   }
   return {};
+}
+
+/// Where a second YAML document starts, if the text has one. The parser is
+/// asked for two documents at most: yaml-cpp 0.7's LoadAll never ends on
+/// some malformed inputs (found by the fuzz target: HandleNextDocument
+/// keeps returning empty documents), so it is not used.
+std::optional<YAML::Mark> second_document(const std::string& text) {
+  struct Events final : YAML::EventHandler {
+    std::optional<YAML::Mark> start;
+    void OnDocumentStart(const YAML::Mark& m) override {
+      if (!start) start = m;
+    }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  };
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  Events first, second;
+  if (!parser.HandleNextDocument(first)) return std::nullopt;
+  if (!parser.HandleNextDocument(second)) return std::nullopt;
+  return second.start.value_or(YAML::Mark());
 }
 
 /// Reads one scenario, remembering the source for messages.
@@ -385,17 +413,15 @@ Scenario parse_scenario_text(const std::string& text, const std::string& source)
   }
   YAML::Node root;
   try {
-    // every document is parsed: a second one is refused, not silently dropped
-    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      const YAML::Mark m = documents[1].Mark();
+    // a second document is refused, not silently dropped
+    if (const std::optional<YAML::Mark> m = second_document(text)) {
       std::ostringstream os;
       os << source;
-      if (m.line >= 0) os << ":" << m.line + 1 << ":" << m.column + 1;
+      if (m->line >= 0) os << ":" << m->line + 1 << ":" << m->column + 1;
       os << ": (top level): a second YAML document; a scenario file holds exactly one (remove the '---' and what follows)";
       throw ScenarioError(os.str());
     }
-    if (!documents.empty()) root = documents.front();
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::ostringstream os;
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": not valid YAML: " << e.msg;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <sys/stat.h>
@@ -142,7 +143,7 @@ INSTANTIATE_TEST_SUITE_P(
                   "bad.yaml:6:1: simulation: duplicate key (first given at line 5)"},
         Rejection{with("controller: {type: none}", "simulation:\n  t_end: 1\n  t_end: 2"), "simulation.t_end: duplicate key (first given at line 6)"},
         Rejection{with("controller: {type: none}\ncontroller: {type: output_feedback}"), "controller: duplicate key"},
-        Rejection{with("controller: {type: none}", "---\nname: other"), "bad.yaml:6:1: (top level): a second YAML document"},
+        Rejection{with("controller: {type: none}", "---\nname: other"), "bad.yaml:5:1: (top level): a second YAML document"},
         // integers from doubles: range-checked before the cast
         Rejection{with("controller: {type: none}", "simulation: {dae: {max_steps: 1e300}}"),
                   "simulation.dae.max_steps: must be a whole number from 1 to 1e+12, got 1e300"},
@@ -191,6 +192,18 @@ TEST(Scenario, RefusesATargetAtTheSingularity) {
                            "]}\ncontroller: {type: none}\n";
   EXPECT_THAT([&] { parse_scenario_text(text, "t.yaml"); },
               ::testing::ThrowsMessage<ScenarioError>(HasSubstr("target: five-bar at the parallel singularity")));
+}
+
+TEST(Scenario, FuzzRegressionsAreRefusedPromptly) {
+  // inputs the fuzz target found (tests/fuzz/regressions/): each must be
+  // refused with a ScenarioError; the first made yaml-cpp's LoadAll loop for ever
+  const std::filesystem::path dir = std::filesystem::path(FIVEBAR_SCENARIO_DIR) / ".." / "tests" / "fuzz" / "regressions";
+  int seen = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    ++seen;
+    EXPECT_THROW(parse_scenario_file(e.path().string()), ScenarioError) << e.path();
+  }
+  EXPECT_GE(seen, 1);
 }
 
 TEST(Scenario, RefusesAnOversizedText) {
