@@ -96,6 +96,14 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"fivebar: verification of controllers for the planar five-bar parallel robot"};
   app.require_subcommand(1);
+  app.footer(
+      "Exit codes (docs/cli.md):\n"
+      "  0  done; for validate, the verdict is pass\n"
+      "  1  validate: a check failed (simulation or controller verdict), also in a run that stopped early\n"
+      "  2  bad input, found before anything runs: options, scenario file, --out\n"
+      "  3  the run stopped early with no check failed (singularity, solver failure, divergence,\n"
+      "     SIGINT/SIGTERM, --timeout, simulation.max_steps), or its files could not be written\n"
+      "  130, 143  a second SIGINT or SIGTERM ended the program at once");
 
   std::vector<double> q_deg{90.0, 100.0};
   std::vector<double> dq{0.0, 0.0};

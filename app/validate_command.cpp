@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <cmath>
 #include <iomanip>
+#include <sstream>
 #include <iostream>
 
 #include <atomic>
@@ -71,30 +73,56 @@ validation::Progress progress_line() {
   };
 }
 
+/// A number as the checks print it: 4 significant digits, "never" for infinity.
+std::string figure(double v, const std::string& unit) {
+  if (!std::isfinite(v)) return "never";
+  std::ostringstream os;
+  os << std::setprecision(4) << v;
+  if (!unit.empty()) os << ' ' << unit;
+  return os.str();
+}
+
 void print_result(const validation::Result& r, const std::filesystem::path& dir) {
   const validation::Metrics& m = r.metrics;
-  std::cout << std::setprecision(4);
-  std::cout << "scenario " << r.scenario.name << " (" << r.scenario.source << "): verdict " << r.verdict << "\n";
-  for (const std::string& f : r.failed_checks) std::cout << "  failed: " << f << "\n";
-  for (const validation::PlantRun* p : {&r.dae, &r.ode}) {
-    if (p->status != "complete") std::cout << "  " << p->plant << " stopped: " << p->status << ": " << p->reason << "\n";
+  std::cout << "scenario " << r.scenario.name << " (" << r.scenario.source << "): verdict " << r.verdict << " (simulation "
+            << r.simulation_verdict << ", controller " << r.controller_verdict << ")\n";
+  if (r.stop) {
+    const validation::StopInfo& st = *r.stop;
+    std::cout << "  stopped: " << st.cls << ", " << st.plant << " plant at t = " << figure(st.t, "s") << ", q = ("
+              << figure(st.q(0) * 180.0 / M_PI, "") << ", " << figure(st.q(1) * 180.0 / M_PI, "") << ") deg"
+              << (st.flag.empty() ? "" : ", " + st.flag) << ": " << st.reason << "\n";
   }
-  auto settle = [](const std::optional<double>& t) { return t ? std::to_string(*t) + " s" : std::string("never"); };
-  std::cout << "  constraint drift (DAE)      " << m.max_constraint_drift_position << " m, "
-            << m.max_constraint_drift_velocity << " m/s\n"
-            << "  model disagreement          " << m.max_model_disagreement_q << " rad, " << m.max_model_disagreement_dq
-            << " rad/s, torque " << m.max_torque_disagreement << " N m\n"
-            << "  energy balance |E-E0-W|     DAE " << m.energy_balance_residual_dae << " J, ODE "
-            << m.energy_balance_residual_ode << " J\n"
-            << "  settling time               DAE " << settle(m.settling_time_dae) << ", ODE " << settle(m.settling_time_ode)
-            << "\n"
-            << "  replay (DAE torques, ODE)   "
-            << (m.replay_disagreement_q ? std::to_string(*m.replay_disagreement_q) + " rad" : std::string("not run")) << "\n"
-            << "  peak torque, peak velocity  " << m.peak_torque << " N m, " << m.peak_velocity << " rad/s\n"
-            << "  min singularity margin      " << m.min_singularity_margin << "\n";
+  for (const char* kind : {"simulation", "controller"}) {
+    bool header = false;
+    for (const validation::Check& c : r.checks) {
+      if (c.kind != kind) continue;
+      if (!header) {
+        std::cout << (std::string(kind) == "simulation" ? "  simulation checks (can the run be trusted)\n"
+                                                        : "  controller requirements (does it do what was asked)\n");
+        header = true;
+      }
+      const std::string mark = c.status == "pass" ? "pass" : c.status == "fail" ? "FAIL" : "----";
+      std::cout << "    " << mark << "  " << std::left << std::setw(52) << c.label << std::right << std::setw(12)
+                << figure(c.value, c.unit) << (c.at_most ? "  <= " : "  >= ") << figure(c.limit, c.unit)
+                << (c.note.empty() ? "" : c.status == "not_checked" ? "  (not checked: " + c.note + ")" : "  (" + c.note + ")") << "\n";
+    }
+    if (!header && std::string(kind) == "controller") std::cout << "  controller requirements: none in the scenario\n";
+  }
+  auto settle = [](const std::optional<double>& t) { return t ? figure(*t, "s") : std::string("never"); };
+  std::cout << "  figures (not checks)\n"
+            << "    settling time (|q - qd| < " << r.scenario.checks.settle_tolerance << " rad)  DAE " << settle(m.settling_time_dae)
+            << ", ODE " << settle(m.settling_time_ode) << "\n"
+            << "    final error  " << (m.final_error ? figure(*m.final_error, "rad") : std::string("-")) << "\n"
+            << "    peak torque " << figure(m.peak_torque, "N m") << ", peak velocity " << figure(m.peak_velocity, "rad/s")
+            << ", min singularity margin " << figure(m.min_singularity_margin, "") << "\n";
+  if (m.replay_disagreement_q) {
+    std::cout << "    replay (DAE torques open loop on the ODE) " << figure(*m.replay_disagreement_q, "rad") << ", "
+              << m.replay_status << " (a diagnostic: large for a stiff or unstable loop, docs/validation.md)\n";
+  }
   if (m.velocity_bound) {
-    std::cout << "  Assumption 1 (||dq|| <= " << *m.velocity_bound << " rad/s): "
-              << (*m.assumption1_holds ? "holds" : "violated") << "; largest V2 increase " << *m.max_v2_increase << "\n";
+    std::cout << "    Assumption 1 of the proof (a premise, not a check unless required): ||dq|| <= "
+              << figure(*m.velocity_bound, "rad/s") << " " << (*m.assumption1_holds ? "holds" : "violated")
+              << "; largest V2 increase " << figure(*m.max_v2_increase, "") << "\n";
   }
   std::cout << "  outputs in " << dir.string() << "/ (summary.json, dae.csv, ode.csv"
             << (std::filesystem::exists(dir / "report.html") ? ", report.html" : "") << ")\n";

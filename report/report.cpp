@@ -150,10 +150,23 @@ class Page {
     o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(sc_.at("name").get<std::string>())
        << "</h1>\n";
     const double t_end = sc_.at("simulation").at("t_end").get<double>();
+    if (s_.contains("simulation_verdict")) {
+      o_ << "<p id=\"verdicts\">Simulation (can the run be trusted): <b>" << esc(s_.at("simulation_verdict").get<std::string>())
+         << "</b>. Controller (the scenario's requirements): <b>" << esc(s_.at("controller_verdict").get<std::string>())
+         << "</b>.</p>\n";
+    }
+    const bool complete = s_.value("complete", true);
     if (v == "pass") {
       o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s and every check holds.</p>\n";
     } else if (v == "fail") {
-      o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s, but these checks fail:</p>\n<ul id=\"failed-checks\">\n";
+      if (complete) {
+        o_ << "<p>Both plants reached t_end = " << num(t_end, "%g") << " s, but these checks fail:</p>\n";
+      } else {
+        const json& st = s_.at("stop");
+        o_ << "<p>The run stopped (<b>" << esc(st.at("class").get<std::string>()) << "</b>, " << esc(st.at("plant").get<std::string>())
+           << " plant at t = " << num(st.at("t").get<double>(), "%.4g") << " s) and these checks fail on what was computed:</p>\n";
+      }
+      o_ << "<ul id=\"failed-checks\">\n";
       for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f.get<std::string>()) << "</li>\n";
       o_ << "</ul>\n";
     } else {
@@ -218,6 +231,26 @@ class Page {
        << result << "\">" << result << "</td></tr>\n";
   }
 
+  /// Every judged check with its value, limit and mark (summaries from
+  /// before the two verdicts have none: the section is left out).
+  void checks_table() {
+    if (!s_.contains("checks") || !s_.at("checks").is_array()) return;
+    o_ << "<section id=\"checks\">\n<h2>Checks</h2>\n<table id=\"checks-table\">\n"
+       << "<tr><th>kind</th><th>check</th><th>value</th><th>limit</th><th>result</th></tr>\n";
+    for (const json& c : s_.at("checks")) {
+      const std::string unit = c.at("unit").get<std::string>();
+      const std::string value = c.at("value").is_null() ? std::string("never") : num(c.at("value").get<double>(), "%.4g") + (unit.empty() ? "" : " " + unit);
+      const std::string bound = c.at("bound").get<std::string>() == "at_most" ? "&#8804; " : "&#8805; ";
+      const std::string status = c.at("status").get<std::string>();
+      o_ << "<tr><td>" << esc(c.at("kind").get<std::string>()) << "</td><td>" << esc(c.at("label").get<std::string>())
+         << " <span class=\"muted\">(" << esc(c.at("name").get<std::string>()) << ")</span></td><td class=\"num\">" << esc(value)
+         << "</td><td class=\"num\">" << bound << esc(num(c.at("limit").get<double>(), "%.4g")) << esc(unit.empty() ? "" : " " + unit)
+         << "</td><td class=\"" << (status == "not_checked" ? "muted" : status) << "\">" << esc(status)
+         << (c.contains("note") ? " <span class=\"muted\">(" + esc(c.at("note").get<std::string>()) + ")</span>" : "") << "</td></tr>\n";
+    }
+    o_ << "</table>\n</section>\n";
+  }
+
   void metrics() {
     const json& m = s_.at("metrics");
     const json& checks = sc_.at("checks");
@@ -230,6 +263,7 @@ class Page {
     const std::string dash = "&#8212;";
     auto ran = [&](const PlantFigures& f, double v, const char* fmt = "%.3g") { return f.ran ? num(v, fmt) : dash; };
 
+    checks_table();
     o_ << "<section id=\"metrics\">\n<h2>Metrics</h2>\n<table id=\"metric-table\">\n"
        << "<tr><th>quantity</th><th>DAE plant</th><th>ODE plant</th><th>threshold</th><th>check</th></tr>\n";
     row("status", esc(dae_stats.at("status").get<std::string>()), esc(ode_stats.at("status").get<std::string>()), "complete",

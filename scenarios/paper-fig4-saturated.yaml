@@ -17,7 +17,16 @@ simulation:
   output_dt: 0.001
   dae: {formulation: ggl, rtol: 1.0e-8, atol: 1.0e-10}
   ode: {stepper: rosenbrock4, rtol: 1.0e-8, atol: 1.0e-10}
+# The paper's claim (Section IV): "the robot completes the motion in one
+# second and achieves the desired configuration within reasonable
+# tolerances", read here as: every actuated joint within 1e-3 rad (0.057
+# deg) of the target for good before t = 1 s, and at the end.
+requirements:
+  settle_within: 1.0
+  settle_tolerance: 1.0e-3
+  final_error: 1.0e-3
 # Outcome (docs/controller.md): the move does not settle within 1 s: the
 # torques switch between the limits and the linkage swings between about
-# (55, 32) and (140, 147) deg. The verification itself passes (both models
-# agree, no drift), so `fivebar validate` exits 0 with settling time "never".
+# (55, 32) and (140, 147) deg. The simulation verdict passes (both models
+# agree, no drift); the controller verdict fails (the paper's claim does
+# not hold under saturation), so `fivebar validate` exits 1.

@@ -16,3 +16,12 @@ simulation:
   output_dt: 0.001
   dae: {formulation: ggl, rtol: 1.0e-8, atol: 1.0e-10}
   ode: {stepper: rosenbrock4, rtol: 1.0e-8, atol: 1.0e-10}
+# The paper's claim (Section IV): "the robot completes the motion in one
+# second and achieves the desired configuration within reasonable
+# tolerances", read here as: every actuated joint within 1e-3 rad (0.057
+# deg) of the target for good before t = 1 s, and at the end.
+requirements:
+  settle_within: 1.0
+  settle_tolerance: 1.0e-3
+  final_error: 1.0e-3
+  premise: {v2_nonincreasing: true}   # Theorem 1's V2 never rises between rows

@@ -11,3 +11,10 @@ controller:
 simulation:
   t_end: 3.0
   output_dt: 0.001
+# What the baseline must do: settle (1e-3 rad) within 1.5 s and end within
+# 1e-4 rad of the target (measured: 0.82 s and 2e-9 rad). A gravity
+# compensation with a wrong g leaves a steady offset of ~1e-3 rad and more.
+requirements:
+  settle_within: 1.5
+  settle_tolerance: 1.0e-3
+  final_error: 1.0e-4

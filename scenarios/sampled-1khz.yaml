@@ -14,3 +14,9 @@ controller:
 simulation:
   t_end: 1.0
   output_dt: 0.001
+# The motion claim of the paper's Section IV, for the sampled loop (V2 is
+# not required: sampling makes it rise between samples).
+requirements:
+  settle_within: 1.0
+  settle_tolerance: 1.0e-3
+  final_error: 1.0e-3

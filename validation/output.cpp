@@ -69,6 +69,15 @@ json scenario_echo(const Scenario& s) {
                      {"dae", {{"formulation", dae::to_string(s.dae.formulation)}, {"rtol", s.dae.rtol}, {"atol", s.dae.atol},
                               {"baumgarte_alpha", s.dae.baumgarte_alpha}, {"baumgarte_beta", s.dae.baumgarte_beta}}},
                      {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol}}}};
+  const Requirements& q = s.requirements;
+  json req = json::object();
+  if (q.settle_within) req["settle_within"] = *q.settle_within;
+  if (q.final_error) req["final_error"] = *q.final_error;
+  if (q.max_torque) req["max_torque"] = *q.max_torque;
+  if (q.max_velocity) req["max_velocity"] = *q.max_velocity;
+  if (q.min_singularity_margin) req["min_singularity_margin"] = *q.min_singularity_margin;
+  if (q.assumption1 || q.v2_nonincreasing) req["premise"] = {{"assumption1", q.assumption1}, {"v2_nonincreasing", q.v2_nonincreasing}};
+  j["requirements"] = req;
   j["checks"] = {{"max_constraint_drift", s.checks.max_constraint_drift},
                  {"max_velocity_drift", s.checks.max_velocity_drift},
                  {"max_model_disagreement", s.checks.max_model_disagreement},
@@ -85,7 +94,25 @@ json make_summary(const Result& r) {
   j["scenario"] = scenario_echo(r.scenario);
   j["complete"] = r.complete;
   j["verdict"] = r.verdict;
+  j["simulation_verdict"] = r.simulation_verdict;
+  j["controller_verdict"] = r.controller_verdict;
   j["failed_checks"] = r.failed_checks;
+  json checks = json::array();
+  for (const Check& c : r.checks) {
+    json k = {{"name", c.name}, {"kind", c.kind}, {"label", c.label}, {"limit", c.limit}, {"unit", c.unit},
+              {"bound", c.at_most ? "at_most" : "at_least"}, {"status", c.status}};
+    k["value"] = std::isfinite(c.value) ? json(c.value) : json(nullptr);  // null: never (a run that never settles)
+    if (!c.note.empty()) k["note"] = c.note;
+    checks.push_back(k);
+  }
+  j["checks"] = checks;
+  if (r.stop) {
+    const StopInfo& st = *r.stop;
+    j["stop"] = {{"class", st.cls}, {"plant", st.plant}, {"t", st.t}, {"reason", st.reason}, {"q_deg", vec(st.q * kRadToDeg)}};
+    if (!st.flag.empty()) j["stop"]["flag"] = st.flag;
+  } else {
+    j["stop"] = nullptr;
+  }
   json mj;
   mj["max_constraint_drift_position"] = m.max_constraint_drift_position;
   mj["max_constraint_drift_velocity"] = m.max_constraint_drift_velocity;
@@ -100,6 +127,7 @@ json make_summary(const Result& r) {
   mj["peak_torque"] = m.peak_torque;
   mj["peak_velocity"] = m.peak_velocity;
   mj["min_singularity_margin"] = m.min_singularity_margin;
+  mj["final_error"] = optional_number(m.final_error);
   if (m.velocity_bound) {
     mj["premise"] = {{"velocity_bound", *m.velocity_bound},
                      {"peak_velocity", m.peak_velocity},

@@ -142,6 +142,7 @@ class PlantLoop {
       return;
     }
     run_->t_reached = r.t;
+    run_->last_q = r.q;
     ++run_->row_count;
     emit_(r);
   }
@@ -153,6 +154,7 @@ class PlantLoop {
     } catch (const plant::SolverError& e) {
       run_->status = "solver_failure";
       run_->reason = e.what();
+      run_->flag = e.flag_name();
       stopped_ = true;
     } catch (const model::AssemblyError& e) {
       run_->status = "model_error";
@@ -231,6 +233,8 @@ class MetricsFold {
 
   void add_ode(const Row& r) {
     if (!ode_e0_) ode_e0_ = r.energy;
+    ode_peak_torque_ = std::max(ode_peak_torque_, r.u.cwiseAbs().maxCoeff());
+    ode_peak_velocity_ = std::max(ode_peak_velocity_, r.dq.head<2>().norm());
     m_.energy_balance_residual_ode = std::max(m_.energy_balance_residual_ode, std::abs(r.energy - *ode_e0_ - r.work));
     de_ = std::max(de_, std::abs(r.energy - *ode_e0_));
     w_max_ = std::max(w_max_, std::abs(r.work));
@@ -252,10 +256,17 @@ class MetricsFold {
     m_.replay_disagreement_q = gap;
   }
 
-  Metrics finish(const PlantRun& dae, bool complete) {
+  Metrics finish(const PlantRun& dae, const PlantRun& ode, bool complete) {
     m_.energy_scale = std::max({1.0, de_, w_max_});
     // the output rows can miss a transient shorter than output_dt; the steps do not
     m_.peak_velocity = std::max(m_.peak_velocity, dae.step_peaks.velocity);
+    if (dae.row_count == 0) {
+      // an ODE-only run: its own peaks
+      m_.peak_torque = ode_peak_torque_;
+      m_.peak_velocity = std::max(ode_peak_velocity_, ode.step_peaks.velocity);
+    }
+    const PlantRun& last = dae.row_count > 0 ? dae : ode;
+    if (last.row_count > 0) m_.final_error = (last.last_q.head<2>() - s_.target).cwiseAbs().maxCoeff();
     if (complete) m_.settling_time_dae = dae_settled_, m_.settling_time_ode = ode_settled_;
     if (design_ && dae.row_count > 0) {
       const controller::GainDesign& d = *design_;
@@ -299,34 +310,9 @@ class MetricsFold {
   Metrics m_;
   std::optional<controller::GainDesign> design_;
   std::optional<double> dae_e0_, ode_e0_, dae_settled_, ode_settled_, v2_prev_;
-  double de_ = 0.0, w_max_ = 0.0, v2_floor_ = 0.0, v2_worst_ = 0.0;
+  double de_ = 0.0, w_max_ = 0.0, v2_floor_ = 0.0, v2_worst_ = 0.0, ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
   bool v2_done_ = false;
 };
-
-void judge(Result* r, Plants plants) {
-  const Checks& c = r->scenario.checks;
-  const Metrics& m = r->metrics;
-  auto check = [r](const char* name, double value, double limit) {
-    if (value <= limit) return;
-    std::ostringstream os;
-    os << name << " = " << value << " > " << limit;
-    r->failed_checks.push_back(os.str());
-  };
-  if (plants != Plants::ode_only) {
-    check("max_constraint_drift_position", m.max_constraint_drift_position, c.max_constraint_drift);
-    check("max_constraint_drift_velocity", m.max_constraint_drift_velocity, c.max_velocity_drift);
-    check("energy_balance_residual_dae / energy_scale", m.energy_balance_residual_dae / m.energy_scale, c.max_energy_balance);
-  }
-  if (plants == Plants::both) check("max_model_disagreement_q", m.max_model_disagreement_q, c.max_model_disagreement);
-  if (plants != Plants::dae_only) {
-    check("energy_balance_residual_ode / energy_scale", m.energy_balance_residual_ode / m.energy_scale, c.max_energy_balance);
-  }
-  if (!r->complete) {
-    r->verdict = "aborted";
-  } else {
-    r->verdict = r->failed_checks.empty() ? "pass" : "fail";
-  }
-}
 
 }  // namespace
 
@@ -422,7 +408,12 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   Row last_replay;
   long replay_rows = 0;
   auto pair_rows = [&] {
-    if (plants == Plants::both && r.dae.row_count == r.ode.row_count && r.dae.row_count > 0) fold.add_pair(last_dae, last_ode);
+    // the models are compared on the shared output grid only: a plant that
+    // stops between output times gives a last row at its own time
+    if (plants == Plants::both && r.dae.row_count == r.ode.row_count && r.dae.row_count > 0 &&
+        std::abs(last_dae.t - last_ode.t) <= 1e-12 * std::max(1.0, std::abs(last_dae.t))) {
+      fold.add_pair(last_dae, last_ode);
+    }
     if (!with_replay || r.dae.row_count == 0 || r.dae.row_count == replay_rows) return;
     history.emplace_back(last_dae.t, last_dae.u);
     if (history.size() > 2) history.erase(history.begin());
@@ -468,7 +459,7 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   }
   auto done = [](const PlantRun& p) { return p.status == "complete" || p.status == "not_run"; };
   r.complete = done(r.dae) && done(r.ode);
-  r.metrics = fold.finish(r.dae, r.complete);
+  r.metrics = fold.finish(r.dae, r.ode, r.complete);
   if (with_replay && replay_plant) r.metrics.replay_status = replay_run.status;
   if (!with_replay || r.dae.row_count < 2) r.metrics.replay_disagreement_q.reset(), r.metrics.replay_status.clear();
   judge(&r, plants);

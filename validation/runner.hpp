@@ -44,6 +44,10 @@ struct PlantRun {
   plant::StepPeaks step_peaks;
   /// rows written (emitted), kept or not
   long row_count = 0;
+  /// q' of the last row written [rad]
+  Vec4 last_q = Vec4::Zero();
+  /// the solver's name for a solver_failure (IDA's flag, ODE_...), else empty
+  std::string flag;
   /// the rows, when RunOptions::keep_rows (the default)
   std::vector<Row> rows;
 };
@@ -72,6 +76,37 @@ struct Metrics {
   /// disagreement is large means closed-loop sensitivity, not a model error
   std::optional<double> replay_disagreement_q;
   std::string replay_status;                   ///< how the replay run ended (empty if not run)
+  /// max_i |q_i - qd_i| over the actuated joints at the last row (DAE, or
+  /// the ODE when the DAE did not run) [rad]; empty without rows
+  std::optional<double> final_error;
+};
+
+/// Which plants to run: both (validation), or one (`fivebar simulate`).
+enum class Plants { both, dae_only, ode_only };
+
+/// One judged check of the verdict (docs/validation.md, "Verdict").
+struct Check {
+  std::string name;        ///< "max_constraint_drift_position", "settle_within", ...
+  std::string kind;        ///< "simulation" (can the run be trusted) or "controller" (the requirements)
+  std::string label;       ///< a few words for people: "DAE position closure |phi|"
+  double value = 0.0;      ///< measured (infinity: never, e.g. a run that never settles)
+  double limit = 0.0;
+  std::string unit;        ///< "m", "rad", "" ...
+  bool at_most = true;     ///< passes when value <= limit (false: value >= limit)
+  std::string status;      ///< pass | fail | not_checked
+  std::string note;        ///< why not checked, or a remark
+};
+
+/// Why a run stopped before t_end, in classes a user can act on.
+struct StopInfo {
+  /// singular | solver_failure_at_start | solver_failure | diverged |
+  /// model_error | interrupted | timeout | step_limit
+  std::string cls;
+  std::string plant;       ///< the plant that stopped first ("dae" or "ode")
+  double t = 0.0;          ///< its last output time [s]
+  std::string reason;      ///< the plant's reason
+  std::string flag;        ///< the solver's flag for solver failures
+  Vec2 q = Vec2::Zero();   ///< actuated angles at the stop [rad]
 };
 
 /// A finished (or aborted) run.
@@ -82,9 +117,22 @@ struct Result {
   std::vector<std::string> state_names;  ///< controller state column names
   Metrics metrics;
   bool complete = true;                  ///< both plants reached t_end
-  std::string verdict = "pass";          ///< pass | fail | aborted
+  /// fail when any check failed (stopped or not), else aborted when a plant
+  /// stopped early, else pass
+  std::string verdict = "pass";
+  std::string simulation_verdict = "pass";      ///< pass | fail | not_checked
+  std::string controller_verdict = "not_checked";  ///< pass | fail | not_checked
+  std::vector<Check> checks;
+  /// "name = value > limit" for each failed check (value < limit for a lower bound)
   std::vector<std::string> failed_checks;
+  /// set when a plant stopped before t_end
+  std::optional<StopInfo> stop;
 };
+
+/// Evaluates every check of r.scenario on r.metrics and fills checks,
+/// failed_checks, the three verdicts and stop (validation/verdict.cpp).
+/// run_scenario calls it; call it again after changing thresholds.
+void judge(Result* r, Plants plants);
 
 /// Called after every output time with (t, t_end).
 using Progress = std::function<void(double, double)>;
@@ -94,8 +142,6 @@ using Progress = std::function<void(double, double)>;
 /// that exception.
 using RowCallback = std::function<void(const PlantRun&, const Row&)>;
 
-/// Which plants to run: both (validation), or one (`fivebar simulate`).
-enum class Plants { both, dae_only, ode_only };
 
 struct RunOptions {
   Plants plants = Plants::both;

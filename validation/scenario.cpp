@@ -351,6 +351,36 @@ void read_checks(const Reader& r, const YAML::Node& n, Checks* c) {
   if (n["settle_tolerance"]) c->settle_tolerance = r.positive(n["settle_tolerance"], "checks.settle_tolerance");
 }
 
+void read_requirements(const Reader& r, const YAML::Node& n, Scenario* s) {
+  r.require_map(n, "requirements",
+                {"settle_within", "settle_tolerance", "final_error", "max_torque", "max_velocity", "min_singularity_margin", "premise"});
+  Requirements& q = s->requirements;
+  if (n["settle_within"]) q.settle_within = r.positive(n["settle_within"], "requirements.settle_within");
+  if (n["final_error"]) q.final_error = r.positive(n["final_error"], "requirements.final_error");
+  if (n["max_torque"]) q.max_torque = r.positive(n["max_torque"], "requirements.max_torque");
+  if (n["max_velocity"]) q.max_velocity = r.positive(n["max_velocity"], "requirements.max_velocity");
+  if (n["min_singularity_margin"]) {
+    q.min_singularity_margin = r.positive(n["min_singularity_margin"], "requirements.min_singularity_margin");
+    if (*q.min_singularity_margin > 1.0) r.fail(n["min_singularity_margin"], "requirements.min_singularity_margin", "must be <= 1 (the margin is |sin|)");
+  }
+  if (n["settle_tolerance"]) s->checks.settle_tolerance = r.positive(n["settle_tolerance"], "requirements.settle_tolerance");
+  if (const YAML::Node p = n["premise"]) {
+    r.require_map(p, "requirements.premise", {"assumption1", "v2_nonincreasing"});
+    if (s->controller.type != "output_feedback") {
+      r.fail(p, "requirements.premise", "the premise checks belong to the paper's compensator (controller.type output_feedback)");
+    }
+    auto flag = [&](const char* key, bool* out) {
+      if (!p[key]) return;
+      const std::string v = r.text(p[key], std::string("requirements.premise.") + key);
+      if (v == "true") *out = true;
+      else if (v == "false") *out = false;
+      else r.fail(p[key], std::string("requirements.premise.") + key, "expected true or false, got '" + v + "'");
+    };
+    flag("assumption1", &q.assumption1);
+    flag("v2_nonincreasing", &q.v2_nonincreasing);
+  }
+}
+
 /// The start and the target must be configurations the robot can take, in
 /// the assembly mode of the model, away from the singularity.
 void check_start(const Reader& r, const YAML::Node& at, const Scenario& s, const char* path, const Vec2& q) {
@@ -371,7 +401,7 @@ void check_start(const Reader& r, const YAML::Node& at, const Scenario& s, const
 Scenario parse(const YAML::Node& root, const std::string& source) {
   const Reader r(source);
   if (!root || root.IsNull()) r.fail(root, "", "the file is empty");
-  r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "checks"});
+  r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "checks", "requirements"});
   Scenario s;
   s.source = source;
   for (const char* key : {"name", "initial", "target", "controller"}) {
@@ -401,6 +431,13 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   }
   set_default_checks(&s);
   if (root["checks"]) read_checks(r, root["checks"], &s.checks);
+  if (root["requirements"]) {
+    if (root["checks"] && root["checks"]["settle_tolerance"] && root["requirements"]["settle_tolerance"]) {
+      r.fail(root["requirements"]["settle_tolerance"], "requirements.settle_tolerance",
+             "also given as checks.settle_tolerance; give it once");
+    }
+    read_requirements(r, root["requirements"], &s);
+  }
   return s;
 }
 
@@ -458,6 +495,10 @@ Scenario builtin_paper_fig3() {
   s.controller.type = "output_feedback";
   s.controller.gains.L = 800.0;
   set_default_checks(&s);
+  // the paper's claim, as scenarios/paper-fig3.yaml states it
+  s.requirements.settle_within = 1.0;
+  s.requirements.final_error = 1e-3;
+  s.requirements.v2_nonincreasing = true;
   return s;
 }
 

@@ -84,6 +84,35 @@ struct Checks {
   double settle_tolerance = 1e-3;
 };
 
+/// What the controller must achieve (the `requirements:` block, all
+/// optional): the controller verdict (docs/validation.md).
+struct Requirements {
+  /// settled (every actuated joint within checks.settle_tolerance of the
+  /// target for good) no later than this [s]
+  std::optional<double> settle_within;
+  /// max_i |q_i(t_end) - qd_i| over the actuated joints at the end [rad]
+  std::optional<double> final_error;
+  /// max |u_i| over the run [N m]
+  std::optional<double> max_torque;
+  /// max ||(dq1, dq2)|| over the run, solver steps included [rad/s]
+  std::optional<double> max_velocity;
+  /// the smallest singularity margin the run may reach
+  std::optional<double> min_singularity_margin;
+  /// the paper's compensator only: the proof's Assumption 1 (peak velocity
+  /// <= k_v) and V2 never increasing between output rows
+  bool assumption1 = false;
+  bool v2_nonincreasing = false;
+
+  bool any() const {
+    return settle_within || final_error || max_torque || max_velocity || min_singularity_margin || assumption1 || v2_nonincreasing;
+  }
+};
+
+/// Relative increase of V2 between two rows that still counts as not
+/// increasing: V2 is evaluated from integrated states, whose round-off is
+/// ~1e-14 relative; 1e-6 leaves room for integration error at rtol 1e-8.
+inline constexpr double kV2Tolerance = 1e-6;
+
 struct Scenario {
   std::string name = "scenario";
   /// the file it came from, or "built-in"
@@ -104,6 +133,7 @@ struct Scenario {
   dae::DaeOptions dae;
   ode::OdeOptions ode;
   Checks checks;
+  Requirements requirements;
 };
 
 /// Reads and validates a scenario file. Throws ScenarioError.

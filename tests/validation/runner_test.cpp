@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "controller/baselines.hpp"
 #include "validation/output.hpp"
 
 #ifndef FIVEBAR_SCENARIO_DIR
@@ -83,8 +84,10 @@ TEST(Runner, AWrongInertiaInTheOdeModelFailsTheDisagreementCheck) {
   const Result bad = run_scenario(s, o);
   std::printf("max_model_disagreement_q: right model %.2e rad, wrong inertia %.2e rad (threshold %.1e)\n",
               good.metrics.max_model_disagreement_q, bad.metrics.max_model_disagreement_q, s.checks.max_model_disagreement);
-  EXPECT_EQ(good.verdict, "pass");
-  EXPECT_EQ(bad.verdict, "fail");
+  // the simulation verdict: this 1 s cut of the move ends before the PD
+  // requirements can hold, which is the controller verdict's business
+  EXPECT_EQ(good.simulation_verdict, "pass");
+  EXPECT_EQ(bad.simulation_verdict, "fail");
   EXPECT_GT(bad.metrics.max_model_disagreement_q, s.checks.max_model_disagreement);
   EXPECT_THAT(bad.failed_checks, ::testing::Contains(::testing::HasSubstr("max_model_disagreement_q")));
 }
@@ -99,10 +102,17 @@ TEST(Runner, PlainIndex1OverALongRunFailsTheDriftCheck) {
   EXPECT_THAT(r.failed_checks, ::testing::Contains(::testing::HasSubstr("max_constraint_drift")));
 }
 
-TEST(Runner, AnAbortedRunKeepsWhatItComputed) {
+TEST(Runner, AStoppedRunIsJudgedOnWhatItComputed) {
+  // the saturated compensator drives the linkage into the singularity: the
+  // simulation checks hold up to the stop, the paper's motion claim fails
   const Result r = run_scenario(shipped("paper-fig3-saturated.yaml"));
   EXPECT_FALSE(r.complete);
-  EXPECT_EQ(r.verdict, "aborted");
+  EXPECT_EQ(r.verdict, "fail");
+  EXPECT_EQ(r.simulation_verdict, "pass");
+  EXPECT_EQ(r.controller_verdict, "fail");
+  ASSERT_TRUE(r.stop.has_value());
+  EXPECT_EQ(r.stop->cls, "singular");
+  EXPECT_NEAR(r.stop->t, 0.5604, 2e-3);
   EXPECT_EQ(r.dae.status, "singular");
   EXPECT_GT(r.dae.rows.size(), 500u);  // 0.56 s of 1 ms rows
   EXPECT_NEAR(r.dae.t_reached, 0.5604, 2e-3);
@@ -295,6 +305,131 @@ TEST(RunDirectoryTest, IsLockedStagedPrivatelyAndCommittedAsAWhole) {
   for (const auto& e : fs::directory_iterator(parent)) entries.push_back(e.path().filename().string());
   EXPECT_THAT(entries, ::testing::ElementsAre("run"));
   fs::remove_all(parent);
+}
+
+/// A judged Result built by hand: the metrics are set, not computed, so the
+/// verdict's rules are tested apart from the plants.
+Result judged(const Metrics& m, bool complete = true, const std::string& dae_status = "complete", long dae_rows = 100) {
+  Result r;
+  r.scenario = shipped("pd-gravity.yaml");  // thresholds from rtol 1e-8, its requirements
+  r.metrics = m;
+  r.complete = complete;
+  r.dae.plant = "dae", r.ode.plant = "ode";
+  r.dae.status = dae_status;
+  r.dae.row_count = dae_rows;
+  r.dae.t_reached = complete ? 3.0 : 0.0;
+  r.ode.status = complete ? "complete" : "partner_stopped";
+  judge(&r, Plants::both);
+  return r;
+}
+
+Metrics good_metrics() {
+  Metrics m;
+  m.max_constraint_drift_position = 1e-9, m.max_constraint_drift_velocity = 1e-8, m.max_model_disagreement_q = 1e-8;
+  m.energy_balance_residual_dae = m.energy_balance_residual_ode = 1e-8, m.energy_scale = 1.0;
+  m.settling_time_dae = 0.8, m.final_error = 1e-9, m.peak_torque = 20, m.peak_velocity = 10, m.min_singularity_margin = 0.6;
+  return m;
+}
+
+const Check& check_named(const Result& r, const std::string& name) {
+  for (const Check& c : r.checks) {
+    if (c.name == name) return c;
+  }
+  throw std::runtime_error("no check " + name);
+}
+
+TEST(Verdict, EachCheckReadsItsOwnMetricAndBothVerdictsFollow) {
+  const Result ok = judged(good_metrics());
+  EXPECT_EQ(ok.verdict, "pass");
+  EXPECT_EQ(ok.simulation_verdict, "pass");
+  EXPECT_EQ(ok.controller_verdict, "pass");
+  EXPECT_FALSE(ok.stop.has_value());
+  // one metric at a time past its limit fails exactly its own check
+  struct Case {
+    const char* check;
+    void (*spoil)(Metrics*);
+    const char* verdict;  // which of the two verdicts fails
+  };
+  const Case cases[] = {
+      {"max_constraint_drift_position", [](Metrics* m) { m->max_constraint_drift_position = 1e-6; }, "simulation"},
+      {"max_constraint_drift_velocity", [](Metrics* m) { m->max_constraint_drift_velocity = 1e-4; }, "simulation"},
+      {"max_model_disagreement_q", [](Metrics* m) { m->max_model_disagreement_q = 1e-4; }, "simulation"},
+      {"energy_balance_residual_dae / energy_scale", [](Metrics* m) { m->energy_balance_residual_dae = 1e-3; }, "simulation"},
+      {"energy_balance_residual_ode / energy_scale", [](Metrics* m) { m->energy_balance_residual_ode = 1e-3; }, "simulation"},
+      {"settle_within", [](Metrics* m) { m->settling_time_dae.reset(); }, "controller"},
+      {"final_error", [](Metrics* m) { m->final_error = 6e-3; }, "controller"},
+  };
+  for (const Case& c : cases) {
+    Metrics m = good_metrics();
+    c.spoil(&m);
+    const Result r = judged(m);
+    EXPECT_EQ(r.verdict, "fail") << c.check;
+    EXPECT_EQ(std::string(c.verdict) == "simulation" ? r.simulation_verdict : r.controller_verdict, "fail") << c.check;
+    EXPECT_EQ(std::string(c.verdict) == "simulation" ? r.controller_verdict : r.simulation_verdict, "pass") << c.check;
+    for (const Check& k : r.checks) EXPECT_EQ(k.status, k.name == c.check ? "fail" : "pass") << c.check << " / " << k.name;
+    ASSERT_EQ(r.failed_checks.size(), 1u);
+    EXPECT_THAT(r.failed_checks[0], ::testing::StartsWith(std::string(c.check) + " = "));
+  }
+}
+
+TEST(Verdict, AFailureBeforeAStopIsFailAndAStopAloneIsAborted) {
+  Metrics m = good_metrics();
+  m.settling_time_dae.reset();  // an incomplete run has none
+  // stopped by a solver failure at the start: the motion is not judged
+  const Result start = judged(m, false, "solver_failure", 1);
+  EXPECT_EQ(start.verdict, "aborted");
+  ASSERT_TRUE(start.stop.has_value());
+  EXPECT_EQ(start.stop->cls, "solver_failure_at_start");
+  EXPECT_EQ(check_named(start, "settle_within").status, "not_checked");
+  EXPECT_EQ(start.controller_verdict, "not_checked");
+  // the same stop later in the run is a plain solver failure
+  EXPECT_EQ(judged(m, false, "solver_failure", 50).stop->cls, "solver_failure");
+  // drift past its limit before the stop: fail, not aborted
+  m.max_constraint_drift_position = 1e-5;
+  const Result drifted = judged(m, false, "timeout", 50);
+  EXPECT_EQ(drifted.verdict, "fail");
+  EXPECT_EQ(drifted.stop->cls, "timeout");
+  // at the singularity the motion is judged: it never settled
+  Metrics s = good_metrics();
+  s.settling_time_dae.reset();
+  s.final_error = 0.4;
+  const Result singular = judged(s, false, "singular", 50);
+  EXPECT_EQ(singular.verdict, "fail");
+  EXPECT_EQ(check_named(singular, "settle_within").status, "fail");
+  EXPECT_EQ(check_named(singular, "final_error").status, "fail");
+}
+
+TEST(Requirements, APdGravityCompensationWithTheWrongGravityFailsTheController) {
+  // The plant has g = 9.81; the controller compensates gravity for 9.18 (a
+  // transposed digit). The simulation is sound, the controller is not: it
+  // ends off target by the uncompensated gravity torque over Kp.
+  const Scenario s = shipped("pd-gravity.yaml");
+  model::Parameters wrong = s.robot;
+  wrong.gravity = 9.18;
+  const controller::PdGravity pd(wrong, s.target, s.controller.pd);
+  const Result r = run_scenario(s, pd);
+  std::printf("PD with g = 9.18: final error %.2e rad (requirement %.0e), verdicts %s / %s\n", r.metrics.final_error.value_or(-1),
+              *s.requirements.final_error, r.simulation_verdict.c_str(), r.controller_verdict.c_str());
+  EXPECT_EQ(r.simulation_verdict, "pass");
+  EXPECT_EQ(r.controller_verdict, "fail");
+  EXPECT_EQ(check_named(r, "final_error").status, "fail");
+  EXPECT_EQ(r.verdict, "fail");
+  // the right gravity passes the same requirements
+  EXPECT_EQ(run_scenario(s).controller_verdict, "pass");
+}
+
+TEST(Requirements, ThePrintedSecondLineOf31FailsTheCompensatorScenarios) {
+  // the erratum's sign undone (docs/paper-erratum.md): the compensator does
+  // not do what the paper claims, on the move and on the way back
+  for (const char* file : {"paper-fig3.yaml", "paper-fig4.yaml"}) {
+    Scenario s = shipped(file);
+    s.controller.law = controller::ControlLaw::printed_second_line;
+    const Result r = run_scenario(s);
+    std::printf("%s with the printed second line: verdict %s (controller %s), stop %s\n", file, r.verdict.c_str(),
+                r.controller_verdict.c_str(), r.stop ? r.stop->cls.c_str() : "none");
+    EXPECT_EQ(r.verdict, "fail") << file;
+    EXPECT_EQ(r.controller_verdict, "fail") << file;
+  }
 }
 
 TEST(Output, WritesTheThreeFilesAndRefusesToOverwrite) {

@@ -161,6 +161,16 @@ INSTANTIATE_TEST_SUITE_P(
                   "target: angles must lie within +-360 deg"},
         Rejection{"name: t\ninitial: {q_deg: [-361, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
                   "initial: angles must lie within +-360 deg"},
+        // requirements: typed, ranged, and the premise only for the compensator
+        Rejection{with("controller: {type: pd_gravity}", "requirements: {premise: {v2_nonincreasing: true}}"),
+                  "requirements.premise: the premise checks belong to the paper's compensator"},
+        Rejection{with("controller: {type: output_feedback}", "requirements: {premise: {assumption1: yes please}}"),
+                  "requirements.premise.assumption1: expected true or false"},
+        Rejection{with("controller: {type: none}", "requirements: {min_singularity_margin: 2}"), "must be <= 1"},
+        Rejection{with("controller: {type: none}", "requirements: {settle_within: -1}"), "requirements.settle_within: must be > 0"},
+        Rejection{with("controller: {type: none}", "requirements: {settle_witin: 1}"), "did you mean 'settle_within'"},
+        Rejection{with("controller: {type: none}", "checks: {settle_tolerance: 1e-3}\nrequirements: {settle_tolerance: 1e-2}"),
+                  "also given as checks.settle_tolerance"},
         // a period so short that the run would never end
         Rejection{with("controller: {type: none, period: 1e-300}"),
                   "controller.period: t_end / period = 1e+300 samples exceeds the limit of 1e+07"}));
@@ -242,6 +252,28 @@ TEST(Utf8, AgreesWithTheUnicodeTableOfWellFormedSequences) {
   EXPECT_EQ(first_invalid_utf8("\xf4\x90\x80\x80"), 0u);                                     // above U+10FFFF
   EXPECT_EQ(first_invalid_utf8("\xe2\x82"), 0u);                                             // cut short
   EXPECT_EQ(first_invalid_utf8("\xc3("), 0u);                                                // bad continuation
+}
+
+TEST(Scenario, ReadsRequirements) {
+  const Scenario s = parse_scenario_text(std::string(kValid) + R"(requirements:
+  settle_within: 1.0
+  settle_tolerance: 2.0e-3
+  final_error: 1.0e-3
+  max_torque: 50
+  max_velocity: 100
+  min_singularity_margin: 0.05
+  premise: {assumption1: true, v2_nonincreasing: true}
+)", "req.yaml");
+  const Requirements& q = s.requirements;
+  EXPECT_DOUBLE_EQ(*q.settle_within, 1.0);
+  EXPECT_DOUBLE_EQ(s.checks.settle_tolerance, 2e-3);
+  EXPECT_DOUBLE_EQ(*q.final_error, 1e-3);
+  EXPECT_DOUBLE_EQ(*q.max_torque, 50.0);
+  EXPECT_DOUBLE_EQ(*q.max_velocity, 100.0);
+  EXPECT_DOUBLE_EQ(*q.min_singularity_margin, 0.05);
+  EXPECT_TRUE(q.assumption1);
+  EXPECT_TRUE(q.v2_nonincreasing);
+  EXPECT_FALSE(parse_scenario_text(kValid, "t.yaml").requirements.any());
 }
 
 TEST(Scenario, MissingFileIsAnError) {

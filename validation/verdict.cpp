@@ -1,0 +1,145 @@
+/// The verdict of a run: every check evaluated on what was computed, two
+/// verdicts (simulation: can the run be trusted; controller: does it meet
+/// the scenario's requirements) and the class of an early stop.
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "validation/runner.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+constexpr double kNever = std::numeric_limits<double>::infinity();
+
+Check make(std::string name, std::string kind, std::string label, double value, double limit, std::string unit, bool at_most = true) {
+  Check c{std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most, "", ""};
+  c.status = (at_most ? value <= limit : value >= limit) ? "pass" : "fail";
+  return c;
+}
+
+Check not_checked(Check c, std::string why) {
+  c.status = "not_checked";
+  c.note = std::move(why);
+  return c;
+}
+
+/// "name = value > limit" (or "< limit" for a lower bound), as the report reads it.
+std::string failure_text(const Check& c) {
+  std::ostringstream os;
+  os << c.name << " = " << c.value << (c.at_most ? " > " : " < ") << c.limit;
+  return os.str();
+}
+
+/// The first plant to stop early, and why, in classes a user can act on.
+std::optional<StopInfo> stop_of(const Result& r) {
+  const PlantRun* first = nullptr;
+  for (const PlantRun* p : {&r.dae, &r.ode}) {
+    if (p->status == "complete" || p->status == "not_run" || p->status == "partner_stopped") continue;
+    if (!first || p->t_reached < first->t_reached) first = p;
+  }
+  if (!first) return std::nullopt;
+  StopInfo s;
+  s.plant = first->plant;
+  s.t = first->t_reached;
+  s.reason = first->reason;
+  s.flag = first->flag;
+  s.q = first->last_q.head<2>();
+  s.cls = first->status;
+  if (first->status == "solver_failure" && first->row_count <= 1) s.cls = "solver_failure_at_start";
+  return s;
+}
+
+}  // namespace
+
+void judge(Result* r, Plants plants) {
+  const Scenario& s = r->scenario;
+  const Checks& c = s.checks;
+  const Metrics& m = r->metrics;
+  r->checks.clear();
+  r->failed_checks.clear();
+  std::vector<Check>& out = r->checks;
+  const std::string sim = "simulation", ctl = "controller";
+  if (plants != Plants::ode_only) {
+    out.push_back(make("max_constraint_drift_position", sim, "DAE position closure |phi|", m.max_constraint_drift_position,
+                       c.max_constraint_drift, "m"));
+    out.push_back(make("max_constraint_drift_velocity", sim, "DAE velocity closure |Phi_q dq'|", m.max_constraint_drift_velocity,
+                       c.max_velocity_drift, "m/s"));
+    out.push_back(make("energy_balance_residual_dae / energy_scale", sim, "DAE energy balance |E - E0 - W| / scale",
+                       m.energy_balance_residual_dae / m.energy_scale, c.max_energy_balance, ""));
+  }
+  if (plants == Plants::both) {
+    out.push_back(make("max_model_disagreement_q", sim, "DAE vs ODE joint angles", m.max_model_disagreement_q,
+                       c.max_model_disagreement, "rad"));
+  }
+  if (plants != Plants::dae_only) {
+    out.push_back(make("energy_balance_residual_ode / energy_scale", sim, "ODE energy balance |E - E0 - W| / scale",
+                       m.energy_balance_residual_ode / m.energy_scale, c.max_energy_balance, ""));
+  }
+
+  const Requirements& q = s.requirements;
+  r->stop = stop_of(*r);
+  // The motion requirements need the whole run, unless the stop is the
+  // motion's own end: a linkage at the singularity or a diverged loop did
+  // not settle and holds its last state. Other stops (interrupt, timeout,
+  // budget, a solver failure) say nothing about the controller.
+  const bool judged_to_end = r->complete || (r->stop && (r->stop->cls == "singular" || r->stop->cls == "diverged"));
+  std::ostringstream stopped, tolerance;
+  if (r->stop) stopped << "the run stopped (" << r->stop->cls << ") at t = " << r->stop->t << " s";
+  tolerance << "settling time (|q - qd| < " << c.settle_tolerance << " rad for good)";
+  auto motion = [&](Check k) {
+    if (!judged_to_end) return not_checked(k, stopped.str());
+    if (!r->complete) k.note = stopped.str();
+    return k;
+  };
+  if (q.settle_within) {
+    const std::optional<double>& t = plants == Plants::ode_only ? m.settling_time_ode : m.settling_time_dae;
+    out.push_back(motion(make("settle_within", ctl, tolerance.str(), t.value_or(kNever), *q.settle_within, "s")));
+  }
+  if (q.final_error) {
+    out.push_back(motion(make("final_error", ctl, "final error max |q_i - qd_i|", m.final_error.value_or(kNever), *q.final_error, "rad")));
+  }
+  if (q.max_torque) out.push_back(make("max_torque", ctl, "peak torque max |u_i|", m.peak_torque, *q.max_torque, "N m"));
+  if (q.max_velocity) {
+    out.push_back(make("max_velocity", ctl, "peak velocity ||(dq1, dq2)||", m.peak_velocity, *q.max_velocity, "rad/s"));
+  }
+  if (q.min_singularity_margin) {
+    out.push_back(make("min_singularity_margin", ctl, "smallest singularity margin", m.min_singularity_margin,
+                       *q.min_singularity_margin, "", false));
+  }
+  if (q.assumption1) {
+    Check k = make("assumption1", ctl, "Assumption 1: peak velocity <= k_v", m.peak_velocity, m.velocity_bound.value_or(0.0), "rad/s");
+    out.push_back(m.velocity_bound ? k : not_checked(k, "no rows"));
+  }
+  if (q.v2_nonincreasing) {
+    Check k = make("v2_nonincreasing", ctl, "largest relative increase of V2 between rows", m.max_v2_increase.value_or(0.0),
+                   kV2Tolerance, "");
+    out.push_back(m.max_v2_increase ? k : not_checked(k, "no rows"));
+  }
+
+  auto verdict_of = [&](const std::string& kind) {
+    bool any = false, failed = false, unchecked = false;
+    for (const Check& k : out) {
+      if (k.kind != kind) continue;
+      any = true;
+      failed = failed || k.status == "fail";
+      unchecked = unchecked || k.status == "not_checked";
+    }
+    if (failed) return std::string("fail");
+    return any && !unchecked ? std::string("pass") : std::string("not_checked");
+  };
+  for (const Check& k : out) {
+    if (k.status == "fail") r->failed_checks.push_back(failure_text(k));
+  }
+  r->simulation_verdict = verdict_of(sim);
+  r->controller_verdict = verdict_of(ctl);
+  // a failed check is a failure whether or not the run went on to t_end
+  if (r->simulation_verdict == "fail" || r->controller_verdict == "fail") {
+    r->verdict = "fail";
+  } else {
+    r->verdict = r->complete ? "pass" : "aborted";
+  }
+}
+
+}  // namespace fivebar::validation
