@@ -11,6 +11,7 @@
 #include "dae/dae_plant.hpp"
 #include "model/errors.hpp"
 #include "ode/ode_plant.hpp"
+#include "validation/metrics.hpp"
 
 namespace fivebar::validation {
 namespace {
@@ -205,114 +206,7 @@ class TorqueReplay final : public controller::Controller {
   bool hold_;
 };
 
-double wrapped(double a) { return std::abs(std::remainder(a, 2.0 * M_PI)); }
 
-/// Every metric of Metrics, folded row by row as the plants produce them:
-/// memory stays flat however long the run (docs/validation.md).
-class MetricsFold {
- public:
-  explicit MetricsFold(const Scenario& s) : s_(s) {
-    if (s.controller.type == "output_feedback") {
-      design_ = controller::design_gains(s.robot, s.controller.gains, {}, s.controller.velocity_bound);
-    }
-  }
-
-  void add_dae(const Row& r) {
-    if (!dae_e0_) dae_e0_ = r.energy;
-    m_.max_constraint_drift_position = std::max(m_.max_constraint_drift_position, r.phi.norm());
-    m_.max_constraint_drift_velocity = std::max(m_.max_constraint_drift_velocity, r.dphi.norm());
-    m_.energy_balance_residual_dae = std::max(m_.energy_balance_residual_dae, std::abs(r.energy - *dae_e0_ - r.work));
-    de_ = std::max(de_, std::abs(r.energy - *dae_e0_));
-    w_max_ = std::max(w_max_, std::abs(r.work));
-    m_.peak_torque = std::max(m_.peak_torque, r.u.cwiseAbs().maxCoeff());
-    m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
-    m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
-    settle(r, &dae_settled_);
-    premise(r);
-  }
-
-  void add_ode(const Row& r) {
-    if (!ode_e0_) ode_e0_ = r.energy;
-    ode_peak_torque_ = std::max(ode_peak_torque_, r.u.cwiseAbs().maxCoeff());
-    ode_peak_velocity_ = std::max(ode_peak_velocity_, r.dq.head<2>().norm());
-    m_.energy_balance_residual_ode = std::max(m_.energy_balance_residual_ode, std::abs(r.energy - *ode_e0_ - r.work));
-    de_ = std::max(de_, std::abs(r.energy - *ode_e0_));
-    w_max_ = std::max(w_max_, std::abs(r.work));
-    m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
-    settle(r, &ode_settled_);
-  }
-
-  /// The k-th rows of both plants (the same output time while both run).
-  void add_pair(const Row& a, const Row& b) {
-    for (int i = 0; i < 4; ++i) m_.max_model_disagreement_q = std::max(m_.max_model_disagreement_q, wrapped(a.q(i) - b.q(i)));
-    m_.max_model_disagreement_dq = std::max(m_.max_model_disagreement_dq, (a.dq - b.dq).cwiseAbs().maxCoeff());
-    m_.max_torque_disagreement = std::max(m_.max_torque_disagreement, (a.u - b.u).cwiseAbs().maxCoeff());
-  }
-
-  /// The k-th rows of the DAE plant and of the replay.
-  void add_replay(const Row& dae, const Row& replay) {
-    double gap = m_.replay_disagreement_q.value_or(0.0);
-    for (int i = 0; i < 4; ++i) gap = std::max(gap, wrapped(replay.q(i) - dae.q(i)));
-    m_.replay_disagreement_q = gap;
-  }
-
-  Metrics finish(const PlantRun& dae, const PlantRun& ode, bool complete) {
-    m_.energy_scale = std::max({1.0, de_, w_max_});
-    // the output rows can miss a transient shorter than output_dt; the steps do not
-    m_.peak_velocity = std::max(m_.peak_velocity, dae.step_peaks.velocity);
-    if (dae.row_count == 0) {
-      // an ODE-only run: its own peaks
-      m_.peak_torque = ode_peak_torque_;
-      m_.peak_velocity = std::max(ode_peak_velocity_, ode.step_peaks.velocity);
-    }
-    const PlantRun& last = dae.row_count > 0 ? dae : ode;
-    if (last.row_count > 0) m_.final_error = (last.last_q.head<2>() - s_.target).cwiseAbs().maxCoeff();
-    if (complete) m_.settling_time_dae = dae_settled_, m_.settling_time_ode = ode_settled_;
-    if (design_ && dae.row_count > 0) {
-      const controller::GainDesign& d = *design_;
-      m_.velocity_bound = d.velocity_bound ? *d.velocity_bound : d.gains.c1 / (6.0 * d.p_norm * d.k_phi);
-      m_.assumption1_holds = m_.peak_velocity <= *m_.velocity_bound;
-      m_.max_v2_increase = v2_worst_;
-    }
-    return m_;
-  }
-
- private:
-  void settle(const Row& r, std::optional<double>* since) const {
-    if ((r.q.head<2>() - s_.target).cwiseAbs().maxCoeff() < s_.checks.settle_tolerance) {
-      if (!*since) *since = r.t;
-    } else {
-      since->reset();
-    }
-  }
-
-  /// V2 of the proof between consecutive DAE rows, until it falls to
-  /// 1e-14 of its start (round-off beyond)
-  void premise(const Row& r) {
-    if (!design_ || v2_done_) return;
-    double v2 = 0.0;
-    if (r.xi.size() >= 4) {
-      v2 = controller::calc_lyapunov_v2(design_->gains, design_->p_matrix, r.q.head<2>() - s_.target, r.dq.head<2>(),
-                                        Vec2(r.xi[0], r.xi[1]), Vec2(r.xi[2], r.xi[3]));
-    }
-    if (!v2_prev_) {
-      v2_floor_ = 1e-14 * std::max(v2, 1e-300);
-    } else if (*v2_prev_ < v2_floor_) {
-      v2_done_ = true;
-      return;
-    } else {
-      v2_worst_ = std::max(v2_worst_, (v2 - *v2_prev_) / *v2_prev_);
-    }
-    v2_prev_ = v2;
-  }
-
-  const Scenario& s_;
-  Metrics m_;
-  std::optional<controller::GainDesign> design_;
-  std::optional<double> dae_e0_, ode_e0_, dae_settled_, ode_settled_, v2_prev_;
-  double de_ = 0.0, w_max_ = 0.0, v2_floor_ = 0.0, v2_worst_ = 0.0, ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
-  bool v2_done_ = false;
-};
 
 }  // namespace
 
