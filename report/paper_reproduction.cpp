@@ -95,14 +95,14 @@ std::string yes_no(bool b) { return b ? "yes" : "no"; }
 /// 0 is exact here: both integrators land on the set point to the last bit.
 std::string error_text(double e) { return e == 0.0 ? "exactly 0" : fmt(e); }
 
-/// The verdict with the names of the failed checks.
+/// The verdict, its two parts and the names of the failed checks.
 std::string verdict_text(const validation::Result& r) {
-  std::string v = r.verdict;
+  std::string v = r.verdict + " (simulation " + r.simulation_verdict + ", controller " + r.controller_verdict;
   for (std::size_t k = 0; k < r.failed_checks.size(); ++k) {
-    v += k ? ", " : " (";
+    v += k ? ", " : "; failed: ";
     v += r.failed_checks[k].substr(0, r.failed_checks[k].find(" = "));
   }
-  return r.failed_checks.empty() ? v : v + ")";
+  return v + ")";
 }
 
 }  // namespace
@@ -269,8 +269,10 @@ int main(int argc, char** argv) {
     both("settling time (DAE)", settle(s3s.r.metrics.settling_time_dae), settle(s4s.r.metrics.settling_time_dae));
     both("error at the last output [rad]", fmt(s3s.final_error), fmt(s4s.final_error));
     both("least singularity margin", fmt(s3s.r.metrics.min_singularity_margin), fmt(s4s.r.metrics.min_singularity_margin));
-    md << "\nThe verdict judges the verification (drift, agreement, energy), not the control: the saturated Fig. 4 run "
-          "passes although it never reaches the set point. "
+    md << "\nThe simulation verdict judges the verification (drift, agreement, energy) and passes for both: the runs "
+          "can be trusted. The controller verdict judges the paper's claim, stated in the scenarios as requirements "
+          "(settled within 1e-3 rad by t = 1 s, final error below 1e-3 rad): it fails for both, the Fig. 3 run at the "
+          "singularity and the Fig. 4 run swinging without settling. "
        << "The compensator's observer is fed the commanded torque (the paper's design), not the applied one; with "
           "saturation the two differ by orders of magnitude and the observer's model of the loop is wrong "
           "(docs/controller.md measures the applied-torque variant).\n\n"
