@@ -61,15 +61,21 @@ PlantFigures plant_figures(const Table& t, const json& solver, const Vec2& targe
   f.peak_torque = t.folds.peak_torque;
   f.min_margin = t.folds.min_margin;
   const std::size_t last = t.rows() - 1;
-  f.final_error = std::hypot(t["q1"][last] - target(0), t["q2"][last] - target(1));
+  // the same measure as the final_error requirement: the larger joint error
+  f.final_error = std::max(std::abs(t["q1"][last] - target(0)), std::abs(t["q2"][last] - target(1)));
   return f;
 }
 
-/// A failed check as a sentence. The runner writes "name = value > limit".
+/// A failed check as a sentence. The runner writes "name = value > limit"
+/// (or "< limit" for a lower bound such as the singularity margin).
 std::string in_words(const std::string& check) {
-  const std::size_t eq = check.find(" = "), gt = check.find(" > ");
+  const std::size_t eq = check.find(" = ");
+  std::size_t gt = check.find(" > ");
+  if (gt == std::string::npos) gt = check.find(" < ");
   if (eq == std::string::npos || gt == std::string::npos || gt < eq) return esc(check);
-  const std::string name = check.substr(0, eq), value = check.substr(eq + 3, gt - eq - 3), limit = check.substr(gt + 3);
+  const std::string name = check.substr(0, eq), limit = check.substr(gt + 3);
+  std::string value = check.substr(eq + 3, gt - eq - 3);
+  if (value == "inf") value = "never";
   struct Phrase {
     const char* name;
     const char* what;
@@ -81,10 +87,19 @@ std::string in_words(const std::string& check) {
       {"max_model_disagreement_q", "the joint angles of the two models differ by up to", " rad"},
       {"energy_balance_residual_dae / energy_scale", "the DAE plant's energy balance E - E0 - W is off by", " of the energy scale"},
       {"energy_balance_residual_ode / energy_scale", "the ODE plant's energy balance E - E0 - W is off by", " of the energy scale"},
+      {"settle_within", "the requirement settle_within: the joints settled at", " s"},
+      {"final_error", "the requirement final_error: the run ended off target by", " rad"},
+      {"max_torque", "the requirement max_torque: the torque reached", " N m"},
+      {"max_velocity", "the requirement max_velocity: the velocity reached", " rad/s"},
+      {"min_singularity_margin", "the requirement min_singularity_margin: the margin fell to", ""},
+      {"assumption1", "the requirement assumption1: the peak velocity reached", " rad/s"},
+      {"v2_nonincreasing", "the requirement v2_nonincreasing: V2 rose between two rows by", " (relative)"},
   };
   for (const Phrase& p : phrases) {
     if (name == p.name) {
-      return std::string("<b>") + esc(p.what) + " " + esc(value) + esc(p.unit) + "</b>; the check allows " + esc(limit) +
+      const std::string said = value == "never" ? "the requirement " + name + ": never, the joints did not settle for good"
+                                                : std::string(p.what) + " " + value + p.unit;
+      return std::string("<b>") + esc(said) + "</b>; the check allows " + esc(limit) +
              " <span class=\"muted\">(" + esc(name) + ")</span>";
     }
   }
@@ -286,7 +301,7 @@ class Page {
     row("energy scale [J]", num(scale), num(scale), dash, "");
     const std::string tol = num(checks.at("settle_tolerance").get<double>(), "%g");
     row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
-    row("final error |q - q_d| at the last row [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
+    row("final error max_i |q_i - q_d,i| at the last row [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
     row("peak torque max |u_i| [N m]", ran(pd, pd.peak_torque), ran(po, po.peak_torque), dash, "");
     row("peak joint velocity max ||(dq1, dq2)|| [rad/s]", ran(pd, pd.peak_velocity), ran(po, po.peak_velocity), dash, "");
     row("least singularity margin |sin(q1 + q3 - q2 - q4)|", ran(pd, pd.min_margin), ran(po, po.min_margin),
