@@ -176,6 +176,17 @@ PY
     ! kill -0 "$child" 2>/dev/null || fail "the gnuplot child $child is still running"
     expect 0 "" -- "$fivebar" report out
     no_staging . ;;
+  memory_stays_flat)
+    # 5e3 and 5e4 rows per plant: peak RSS must not grow with the rows (it
+    # grew 1.3 KB a row before the rows were streamed: +58 MB here)
+    [ -x /usr/bin/time ] || skip "no /usr/bin/time (Debian package time)"
+    sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 5.0/' "$scenarios/pd-gravity.yaml" >small.yaml
+    sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 50.0/' "$scenarios/pd-gravity.yaml" >big.yaml
+    /usr/bin/time -f %M -o small.rss "$fivebar" validate small.yaml --out small >/dev/null 2>&1 || fail "small run"
+    /usr/bin/time -f %M -o big.rss "$fivebar" validate big.yaml --out big >/dev/null 2>&1 || fail "big run"
+    small=$(tail -1 small.rss) big=$(tail -1 big.rss)
+    echo "peak RSS: 5e3 rows $small KB, 5e4 rows $big KB"
+    [ $((big)) -le $((small * 13 / 10 + 10240)) ] || fail "peak RSS grew from $small KB to $big KB with the rows" ;;
   report_refuses_mixed_files)
     "$fivebar" validate "$short" --out a >/dev/null || fail "run a"
     sed 's/t_end: 0.5/t_end: 0.3/' "$short" >shorter.yaml
