@@ -180,6 +180,9 @@ PY
     # 5e3 and 5e4 rows per plant: peak RSS must not grow with the rows (it
     # grew 1.3 KB a row before the rows were streamed: +58 MB here)
     [ -x /usr/bin/time ] || skip "no /usr/bin/time (Debian package time)"
+    # under AddressSanitizer freed memory waits in a quarantine, so the peak
+    # RSS follows what was ever allocated, not what is live: nothing to measure
+    ! ldd "$fivebar" 2>/dev/null | grep -q libasan || skip "an ASan build: its quarantine keeps freed memory resident"
     sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 5.0/' "$scenarios/pd-gravity.yaml" >small.yaml
     sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 50.0/' "$scenarios/pd-gravity.yaml" >big.yaml
     /usr/bin/time -f %M -o small.rss "$fivebar" validate small.yaml --out small >/dev/null 2>&1 || fail "small run"
