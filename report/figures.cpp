@@ -45,19 +45,28 @@ Series make_series(std::string label, const std::vector<double>& t, const std::v
   return s;
 }
 
+/// As make_series, each point the largest y since the point before: a
+/// thinned series keeps its peaks (for a quantity judged by its maximum).
+Series make_envelope(std::string label, const std::vector<double>& t, const std::vector<double>& y, int colour, bool dashed,
+                     std::size_t max_points) {
+  Series s{std::move(label), {}, {}, colour, dashed};
+  const std::size_t n = std::min(t.size(), y.size());
+  std::size_t from = 0;
+  for (std::size_t k : thinned(n, max_points)) {
+    double peak = y[k];
+    for (std::size_t j = from; j < k; ++j) peak = std::max(peak, y[j]);
+    s.x.push_back(t[k]);
+    s.y.push_back(peak);
+    from = k + 1;
+  }
+  return s;
+}
+
 double check(const RunFiles& run, const char* name) { return run.summary.at("scenario").at("checks").at(name).get<double>(); }
 
 std::vector<double> hypot_of(const Table& t, const std::string& a, const std::string& b) {
   std::vector<double> out;
   for (std::size_t k = 0; k < t.rows(); ++k) out.push_back(std::hypot(t[a][k], t[b][k]));
-  return out;
-}
-
-std::vector<double> energy_balance(const Table& t) {
-  std::vector<double> out;
-  const std::vector<double>& e = t["energy"];
-  const std::vector<double>& w = t["work"];
-  for (std::size_t k = 0; k < t.rows(); ++k) out.push_back(e[k] - e.front() - w[k]);
   return out;
 }
 
@@ -181,16 +190,20 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     specs.push_back(std::move(obs));
   }
 
-  const double energy_limit = check(run, "max_energy_balance") * run.summary.at("metrics").at("energy_scale").get<double>();
-  specs.push_back({"energy",
-                   "Energy balance of both plants",
-                   "E(t) - E(0) - W(t): zero for exact integration, W the work of the motor torques; dotted: the "
-                   "max_energy_balance check times the run's energy scale.",
-                   "E - E_0 - W [J]",
-                   false,
-                   {make_series("DAE", dae["t"], energy_balance(dae), 0, false, max_points),
-                    make_series("ODE", ode["t"], energy_balance(ode), 1, true, max_points)},
-                   {{"+limit", energy_limit}, {"-limit", -energy_limit}}});
+  {
+    for (const Table* plant : {&dae, &ode}) {
+      (void)(*plant)["energy"], (void)(*plant)["work"];  // missing ones refused by name
+    }
+    specs.push_back({"energy",
+                     "Energy balance of both plants, per output interval",
+                     "|dE - dW| of each output interval relative to E_ref + |E - E0| + |dE| + |dW| (the checked quantity; "
+                     "thinned rows show the largest interval since the row before); dotted: each plant's limit.",
+                     "relative residual",
+                     true,
+                     {make_envelope("DAE", dae["t"], dae[kEnergyIntervalColumn], 0, false, max_points),
+                      make_envelope("ODE", ode["t"], ode[kEnergyIntervalColumn], 1, true, max_points)},
+                     {{"DAE limit", check(run, "max_energy_balance_dae")}, {"ODE limit", check(run, "max_energy_balance_ode")}}});
+  }
   return specs;
 }
 

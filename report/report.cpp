@@ -85,8 +85,8 @@ std::string in_words(const std::string& check) {
       {"max_constraint_drift_position", "the DAE plant's position closure |phi| drifted to", " m"},
       {"max_constraint_drift_velocity", "the DAE plant's velocity closure |Phi_q dq'| drifted to", " m/s"},
       {"max_model_disagreement_q", "the joint angles of the two models differ by up to", " rad"},
-      {"energy_balance_residual_dae / energy_scale", "the DAE plant's energy balance E - E0 - W is off by", " of the energy scale"},
-      {"energy_balance_residual_ode / energy_scale", "the ODE plant's energy balance E - E0 - W is off by", " of the energy scale"},
+      {"energy_balance_dae", "the DAE plant's energy balance over one output interval is off by", " of the interval's scale"},
+      {"energy_balance_ode", "the ODE plant's energy balance over one output interval is off by", " of the interval's scale"},
       {"settle_within", "the requirement settle_within: the joints settled at", " s"},
       {"final_error", "the requirement final_error: the run ended off target by", " rad"},
       {"max_torque", "the requirement max_torque: the torque reached", " N m"},
@@ -274,7 +274,6 @@ class Page {
     constexpr double kDegToRad = std::numbers::pi / 180.0;
     const Vec2 target(sc_.at("target").at("q_deg").at(0).get<double>() * kDegToRad, sc_.at("target").at("q_deg").at(1).get<double>() * kDegToRad);
     const PlantFigures pd = plant_figures(run_.dae, dae_stats, target), po = plant_figures(run_.ode, ode_stats, target);
-    const double scale = m.at("energy_scale").get<double>();
     const std::string dash = "&#8212;";
     auto ran = [&](const PlantFigures& f, double v, const char* fmt = "%.3g") { return f.ran ? num(v, fmt) : dash; };
 
@@ -293,12 +292,14 @@ class Page {
                num(checks.at("max_model_disagreement").get<double>()), failed_class("max_model_disagreement_q"));
     shared_row("velocity disagreement max |dq'_DAE - dq'_ODE| [rad/s]", num(m.at("max_model_disagreement_dq").get<double>()), dash, "");
     shared_row("torque disagreement max |u_DAE - u_ODE| [N m]", num(m.at("max_torque_disagreement").get<double>()), dash, "");
-    o_ << "<tr><th>energy balance max |E - E0 - W| / energy scale</th><td class=\"num\">"
-       << num(m.at("energy_balance_residual_dae").get<double>() / scale) << "</td><td class=\"num\">"
-       << num(m.at("energy_balance_residual_ode").get<double>() / scale) << "</td><td class=\"num\">" << num(checks.at("max_energy_balance").get<double>())
-       << "</td><td class=\"" << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "\">"
-       << worst(failed_class("energy_balance_residual_dae"), failed_class("energy_balance_residual_ode")) << "</td></tr>\n";
-    row("energy scale [J]", num(scale), num(scale), dash, "");
+    const std::string energy_check = worst(failed_class("energy_balance_dae"), failed_class("energy_balance_ode"));
+    row("energy balance, worst output interval |dE - dW| / (E_ref + |E - E0| + |dE| + |dW|)",
+        num(m.at("energy_balance_dae").get<double>()), num(m.at("energy_balance_ode").get<double>()),
+        "DAE " + num(checks.at("max_energy_balance_dae").get<double>()) + ", ODE " + num(checks.at("max_energy_balance_ode").get<double>()),
+        energy_check);
+    row("energy residual over the whole run max |E - E0 - W| [J]", num(m.at("energy_balance_residual_dae").get<double>()),
+        num(m.at("energy_balance_residual_ode").get<double>()), dash, "");
+    row("energy reference E_ref [J]", num(m.at("energy_reference").get<double>()), num(m.at("energy_reference").get<double>()), dash, "");
     const std::string tol = num(checks.at("settle_tolerance").get<double>(), "%g");
     row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
     row("final error max_i |q_i - q_d,i| at the last row [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "validation/metrics.hpp"
 #include "validation/run_directory.hpp"
 
 
@@ -69,14 +70,19 @@ class CsvReader {
         }
         return -1L;
       };
-      for (const char* n : {"t", "q1", "q2", "q3", "q4", "dq1", "dq2", "u1", "u2"}) index_.push_back(at(n));
+      for (const char* n : {"t", "q1", "q2", "q3", "q4", "dq1", "dq2", "u1", "u2", "energy", "work"}) index_.push_back(at(n));
+      if (plan_.energy_reference > 0.0 && index_[9] >= 0 && index_[10] >= 0) {
+        t_.names.emplace_back(kEnergyIntervalColumn);
+        t_.columns.emplace_back();
+        interval_ = true;
+      }
       return;
     }
     if (text.empty()) return;
     const std::vector<std::string_view> cells = split(text);
-    if (cells.size() != t_.names.size()) {
+    if (cells.size() != values_.size()) {
       throw RunFilesError(what_ + ":" + std::to_string(number_) + ": " + std::to_string(cells.size()) + " cells, the header has " +
-                          std::to_string(t_.names.size()));
+                          std::to_string(values_.size()));
     }
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const char* end = cells[c].data() + cells[c].size();
@@ -118,9 +124,21 @@ class CsvReader {
     if (index_[1] >= 0 && index_[2] >= 0 && index_[3] >= 0 && index_[4] >= 0) {
       f.min_margin = std::min(f.min_margin, std::abs(std::sin(v(1) + v(3) - v(2) - v(4))));
     }
+    if (interval_) {
+      if (row_ == 0) {
+        e0_ = v(9);
+      } else {
+        bucket_ = std::max(bucket_, validation::energy_interval_residual(plan_.energy_reference, e0_, e_, w_, v(9), v(10)));
+      }
+      e_ = v(9), w_ = v(10);
+    }
   }
   void keep() {
     for (std::size_t c = 0; c < values_.size(); ++c) t_.columns[c].push_back(values_[c]);
+    if (interval_) {
+      t_.columns.back().push_back(bucket_);
+      bucket_ = 0.0;
+    }
   }
 
   std::string what_;
@@ -131,6 +149,9 @@ class CsvReader {
   long number_ = 0;
   std::size_t row_ = 0;
   bool last_kept_ = true;
+  // the energy-interval column: on, the first energy, the last row's energy and work, the envelope since the last kept row
+  bool interval_ = false;
+  double e0_ = 0.0, e_ = 0.0, w_ = 0.0, bucket_ = 0.0;
 };
 
 }  // namespace
@@ -173,6 +194,7 @@ RunFiles read_run(const std::filesystem::path& dir) {
     }
     plan.stride = static_cast<std::size_t>(std::max(1L, (rows + static_cast<long>(kReportRows) - 1) / static_cast<long>(kReportRows)));
     plan.dense_until = start_zoom(r.summary);
+    plan.energy_reference = r.summary.at("metrics").value("energy_reference", 0.0);
     const double dt = r.summary.at("scenario").at("simulation").value("output_dt", 0.0);
     if (plan.dense_until > 0.0 && dt > 0.0) {
       plan.dense_stride = static_cast<std::size_t>(std::max(1.0, std::ceil(plan.dense_until / dt / static_cast<double>(kReportRows))));

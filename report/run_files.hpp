@@ -50,7 +50,16 @@ struct RowPlan {
   std::size_t stride = 1;
   double dense_until = -1.0;
   std::size_t dense_stride = 1;
+  /// E_ref of the run [J] (summary metrics.energy_reference), or <= 0 for
+  /// none: with it, a file with energy and work columns gains the column
+  /// kEnergyIntervalColumn
+  double energy_reference = 0.0;
 };
+
+/// The derived column holding, at each kept row, the largest per-interval
+/// energy-balance residual (validation::energy_interval_residual) of the
+/// intervals since the kept row before: thinning keeps the check's envelope.
+inline constexpr const char* kEnergyIntervalColumn = "energy_interval";
 
 /// Parses CSV text with a header line of column names and numeric cells.
 /// `what` names the source in error messages ("DIR/dae.csv").

@@ -18,25 +18,41 @@ namespace fivebar::validation {
 /// |a| wrapped to [0, pi]: the distance of two angles on the circle [rad].
 inline double angle_gap(double a) { return std::abs(std::remainder(a, 2.0 * std::numbers::pi)); }
 
+/// E_ref, the robot's own energy scale [J]: the work to lift every link by
+/// its length against gravity plus the kinetic energy of every link, as a
+/// point mass at its far end, turning at 1 rad/s:
+/// sum_i m_i a_i (g0 + a_i / 2 * 1 s^-2). 4.14 J for Table I.
+inline double energy_reference(const model::Parameters& p) {
+  double e = 0.0;
+  for (const model::Link& l : p.links) e += l.mass * l.length * (p.gravity + 0.5 * l.length);
+  return e;
+}
+
+/// The energy balance over one output interval, from the rows before and
+/// after it: the residual dE - dW of the interval relative to its own scale
+/// E_ref + |E - E0| + |dE| + |dW|. A transient's large energy flow enlarges
+/// only its own intervals' scale, not the rest of the run's.
+inline double energy_interval_residual(double e_ref, double e0, double e_prev, double w_prev, double e, double w) {
+  const double de = e - e_prev, dw = w - w_prev;
+  return std::abs(de - dw) / (e_ref + std::abs(e - e0) + std::abs(de) + std::abs(dw));
+}
+
 /// Folds rows into Metrics. add_dae / add_ode take each plant's rows in
 /// order; add_pair the k-th rows of both at one output time; add_replay the
 /// k-th rows of the DAE and of the replay; finish completes the metrics
 /// that need the plants' runs (step peaks, the last row).
 class MetricsFold {
  public:
-  explicit MetricsFold(const Scenario& s) : s_(s) {
+  explicit MetricsFold(const Scenario& s) : s_(s), e_ref_(energy_reference(s.robot)) {
     if (s.controller.type == "output_feedback") {
       design_ = controller::design_gains(s.robot, s.controller.gains, {}, s.controller.velocity_bound);
     }
   }
 
   void add_dae(const Row& r) {
-    if (!dae_e0_) dae_e0_ = r.energy;
+    balance(r, &dae_energy_, &m_.energy_balance_dae, &m_.energy_balance_residual_dae);
     m_.max_constraint_drift_position = std::max(m_.max_constraint_drift_position, r.phi.norm());
     m_.max_constraint_drift_velocity = std::max(m_.max_constraint_drift_velocity, r.dphi.norm());
-    m_.energy_balance_residual_dae = std::max(m_.energy_balance_residual_dae, std::abs(r.energy - *dae_e0_ - r.work));
-    de_ = std::max(de_, std::abs(r.energy - *dae_e0_));
-    w_max_ = std::max(w_max_, std::abs(r.work));
     m_.peak_torque = std::max(m_.peak_torque, r.u.cwiseAbs().maxCoeff());
     m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
@@ -45,12 +61,9 @@ class MetricsFold {
   }
 
   void add_ode(const Row& r) {
-    if (!ode_e0_) ode_e0_ = r.energy;
+    balance(r, &ode_energy_, &m_.energy_balance_ode, &m_.energy_balance_residual_ode);
     ode_peak_torque_ = std::max(ode_peak_torque_, r.u.cwiseAbs().maxCoeff());
     ode_peak_velocity_ = std::max(ode_peak_velocity_, r.dq.head<2>().norm());
-    m_.energy_balance_residual_ode = std::max(m_.energy_balance_residual_ode, std::abs(r.energy - *ode_e0_ - r.work));
-    de_ = std::max(de_, std::abs(r.energy - *ode_e0_));
-    w_max_ = std::max(w_max_, std::abs(r.work));
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &ode_settled_);
   }
@@ -70,7 +83,7 @@ class MetricsFold {
   }
 
   Metrics finish(const PlantRun& dae, const PlantRun& ode, bool complete) {
-    m_.energy_scale = std::max({1.0, de_, w_max_});
+    m_.energy_reference = e_ref_;
     // the output rows can miss a transient shorter than output_dt; the steps do not
     m_.peak_velocity = std::max(m_.peak_velocity, dae.step_peaks.velocity);
     if (dae.row_count == 0) {
@@ -91,6 +104,19 @@ class MetricsFold {
   }
 
  private:
+  /// the first row's energy, and the last row's energy and work
+  struct EnergyTrace {
+    std::optional<double> e0;
+    double e = 0.0, w = 0.0;
+  };
+
+  void balance(const Row& r, EnergyTrace* tr, double* interval, double* whole) const {
+    if (tr->e0) *interval = std::max(*interval, energy_interval_residual(e_ref_, *tr->e0, tr->e, tr->w, r.energy, r.work));
+    else tr->e0 = r.energy;
+    *whole = std::max(*whole, std::abs(r.energy - *tr->e0 - r.work));
+    tr->e = r.energy, tr->w = r.work;
+  }
+
   void settle(const Row& r, std::optional<double>* since) const {
     if ((r.q.head<2>() - s_.target).cwiseAbs().maxCoeff() < s_.checks.settle_tolerance) {
       if (!*since) *since = r.t;
@@ -122,8 +148,10 @@ class MetricsFold {
   const Scenario& s_;
   Metrics m_;
   std::optional<controller::GainDesign> design_;
-  std::optional<double> dae_e0_, ode_e0_, dae_settled_, ode_settled_, v2_prev_;
-  double de_ = 0.0, w_max_ = 0.0, v2_floor_ = 0.0, v2_worst_ = 0.0, ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
+  double e_ref_;
+  EnergyTrace dae_energy_, ode_energy_;
+  std::optional<double> dae_settled_, ode_settled_, v2_prev_;
+  double v2_floor_ = 0.0, v2_worst_ = 0.0, ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
   bool v2_done_ = false;
 };
 

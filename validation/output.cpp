@@ -78,11 +78,25 @@ json scenario_echo(const Scenario& s) {
   if (q.min_singularity_margin) req["min_singularity_margin"] = *q.min_singularity_margin;
   if (q.assumption1 || q.v2_nonincreasing) req["premise"] = {{"assumption1", q.assumption1}, {"v2_nonincreasing", q.v2_nonincreasing}};
   j["requirements"] = req;
-  j["checks"] = {{"max_constraint_drift", s.checks.max_constraint_drift},
-                 {"max_velocity_drift", s.checks.max_velocity_drift},
-                 {"max_model_disagreement", s.checks.max_model_disagreement},
-                 {"max_energy_balance", s.checks.max_energy_balance},
-                 {"settle_tolerance", s.checks.settle_tolerance}};
+  // the limits in force, and which of them the scenario gave
+  const Limits l = limits_in_force(s);
+  const Checks& k = s.checks;
+  json given = json::array();
+  const std::pair<const char*, std::optional<double>> user[] = {{"max_constraint_drift", k.max_constraint_drift},
+                                                                {"max_velocity_drift", k.max_velocity_drift},
+                                                                {"max_model_disagreement", k.max_model_disagreement},
+                                                                {"max_energy_balance_dae", k.max_energy_balance_dae},
+                                                                {"max_energy_balance_ode", k.max_energy_balance_ode}};
+  for (const auto& [name, v] : user) {
+    if (v) given.push_back(name);
+  }
+  j["checks"] = {{"max_constraint_drift", l.max_constraint_drift},
+                 {"max_velocity_drift", l.max_velocity_drift},
+                 {"max_model_disagreement", l.max_model_disagreement},
+                 {"max_energy_balance_dae", l.max_energy_balance_dae},
+                 {"max_energy_balance_ode", l.max_energy_balance_ode},
+                 {"settle_tolerance", k.settle_tolerance},
+                 {"given", given}};
   return j;
 }
 
@@ -121,7 +135,9 @@ json make_summary(const Result& r) {
   mj["max_torque_disagreement"] = m.max_torque_disagreement;
   mj["energy_balance_residual_dae"] = m.energy_balance_residual_dae;
   mj["energy_balance_residual_ode"] = m.energy_balance_residual_ode;
-  mj["energy_scale"] = m.energy_scale;
+  mj["energy_balance_dae"] = m.energy_balance_dae;
+  mj["energy_balance_ode"] = m.energy_balance_ode;
+  mj["energy_reference"] = m.energy_reference;
   mj["settling_time_dae"] = optional_number(m.settling_time_dae);
   mj["settling_time_ode"] = optional_number(m.settling_time_ode);
   mj["peak_torque"] = m.peak_torque;

@@ -59,9 +59,14 @@ struct Metrics {
   double max_model_disagreement_q = 0.0;       ///< max |q'_DAE - q'_ODE| over q1..q4 [rad]
   double max_model_disagreement_dq = 0.0;      ///< max |dq'_DAE - dq'_ODE| [rad/s]
   double max_torque_disagreement = 0.0;        ///< max |u_DAE - u_ODE| [N m]
-  double energy_balance_residual_dae = 0.0;    ///< max |E - E0 - W| [J]
+  /// the checked energy balance: over each output interval k, the residual
+  /// |dE_k - dW_k| relative to E_ref + |E_k - E_0| + |dE_k| + |dW_k|, the
+  /// largest over the run (energy_interval_residual, docs/validation.md)
+  double energy_balance_dae = 0.0;
+  double energy_balance_ode = 0.0;
+  double energy_reference = 0.0;               ///< E_ref of the robot (energy_reference) [J]
+  double energy_balance_residual_dae = 0.0;    ///< max |E - E0 - W| over the run, a figure [J]
   double energy_balance_residual_ode = 0.0;
-  double energy_scale = 1.0;                   ///< max(1 J, max |E - E0|, max |W|) over both [J]
   std::optional<double> settling_time_dae;     ///< [s]; empty if it never settles
   std::optional<double> settling_time_ode;
   double peak_torque = 0.0;                    ///< max |u_i|, DAE, over the rows [N m]

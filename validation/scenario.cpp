@@ -333,21 +333,19 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
   }
 }
 
-void set_default_checks(Scenario* s) {
-  const double rtol = std::max(s->dae.rtol, s->ode.rtol);
-  s->checks.max_constraint_drift = 10.0 * s->dae.rtol;
-  s->checks.max_velocity_drift = 1e3 * s->dae.rtol;
-  s->checks.max_model_disagreement = 1e3 * rtol;
-  s->checks.max_energy_balance = 1e4 * rtol;
-  s->checks.settle_tolerance = 1e-3;
-}
-
 void read_checks(const Reader& r, const YAML::Node& n, Checks* c) {
-  r.require_map(n, "checks", {"max_constraint_drift", "max_velocity_drift", "max_model_disagreement", "max_energy_balance", "settle_tolerance"});
+  if (n["max_energy_balance"]) {
+    r.fail(n["max_energy_balance"], "checks.max_energy_balance",
+           "the energy balance is judged per plant now: give checks.max_energy_balance_dae and/or "
+           "checks.max_energy_balance_ode (docs/validation.md)");
+  }
+  r.require_map(n, "checks", {"max_constraint_drift", "max_velocity_drift", "max_model_disagreement", "max_energy_balance_dae",
+                              "max_energy_balance_ode", "settle_tolerance"});
   if (n["max_constraint_drift"]) c->max_constraint_drift = r.positive(n["max_constraint_drift"], "checks.max_constraint_drift");
   if (n["max_velocity_drift"]) c->max_velocity_drift = r.positive(n["max_velocity_drift"], "checks.max_velocity_drift");
   if (n["max_model_disagreement"]) c->max_model_disagreement = r.positive(n["max_model_disagreement"], "checks.max_model_disagreement");
-  if (n["max_energy_balance"]) c->max_energy_balance = r.positive(n["max_energy_balance"], "checks.max_energy_balance");
+  if (n["max_energy_balance_dae"]) c->max_energy_balance_dae = r.positive(n["max_energy_balance_dae"], "checks.max_energy_balance_dae");
+  if (n["max_energy_balance_ode"]) c->max_energy_balance_ode = r.positive(n["max_energy_balance_ode"], "checks.max_energy_balance_ode");
   if (n["settle_tolerance"]) c->settle_tolerance = r.positive(n["settle_tolerance"], "checks.settle_tolerance");
 }
 
@@ -429,7 +427,6 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
        << " (raise controller.period or lower simulation.t_end)";
     r.fail(root["controller"]["period"], "controller.period", os.str());
   }
-  set_default_checks(&s);
   if (root["checks"]) read_checks(r, root["checks"], &s.checks);
   if (root["requirements"]) {
     if (root["checks"] && root["checks"]["settle_tolerance"] && root["requirements"]["settle_tolerance"]) {
@@ -486,6 +483,23 @@ Scenario parse_scenario_file(const std::string& path) {
   }
 }
 
+Limits limits_in_force(const Scenario& s) {
+  // Each default is a multiple of the tolerance of the plant it judges,
+  // set about 30 times above the largest value a correct run of a shipped
+  // scenario reaches at rtol 1e-8 (docs/validation.md, "Default limits",
+  // measured with bench/threshold_margins.py).
+  const double dae_rtol = s.dae.rtol, ode_rtol = s.ode.rtol;
+  Limits l;
+  l.max_constraint_drift = s.checks.max_constraint_drift.value_or(10.0 * dae_rtol);
+  l.max_velocity_drift = s.checks.max_velocity_drift.value_or(200.0 * dae_rtol);
+  l.max_model_disagreement = s.checks.max_model_disagreement.value_or(1e3 * std::max(dae_rtol, ode_rtol));
+  // IDA's BDF with its WRMS error test over all components leaves ~100
+  // times the energy error of the one-step ODE methods at the same rtol
+  l.max_energy_balance_dae = s.checks.max_energy_balance_dae.value_or(1e4 * dae_rtol);
+  l.max_energy_balance_ode = s.checks.max_energy_balance_ode.value_or(1e2 * ode_rtol);
+  return l;
+}
+
 Scenario builtin_paper_fig3() {
   Scenario s;
   s.name = "paper-fig3";
@@ -494,7 +508,6 @@ Scenario builtin_paper_fig3() {
   s.target = Vec2(150.0, 160.0) * kDegToRad;
   s.controller.type = "output_feedback";
   s.controller.gains.L = 800.0;
-  set_default_checks(&s);
   // the paper's claim, as scenarios/paper-fig3.yaml states it
   s.requirements.settle_within = 1.0;
   s.requirements.final_error = 1e-3;

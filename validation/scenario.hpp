@@ -70,18 +70,32 @@ struct ControllerSpec {
   unsigned seed = 1;
 };
 
-/// Thresholds of the verdict (docs/scenarios.md for the defaults).
+/// Thresholds of the simulation verdict as the scenario gives them: an
+/// empty one takes its default from the solver options in force when the
+/// run starts (limits_in_force; the derivation is in docs/validation.md).
 struct Checks {
-  /// max |phi| of the DAE run [m]; default 10 x dae rtol
-  double max_constraint_drift = 0.0;
-  /// max |Phi_q dq'| of the DAE run [m/s]; default 1000 x dae rtol
-  double max_velocity_drift = 0.0;
-  /// max |q'_DAE - q'_ODE| [rad]; default 1000 x the larger rtol
-  double max_model_disagreement = 0.0;
-  /// max |E - E0 - W| relative to max(1 J, max |E - E0|, max |W|); default 1e4 x rtol
-  double max_energy_balance = 0.0;
+  /// max |phi| of the DAE run [m]
+  std::optional<double> max_constraint_drift;
+  /// max |Phi_q dq'| of the DAE run [m/s]
+  std::optional<double> max_velocity_drift;
+  /// max |q'_DAE - q'_ODE| [rad]
+  std::optional<double> max_model_disagreement;
+  /// the largest energy-balance residual of one output interval, relative
+  /// to the interval's scale (Metrics::energy_balance_dae), per plant
+  std::optional<double> max_energy_balance_dae;
+  std::optional<double> max_energy_balance_ode;
   /// |q - qd| below which a joint counts as settled [rad]; default 1e-3
   double settle_tolerance = 1e-3;
+};
+
+/// The thresholds a run is judged against: the scenario's, or the defaults
+/// derived from its solver options.
+struct Limits {
+  double max_constraint_drift = 0.0;
+  double max_velocity_drift = 0.0;
+  double max_model_disagreement = 0.0;
+  double max_energy_balance_dae = 0.0;
+  double max_energy_balance_ode = 0.0;
 };
 
 /// What the controller must achieve (the `requirements:` block, all
@@ -140,6 +154,11 @@ struct Scenario {
 Scenario parse_scenario_file(const std::string& path);
 /// The same from text; `source` names it in messages.
 Scenario parse_scenario_text(const std::string& text, const std::string& source);
+
+/// The limits of s's checks: each given one, else its default for the DAE
+/// formulation, the ODE stepper and the tolerances in s (so a tolerance
+/// changed after parsing moves the defaults with it).
+Limits limits_in_force(const Scenario& s);
 
 /// The paper's Fig. 3 run (q^i -> q^f, L = 800), the default of `fivebar validate`.
 Scenario builtin_paper_fig3();

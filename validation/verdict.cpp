@@ -56,6 +56,7 @@ std::optional<StopInfo> stop_of(const Result& r) {
 void judge(Result* r, Plants plants) {
   const Scenario& s = r->scenario;
   const Checks& c = s.checks;
+  const Limits l = limits_in_force(s);
   const Metrics& m = r->metrics;
   r->checks.clear();
   r->failed_checks.clear();
@@ -63,19 +64,19 @@ void judge(Result* r, Plants plants) {
   const std::string sim = "simulation", ctl = "controller";
   if (plants != Plants::ode_only) {
     out.push_back(make("max_constraint_drift_position", sim, "DAE position closure |phi|", m.max_constraint_drift_position,
-                       c.max_constraint_drift, "m"));
+                       l.max_constraint_drift, "m"));
     out.push_back(make("max_constraint_drift_velocity", sim, "DAE velocity closure |Phi_q dq'|", m.max_constraint_drift_velocity,
-                       c.max_velocity_drift, "m/s"));
-    out.push_back(make("energy_balance_residual_dae / energy_scale", sim, "DAE energy balance |E - E0 - W| / scale",
-                       m.energy_balance_residual_dae / m.energy_scale, c.max_energy_balance, ""));
+                       l.max_velocity_drift, "m/s"));
+    out.push_back(make("energy_balance_dae", sim, "DAE energy balance per output interval", m.energy_balance_dae,
+                       l.max_energy_balance_dae, ""));
   }
   if (plants == Plants::both) {
     out.push_back(make("max_model_disagreement_q", sim, "DAE vs ODE joint angles", m.max_model_disagreement_q,
-                       c.max_model_disagreement, "rad"));
+                       l.max_model_disagreement, "rad"));
   }
   if (plants != Plants::dae_only) {
-    out.push_back(make("energy_balance_residual_ode / energy_scale", sim, "ODE energy balance |E - E0 - W| / scale",
-                       m.energy_balance_residual_ode / m.energy_scale, c.max_energy_balance, ""));
+    out.push_back(make("energy_balance_ode", sim, "ODE energy balance per output interval", m.energy_balance_ode,
+                       l.max_energy_balance_ode, ""));
   }
 
   const Requirements& q = s.requirements;

@@ -216,12 +216,12 @@ RunFiles synthetic_run(std::size_t rows) {
   RunFiles r;
   r.summary = {{"scenario",
                 {{"checks", {{"max_model_disagreement", 1e-5}, {"max_constraint_drift", 1e-7}, {"max_velocity_drift", 1e-5},
-                             {"max_energy_balance", 1e-4}}},
+                             {"max_energy_balance_dae", 1e-4}, {"max_energy_balance_ode", 1e-6}}},
                  {"simulation", {{"t_end", 1.0}, {"output_dt", 1e-3}}},
                  {"controller", {{"type", "pd_gravity"}, {"torque_limit", {3.0, 4.0}}}}}},
-               {"metrics", {{"energy_scale", 10.0}, {"settling_time_dae", nullptr}}}};
+               {"metrics", {{"energy_reference", 4.0}, {"settling_time_dae", nullptr}}}};
   for (Table* t : {&r.dae, &r.ode}) {
-    t->names = {"t", "q1", "q2", "q3", "q4", "u1", "u2", "energy", "work"};
+    t->names = {"t", "q1", "q2", "q3", "q4", "u1", "u2", "energy", "work", kEnergyIntervalColumn};
     if (t == &r.dae) t->names.insert(t->names.end(), {"phi1", "phi2", "dphi1", "dphi2"});
     t->columns.assign(t->names.size(), std::vector<double>(rows, 0.0));
     for (std::size_t k = 0; k < rows; ++k) t->columns[0][k] = static_cast<double>(k) / static_cast<double>(rows - 1);
@@ -247,15 +247,31 @@ TEST(FigureSpecs, DifferenceWrapsAnglesAcrossPi) {
   EXPECT_NEAR(d.series[0].y[2], 0.0, 1e-12);
 }
 
-TEST(FigureSpecs, EnergyBalanceIsEnergyChangeMinusWork) {
-  RunFiles r = synthetic_run(3);
-  r.dae.columns[7] = {5.0, 6.0, 8.0};  // energy
-  r.dae.columns[8] = {0.0, 1.0, 2.0};  // work
-  const std::vector<FigureSpec> specs = figure_specs(r);
+TEST(RunFiles, TheEnergyIntervalColumnKeepsTheLargestIntervalSinceTheKeptRowBefore) {
+  // E = 5, 6, 8, 8, 8 J and W = 0, 1, 2, 2, 2 J: only interval 2 is off
+  // balance (dE = 2 J, dW = 1 J), by 1 J against E_ref + |E - E0| + |dE| + |dW|
+  // = 4 + 3 + 2 + 1 J. Every second row kept: rows 0, 2, 4.
+  const std::string csv = "t,energy,work\n0,5,0\n1,6,1\n2,8,2\n3,8,2\n4,8,2\n";
+  RowPlan plan;
+  plan.stride = 2;
+  plan.energy_reference = 4.0;
+  const Table t = parse_csv(csv, "e.csv", plan);
+  EXPECT_THAT(t["t"], ::testing::ElementsAre(0.0, 2.0, 4.0));
+  EXPECT_THAT(t[kEnergyIntervalColumn], ::testing::ElementsAre(0.0, 1.0 / 10.0, 0.0));
+  // without E_ref (no plan for it), no column
+  EXPECT_FALSE(parse_csv(csv, "e.csv").has(kEnergyIntervalColumn));
+}
+
+TEST(FigureSpecs, EnergyFigureDrawsTheCheckedQuantityWithEachPlantsLimit) {
+  RunFiles r = synthetic_run(5);
+  r.dae.columns[9] = {0.0, 0.0, 3e-5, 0.0, 1e-6};
+  const std::vector<FigureSpec> specs = figure_specs(r, 2);  // 2 points a series: the envelope keeps the peak
   const FigureSpec& e = spec(specs, "energy");
-  EXPECT_THAT(e.series[0].y, ::testing::ElementsAre(0.0, 0.0, 1.0));
-  // the level is the relative check times the energy scale
-  EXPECT_DOUBLE_EQ(e.levels[0].y, 1e-4 * 10.0);
+  EXPECT_TRUE(e.log_y);
+  EXPECT_THAT(e.series[0].y, ::testing::ElementsAre(0.0, 3e-5, 1e-6));
+  ASSERT_EQ(e.levels.size(), 2U);
+  EXPECT_DOUBLE_EQ(e.levels[0].y, 1e-4);
+  EXPECT_DOUBLE_EQ(e.levels[1].y, 1e-6);
 }
 
 TEST(FigureSpecs, ThinsLongSeriesButKeepsTheLastRow) {

@@ -58,7 +58,8 @@ TEST(Metrics, ConsistentRowsAtRestGiveZeros) {
   EXPECT_EQ(m.max_model_disagreement_q, 0.0);
   EXPECT_EQ(m.energy_balance_residual_dae, 0.0);
   EXPECT_EQ(m.energy_balance_residual_ode, 0.0);
-  EXPECT_EQ(m.energy_scale, 1.0);  // the 1 J floor
+  EXPECT_EQ(m.energy_balance_dae, 0.0);
+  EXPECT_EQ(m.energy_balance_ode, 0.0);
   ASSERT_TRUE(m.settling_time_dae.has_value());
   EXPECT_EQ(*m.settling_time_dae, 0.0);
   EXPECT_EQ(*m.final_error, 0.0);
@@ -121,26 +122,58 @@ TEST(Metrics, EachMetricReadsEveryComponent) {
   }
 }
 
+TEST(Metrics, TheEnergyReferenceIsTheRobotsOwnScale) {
+  // Table I by hand: links 1, 2 with m = 0.195 kg, links 3, 4 with
+  // m = 0.2538 kg, all a = 0.46 m; sum m a (g0 + a / 2) with g0 = 9.81
+  const double ma = 2.0 * 0.195 * 0.46 + 2.0 * 0.2538 * 0.46;
+  EXPECT_NEAR(energy_reference(model::Parameters{}), ma * (9.81 + 0.5 * 0.46), 1e-14);
+  // without gravity the kinetic part is left, not zero
+  model::Parameters zero_g;
+  zero_g.gravity = 0.0;
+  EXPECT_NEAR(energy_reference(zero_g), ma * 0.23, 1e-14);
+}
+
 TEST(Metrics, AnEnergyLeakIsSeenPerPlantAndTheWorkBalancesIt) {
   const Scenario s = at_rest();
+  const double e_ref = energy_reference(s.robot);
   const std::vector<Row> base = rows_at_rest(s, 20);
-  // the DAE loses 1e-3 J over the run with no work done: a leak
+  // the DAE loses d = 1e-3 / 19 J in every interval with no work done: a leak
+  const double d = 1e-3 / 19.0;
   std::vector<Row> leak = base;
-  for (std::size_t k = 0; k < leak.size(); ++k) leak[k].energy -= 1e-3 * static_cast<double>(k) / 19.0;
+  for (std::size_t k = 0; k < leak.size(); ++k) leak[k].energy -= d * static_cast<double>(k);
   Metrics m = fold(s, leak, base);
   EXPECT_NEAR(m.energy_balance_residual_dae, 1e-3, 1e-15);
   EXPECT_EQ(m.energy_balance_residual_ode, 0.0);
+  // per interval: d / (E_ref + |E_k - E_0| + |dE| + |dW|), largest in the first (|E_1 - E_0| = d)
+  EXPECT_NEAR(m.energy_balance_dae, d / (e_ref + d + d), 1e-16);
+  EXPECT_EQ(m.energy_balance_ode, 0.0);
   // the same energy change with the motors' work equal to it balances
   std::vector<Row> worked = leak;
   for (std::size_t k = 0; k < worked.size(); ++k) worked[k].work = worked[k].energy - worked[0].energy;
   m = fold(s, worked, leak);
-  EXPECT_NEAR(m.energy_balance_residual_dae, 0.0, 1e-15);
-  EXPECT_NEAR(m.energy_balance_residual_ode, 1e-3, 1e-15);
-  // the scale: max(1 J, |E - E0|, |W|) over both plants
-  std::vector<Row> big = base;
-  big[10].work = 40.0;
-  big[10].energy += 40.0;
-  EXPECT_DOUBLE_EQ(fold(s, big, base).energy_scale, 40.0);
+  EXPECT_NEAR(m.energy_balance_dae, 0.0, 1e-16);
+  EXPECT_NEAR(m.energy_balance_ode, d / (e_ref + 2.0 * d), 1e-16);
+}
+
+TEST(Metrics, AnEnergyTransientDoesNotHideALeakElsewhere) {
+  // Row 2 takes in 3000 J of motor work and row 3 gives it back (the
+  // L = 800 start in miniature), exactly balanced; the ODE also leaks
+  // 1e-6 J in interval 15 alone. The transient's intervals carry their own
+  // scale; the leak is judged against E_ref + |E - E0| + 1e-6 J only.
+  const Scenario s = at_rest();
+  const double e_ref = energy_reference(s.robot);
+  std::vector<Row> rows = rows_at_rest(s, 20);
+  rows[2].energy += 3000.0, rows[2].work = 3000.0;
+  for (std::size_t k = 3; k < rows.size(); ++k) rows[k].work = 0.0;
+  std::vector<Row> ode = rows;
+  for (std::size_t k = 15; k < ode.size(); ++k) ode[k].energy -= 1e-6;
+  const Metrics m = fold(s, rows, ode);
+  EXPECT_NEAR(m.energy_balance_dae, 0.0, 1e-16);
+  // 1e-16: dE of energies near 2.5 J carries ~2.5 x 2.2e-16 J of round-off, over a ~4 J scale
+  EXPECT_NEAR(m.energy_balance_ode, 1e-6 / (e_ref + 1e-6 + 1e-6), 1e-16);
+  // 2.4e-7, above the ODE's default limit at rtol 1e-9 (1e-7); against the
+  // whole run's max |W| = 3000 J it would have read 3e-10
+  EXPECT_GT(m.energy_balance_ode, 1e-7);
 }
 
 TEST(Metrics, SettlingIsTheStartOfTheLastStayWithinTheTolerance) {

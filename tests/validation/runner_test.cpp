@@ -83,12 +83,12 @@ TEST(Runner, AWrongInertiaInTheOdeModelFailsTheDisagreementCheck) {
   const Result good = run_scenario(s);
   const Result bad = run_scenario(s, o);
   std::printf("max_model_disagreement_q: right model %.2e rad, wrong inertia %.2e rad (threshold %.1e)\n",
-              good.metrics.max_model_disagreement_q, bad.metrics.max_model_disagreement_q, s.checks.max_model_disagreement);
+              good.metrics.max_model_disagreement_q, bad.metrics.max_model_disagreement_q, limits_in_force(s).max_model_disagreement);
   // the simulation verdict: this 1 s cut of the move ends before the PD
   // requirements can hold, which is the controller verdict's business
   EXPECT_EQ(good.simulation_verdict, "pass");
   EXPECT_EQ(bad.simulation_verdict, "fail");
-  EXPECT_GT(bad.metrics.max_model_disagreement_q, s.checks.max_model_disagreement);
+  EXPECT_GT(bad.metrics.max_model_disagreement_q, limits_in_force(s).max_model_disagreement);
   EXPECT_THAT(bad.failed_checks, ::testing::Contains(::testing::HasSubstr("max_model_disagreement_q")));
 }
 
@@ -97,7 +97,7 @@ TEST(Runner, PlainIndex1OverALongRunFailsTheDriftCheck) {
   s.dae.formulation = dae::Formulation::index1;  // no Baumgarte terms
   const Result r = run_scenario(s);
   std::printf("index1, 3 s PD move: max |phi| %.2e m (threshold %.1e)\n", r.metrics.max_constraint_drift_position,
-              s.checks.max_constraint_drift);
+              limits_in_force(s).max_constraint_drift);
   EXPECT_EQ(r.verdict, "fail");
   EXPECT_THAT(r.failed_checks, ::testing::Contains(::testing::HasSubstr("max_constraint_drift")));
 }
@@ -326,7 +326,7 @@ Result judged(const Metrics& m, bool complete = true, const std::string& dae_sta
 Metrics good_metrics() {
   Metrics m;
   m.max_constraint_drift_position = 1e-9, m.max_constraint_drift_velocity = 1e-8, m.max_model_disagreement_q = 1e-8;
-  m.energy_balance_residual_dae = m.energy_balance_residual_ode = 1e-8, m.energy_scale = 1.0;
+  m.energy_balance_dae = m.energy_balance_ode = 1e-9;
   m.settling_time_dae = 0.8, m.final_error = 1e-9, m.peak_torque = 20, m.peak_velocity = 10, m.min_singularity_margin = 0.6;
   return m;
 }
@@ -354,8 +354,8 @@ TEST(Verdict, EachCheckReadsItsOwnMetricAndBothVerdictsFollow) {
       {"max_constraint_drift_position", [](Metrics* m) { m->max_constraint_drift_position = 1e-6; }, "simulation"},
       {"max_constraint_drift_velocity", [](Metrics* m) { m->max_constraint_drift_velocity = 1e-4; }, "simulation"},
       {"max_model_disagreement_q", [](Metrics* m) { m->max_model_disagreement_q = 1e-4; }, "simulation"},
-      {"energy_balance_residual_dae / energy_scale", [](Metrics* m) { m->energy_balance_residual_dae = 1e-3; }, "simulation"},
-      {"energy_balance_residual_ode / energy_scale", [](Metrics* m) { m->energy_balance_residual_ode = 1e-3; }, "simulation"},
+      {"energy_balance_dae", [](Metrics* m) { m->energy_balance_dae = 1e-3; }, "simulation"},
+      {"energy_balance_ode", [](Metrics* m) { m->energy_balance_ode = 1e-5; }, "simulation"},
       {"settle_within", [](Metrics* m) { m->settling_time_dae.reset(); }, "controller"},
       {"final_error", [](Metrics* m) { m->final_error = 6e-3; }, "controller"},
   };

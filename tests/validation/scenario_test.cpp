@@ -32,8 +32,25 @@ TEST(Scenario, ReadsAMinimalFileWithDefaults) {
   EXPECT_DOUBLE_EQ(s.controller.gains.L, 20.0);
   EXPECT_DOUBLE_EQ(s.controller.gains.a, 2.0);
   EXPECT_DOUBLE_EQ(s.t_end, 1.0);
-  EXPECT_DOUBLE_EQ(s.checks.max_constraint_drift, 10.0 * s.dae.rtol);  // defaults follow the tolerances
-  EXPECT_DOUBLE_EQ(s.checks.max_model_disagreement, 1e3 * s.dae.rtol);
+  EXPECT_FALSE(s.checks.max_constraint_drift);  // no limit given: the defaults follow the tolerances
+  const Limits l = limits_in_force(s);
+  EXPECT_DOUBLE_EQ(l.max_constraint_drift, 10.0 * s.dae.rtol);
+  EXPECT_DOUBLE_EQ(l.max_velocity_drift, 200.0 * s.dae.rtol);
+  EXPECT_DOUBLE_EQ(l.max_model_disagreement, 1e3 * s.dae.rtol);
+  EXPECT_DOUBLE_EQ(l.max_energy_balance_dae, 1e4 * s.dae.rtol);
+  EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 1e2 * s.ode.rtol);
+}
+
+TEST(Scenario, DefaultLimitsFollowToleranceChangedAfterParsing) {
+  // `--rtol` sets the tolerances after the file is read: the defaults move, given limits stay
+  Scenario s = parse_scenario_text(std::string(kValid) + "checks: {max_energy_balance_ode: 3e-5}\n", "t.yaml");
+  s.dae.rtol = 1e-3;
+  s.ode.rtol = 1e-4;
+  const Limits l = limits_in_force(s);
+  EXPECT_DOUBLE_EQ(l.max_constraint_drift, 10.0 * 1e-3);
+  EXPECT_DOUBLE_EQ(l.max_model_disagreement, 1e3 * 1e-3);  // the larger rtol
+  EXPECT_DOUBLE_EQ(l.max_energy_balance_dae, 1e4 * 1e-3);
+  EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 3e-5);
 }
 
 TEST(Scenario, ReadsEverySection) {
@@ -64,8 +81,8 @@ checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
   EXPECT_EQ(s.controller.seed, 9u);
   EXPECT_EQ(s.dae.formulation, dae::Formulation::index1);
   EXPECT_EQ(s.ode.stepper, ode::Stepper::dopri5);
-  EXPECT_DOUBLE_EQ(s.checks.max_constraint_drift, 1e-5);
-  EXPECT_DOUBLE_EQ(s.checks.max_model_disagreement, 1e3 * 1e-6);  // default from the larger rtol
+  EXPECT_DOUBLE_EQ(limits_in_force(s).max_constraint_drift, 1e-5);
+  EXPECT_DOUBLE_EQ(limits_in_force(s).max_model_disagreement, 1e3 * 1e-6);  // default from the larger rtol
 }
 
 struct Rejection {
@@ -133,6 +150,8 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 0.46, com: 0.9, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}]}"),
                   "links[0].com = 0.9: must be within [0, length]"},
         Rejection{with("controller: {type: none}", "checks: {max_model_disagreement: 0}"), "checks.max_model_disagreement: must be > 0"},
+        Rejection{with("controller: {type: none}", "checks: {max_energy_balance: 1e-4}"),
+                  "checks.max_energy_balance: the energy balance is judged per plant now"},
         // found by the fuzz target: a flow mapping whose key is a sequence
         Rejection{"name: t\ninitial: {q_deg, [90, 100]}\ntarget: {q_deg: [1, 2]}\ncontroller: {type: none}\n",
                   "keys must be plain names"},
