@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 
 #include "controller/saturation.hpp"
+#include "model/fault_injection.hpp"
 #include "model/errors.hpp"
 #include "model/reduced_dynamics.hpp"
 
@@ -53,7 +54,7 @@ Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
   const double l = gains_.L;
   const double d1 = gains_.d1();
   const double k2 = l * l + l * gains_.d2() + gains_.c1;
-  if (options_.law == ControlLaw::printed_second_line) return l * d1 * (l * d1 - 1.0) * z1hat - k2 * z2hat;
+  if (options_.law == ControlLaw::printed_second_line || fault::on(fault::Fault::observer_printed_line)) return l * d1 * (l * d1 - 1.0) * z1hat - k2 * z2hat;
   const Vec2 xi2 = z2hat + l * d1 * z1hat;
   return l * l * d1 * d1 * z1hat - k2 * xi2;
 }
@@ -68,7 +69,7 @@ void OutputFeedback::derivative(double /*t*/, std::span<const double> xi, const 
                                 std::span<double> dxi) const {
   const Vec2 z1hat = head(xi);
   const Vec2 z2hat = tail(xi);
-  const Vec2 innovation = (y.q - qd_) - z1hat;
+  const Vec2 innovation = fault::on(fault::Fault::observer_innovation_sign) ? Vec2(z1hat - (y.q - qd_)) : Vec2((y.q - qd_) - z1hat);
   Vec2 v = calc_v(z1hat, z2hat);
   if (options_.observer_input == ObserverInput::applied) {
     model::ReducedTerms terms;

@@ -5,6 +5,7 @@
 
 #include <Eigen/LU>
 
+#include "model/fault_injection.hpp"
 #include "model/constraint.hpp"
 #include "model/kinematics.hpp"
 #include "model/serial_dynamics.hpp"
@@ -83,6 +84,7 @@ void DaeSystem::residual(double t, const double* y, const double* yp, double* r)
   r_v += model::calc_serial_coriolis_torque(params_, tr, v) + model::calc_serial_gravity(params_, tr) -
          actuated(u);
   r_v.noalias() -= phi_q.transpose() * lambda;
+  if (fault::on(fault::Fault::dae_multiplier_rows)) r_v.tail<2>() += (phi_q.transpose() * lambda).tail<2>();
 
   switch (l.formulation) {
     case Formulation::ggl:
@@ -106,6 +108,7 @@ void DaeSystem::residual(double t, const double* y, const double* yp, double* r)
     for (std::size_t i = 0; i < n; ++i) r_xi[i] = yp[static_cast<std::size_t>(l.xi) + i] - r_xi[i];
   }
   r[l.work] = yp[l.work] - u.dot(v.head<2>());
+  if (fault::on(fault::Fault::dae_work_integrand)) r[l.work] = yp[l.work] - u(0) * v(0) - u(1) * v(0);
 }
 
 Vec2 DaeSystem::controller_sensitivities(double t, const double* y) const {
@@ -158,6 +161,7 @@ void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp,
                               model::calc_constraint_hessian(params_, tr, CMap2(y + l.lambda));
   jac.block<4, 4>(l.v, l.v) = model::calc_serial_coriolis_jacobian_v(params_, tr, v) +
                               cj * model::calc_serial_mass_matrix(params_, tr);
+  if (fault::on(fault::Fault::dae_jacobian_mass)) jac.block<4, 4>(l.v, l.v) += 0.2 * cj * model::calc_serial_mass_matrix(params_, tr);
   jac.block<4, 2>(l.v, l.lambda) = -phi_q.transpose();
   // constraint rows
   switch (l.formulation) {

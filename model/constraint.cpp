@@ -1,5 +1,7 @@
 #include "model/constraint.hpp"
 
+#include "model/fault_injection.hpp"
+
 namespace fivebar::model {
 namespace {
 
@@ -31,8 +33,9 @@ Centripetal centripetal(const Parameters& p, const Vec4& dq) {
 
 Vec2 calc_constraint(const Parameters& p, const JointTrig& t) {
   const Lengths a = lengths(p);
+  const double s13 = fault::on(fault::Fault::constraint_relative_angle) ? t.s3 : t.s13;
   return {a.a1 * t.c1 + a.a3 * t.c13 - p.base_distance - a.a2 * t.c2 - a.a4 * t.c24,
-          a.a1 * t.s1 + a.a3 * t.s13 - a.a2 * t.s2 - a.a4 * t.s24};
+          a.a1 * t.s1 + a.a3 * s13 - a.a2 * t.s2 - a.a4 * t.s24};
 }
 
 Vec2 calc_constraint(const Parameters& p, const Vec4& q_full) {
@@ -44,6 +47,7 @@ Mat24 calc_constraint_jacobian(const Parameters& p, const JointTrig& t) {
   Mat24 j;
   j << -a.a1 * t.s1 - a.a3 * t.s13, a.a2 * t.s2 + a.a4 * t.s24, -a.a3 * t.s13, a.a4 * t.s24,
       a.a1 * t.c1 + a.a3 * t.c13, -a.a2 * t.c2 - a.a4 * t.c24, a.a3 * t.c13, -a.a4 * t.c24;
+  if (fault::on(fault::Fault::jacobian_absolute_angle)) j(1, 2) = a.a3 * t.c1;
   return j;
 }
 
@@ -93,7 +97,8 @@ Mat24 calc_constraint_bias_jacobian_q(const Parameters& p, const JointTrig& t, c
 
 Vec2 calc_constraint_bias(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
   const auto [k1, k2, k3, k4] = centripetal(p, dq_full);
-  return {-k1 * t.c1 - k3 * t.c13 + k2 * t.c2 + k4 * t.c24,
+  const double k3x = fault::on(fault::Fault::bias_term_dropped) ? 0.0 : k3;
+  return {-k1 * t.c1 - k3x * t.c13 + k2 * t.c2 + k4 * t.c24,
           -k1 * t.s1 - k3 * t.s13 + k2 * t.s2 + k4 * t.s24};
 }
 

@@ -9,6 +9,7 @@
 
 #include "model/constraint.hpp"
 #include "model/errors.hpp"
+#include "model/fault_injection.hpp"
 
 namespace fivebar::model {
 namespace {
@@ -24,6 +25,7 @@ Mat42 rho_from_jacobian(const Mat24& jacobian, Mat2* phi_d_inv) {
   Mat42 rho;
   rho.topRows<2>().setIdentity();
   rho.bottomRows<2>() = -(*phi_d_inv) * jacobian.leftCols<2>();
+  if (fault::on(fault::Fault::rho_sign)) rho(3, 0) = -rho(3, 0);
   return rho;
 }
 
@@ -159,6 +161,7 @@ void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainS
   // Phi_q_dot dq', so no 2x4 matrix product is needed here.
   state->rho_dot_dq.topRows<2>().setZero();
   state->rho_dot_dq.bottomRows<2>() = -phi_d_inv * calc_constraint_bias(p, state->trig, state->dq_full);
+  if (fault::on(fault::Fault::rho_dot_sign)) state->rho_dot_dq = -state->rho_dot_dq;
 }
 
 }  // namespace fivebar::model

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 
 #include "model/errors.hpp"
+#include "model/fault_injection.hpp"
 #include "model/serial_dynamics.hpp"
 
 namespace fivebar::model {
@@ -19,6 +20,7 @@ void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, Redu
       calc_serial_coriolis_torque(p, chain.trig, chain.dq_full) + d_serial * chain.rho_dot_dq;
   terms->coriolis_torque.noalias() = chain.rho.transpose() * serial_torque;
   terms->gravity.noalias() = chain.rho.transpose() * calc_serial_gravity(p, chain.trig);
+  if (fault::on(fault::Fault::reduced_gravity_top_rows)) terms->gravity = calc_serial_gravity(p, chain.trig).head<2>();
 }
 
 Mat2 calc_reduced_mass_matrix(const Parameters& p, const Vec2& q) {

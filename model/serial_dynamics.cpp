@@ -1,5 +1,7 @@
 #include "model/serial_dynamics.hpp"
 
+#include "model/fault_injection.hpp"
+
 #include <cmath>
 
 namespace fivebar::model {
@@ -36,6 +38,8 @@ void add_arm_mass(const ArmView& arm, Mat4* d) {
   const double m22 = arm.ld.mass * arm.ld.com * arm.ld.com + arm.ld.inertia;
   (*d)(arm.proximal, arm.proximal) = arm.lp.mass * arm.lp.com * arm.lp.com + arm.lp.inertia +
                                      arm.ld.mass * arm.lp.length * arm.lp.length + m22 + 2.0 * k;
+  if (fault::on(fault::Fault::mass_coupling_factor) && arm.proximal == 1) (*d)(1, 1) -= k;
+  if (fault::on(fault::Fault::inertia_about_joint) && arm.proximal == 0) (*d)(0, 0) += arm.lp.mass * arm.lp.com * arm.lp.com;
   (*d)(arm.proximal, arm.distal) = m22 + k;
   (*d)(arm.distal, arm.proximal) = m22 + k;
   (*d)(arm.distal, arm.distal) = m22;
@@ -47,11 +51,14 @@ void add_arm_coriolis_torque(const ArmView& arm, const Vec4& dq, Vec4* tau) {
   const double dalpha = dq(arm.distal);
   (*tau)(arm.proximal) = h * dalpha * (2.0 * dtheta + dalpha);
   (*tau)(arm.distal) = -h * dtheta * dtheta;
+  if (fault::on(fault::Fault::coriolis_sign) && arm.distal == 2) (*tau)(2) = -(*tau)(2);
 }
 
 void add_arm_gravity(const ArmView& arm, double g0, Vec4* g) {
-  const double distal = g0 * arm.ld.mass * arm.ld.com * arm.c_sum;
-  (*g)(arm.proximal) = g0 * (arm.lp.mass * arm.lp.com + arm.ld.mass * arm.lp.length) * arm.c_theta + distal;
+  double distal = g0 * arm.ld.mass * arm.ld.com * arm.c_sum;
+  if (fault::on(fault::Fault::gravity_distal_angle) && arm.distal == 3) distal = g0 * arm.ld.mass * arm.ld.com * arm.c_alpha;
+  const double lever = fault::on(fault::Fault::gravity_lever_arm) && arm.proximal == 0 ? arm.lp.length : arm.lp.com;
+  (*g)(arm.proximal) = g0 * (arm.lp.mass * lever + arm.ld.mass * arm.lp.length) * arm.c_theta + distal;
   (*g)(arm.distal) = distal;
 }
 
@@ -141,7 +148,9 @@ Mat4 calc_serial_coriolis_jacobian_v(const Parameters& p, const JointTrig& t, co
 }
 
 double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
-  return 0.5 * dq_full.dot(calc_serial_mass_matrix(p, q_full) * dq_full);
+  double t = 0.5 * dq_full.dot(calc_serial_mass_matrix(p, q_full) * dq_full);
+  if (fault::on(fault::Fault::kinetic_inertia_dropped)) t -= 0.5 * p.links[2].inertia * (dq_full(0) + dq_full(2)) * (dq_full(0) + dq_full(2));
+  return t;
 }
 
 double calc_potential_energy(const Parameters& p, const Vec4& q_full) {
@@ -151,7 +160,7 @@ double calc_potential_energy(const Parameters& p, const Vec4& q_full) {
   const Link& l3 = p.links[2];
   const Link& l4 = p.links[3];
   const double y = l1.mass * l1.com * t.s1 + l2.mass * l2.com * t.s2 +
-                   l3.mass * (l1.length * t.s1 + l3.com * t.s13) +
+                   l3.mass * (l1.length * t.s1 + (fault::on(fault::Fault::potential_com) ? l3.length : l3.com) * t.s13) +
                    l4.mass * (l2.length * t.s2 + l4.com * t.s24);
   return p.gravity * y;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "model/fault_injection.hpp"
 #include "model/kinematics.hpp"
 #include "model/reduced_dynamics.hpp"
 
@@ -49,7 +50,8 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   const auto n = static_cast<std::size_t>(l.n_xi);
   const std::span<const double> xi(x + l.xi, n);
   const controller::Measurement m = measure(x);
-  const Vec2 u = controller_.torque(t, xi, m);
+  Vec2 u = controller_.torque(t, xi, m);
+  if (fault::on(fault::Fault::ode_torque_swapped)) u = Vec2(u(1), u(0));
   Eigen::Map<Vec2>(dxdt + l.q) = dq;
   Eigen::Map<Vec2>(dxdt + l.dq) = model::calc_reduced_acceleration(terms, u);
   if (n > 0) controller_.derivative(t, xi, m, {dxdt + l.xi, n});

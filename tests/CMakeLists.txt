@@ -7,6 +7,7 @@ add_executable(fivebar_tests
   model/constraint_test.cpp
   model/kinematics_test.cpp
   model/reduced_dynamics_test.cpp
+  model/self_check_test.cpp
   app/model_command_test.cpp
   app/gains_command_test.cpp
   dae/system_test.cpp
@@ -35,6 +36,7 @@ target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_CHROMIUM="${FIVEBAR_CHR
 target_link_libraries(fivebar_tests PRIVATE fivebar_report fivebar_work_precision PkgConfig::LIBXML2 PkgConfig::LIBPNG)
 target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
+add_subdirectory(faults)
 
 # The command line is tested end to end through its exit codes and output.
 add_test(NAME cli.model_default_prints_table COMMAND fivebar model)

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "controller/gain_design.hpp"
+#include "model/fault_injection.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
 
@@ -51,7 +52,8 @@ class MetricsFold {
 
   void add_dae(const Row& r) {
     balance(r, &dae_energy_, &m_.energy_balance_dae, &m_.energy_balance_residual_dae);
-    m_.max_constraint_drift_position = std::max(m_.max_constraint_drift_position, r.phi.norm());
+    const double phi = fault::on(fault::Fault::drift_metric_one_component) ? std::abs(r.phi(0)) : r.phi.norm();
+    m_.max_constraint_drift_position = std::max(m_.max_constraint_drift_position, phi);
     m_.max_constraint_drift_velocity = std::max(m_.max_constraint_drift_velocity, r.dphi.norm());
     m_.peak_torque = std::max(m_.peak_torque, r.u.cwiseAbs().maxCoeff());
     m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());

@@ -138,6 +138,9 @@ json make_summary(const Result& r) {
   mj["energy_balance_dae"] = m.energy_balance_dae;
   mj["energy_balance_ode"] = m.energy_balance_ode;
   mj["energy_reference"] = m.energy_reference;
+  mj["model_self_check"] = optional_number(m.model_self_check);
+  mj["model_self_check_term"] = m.model_self_check_term;
+  mj["dae_start_residual"] = optional_number(m.dae_start_residual);
   mj["settling_time_dae"] = optional_number(m.settling_time_dae);
   mj["settling_time_ode"] = optional_number(m.settling_time_ode);
   mj["peak_torque"] = m.peak_torque;

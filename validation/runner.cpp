@@ -9,7 +9,10 @@
 #include "controller/output_feedback.hpp"
 #include "controller/sampled.hpp"
 #include "dae/dae_plant.hpp"
+#include "model/constraint.hpp"
 #include "model/errors.hpp"
+#include "model/self_check.hpp"
+#include "model/serial_dynamics.hpp"
 #include "ode/ode_plant.hpp"
 #include "validation/metrics.hpp"
 
@@ -218,6 +221,57 @@ std::vector<std::string> controller_state_names(const controller::Controller& c)
   return names;
 }
 
+namespace {
+
+/// The probe velocity of the model self-check [rad/s]: any velocity of
+/// order one exercises the velocity terms; the start's own may be zero.
+const Vec2 kSelfCheckProbe(1.0, -0.5);
+
+/// The DAE's two routes at its start: (v'dot, lambda) solved from the KKT
+/// system put into the residual F. Its force rows must vanish; returns
+/// their largest value relative to the largest force in them [-].
+double dae_start_residual(const dae::DaeSystem& sys, const Scenario& s) {
+  const dae::Layout& l = sys.layout();
+  const auto n = static_cast<std::size_t>(l.size);
+  std::vector<double> y(n), yp(n), res(n);
+  sys.consistent_initial_values(0.0, s.q0, s.dq0, y.data(), yp.data());
+  sys.residual(0.0, y.data(), yp.data(), res.data());
+  const Eigen::Map<const Vec4> q(y.data() + l.q), v(y.data() + l.v), vd(yp.data() + l.v), r_v(res.data() + l.v);
+  const Eigen::Map<const Vec2> lambda(y.data() + l.lambda);
+  const model::Parameters& p = sys.parameters();
+  const double scale = std::max({(model::calc_serial_mass_matrix(p, q) * vd).cwiseAbs().maxCoeff(),
+                                 model::calc_serial_gravity(p, q).cwiseAbs().maxCoeff(),
+                                 model::calc_serial_coriolis_torque(p, q, v).cwiseAbs().maxCoeff(),
+                                 (model::calc_constraint_jacobian(p, q).transpose() * lambda).cwiseAbs().maxCoeff(),
+                                 sys.torque(0.0, y.data()).cwiseAbs().maxCoeff(), 1e-300});
+  return r_v.cwiseAbs().maxCoeff() / scale;
+}
+
+/// The model self-check (at the start and the target) and the DAE's start residual into *m; left empty
+/// where the start cannot be evaluated (the plants then say why).
+void start_checks(const Scenario& s, const dae::DaePlant* dae_plant, Metrics* m) {
+  // at the start and at the target: one configuration can hide a term (at
+  // q1 = 90 deg every cos q1 term of g' vanishes)
+  for (const Vec2& q : {s.q0, s.target}) {
+    try {
+      const model::SelfCheck c = model::calc_self_check(s.robot, q, kSelfCheckProbe);
+      if (std::isfinite(c.worst().mismatch) && (!m->model_self_check || c.worst().mismatch > *m->model_self_check)) {
+        m->model_self_check = c.worst().mismatch;
+        m->model_self_check_term = c.worst().name;
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  if (!dae_plant) return;
+  try {
+    // a start too large for double arithmetic gives no number: the plants stop it as diverged
+    if (const double r = dae_start_residual(dae_plant->system(), s); std::isfinite(r)) m->dae_start_residual = r;
+  } catch (const std::exception&) {
+  }
+}
+
+}  // namespace
+
 void preflight(const Scenario& s) {
   std::unique_ptr<controller::Controller> c;
   try {
@@ -291,6 +345,8 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   } else {
     r.ode.status = "not_run";
   }
+  Metrics start;
+  start_checks(s, dae_plant ? &*dae_plant : nullptr, &start);
   // The replay: a second ODE plant driven open loop by the DAE's torques,
   // one DAE row behind, stopped at every DAE row (the input has a kink there).
   const bool with_replay = plants == Plants::both && options.replay;
@@ -354,6 +410,9 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   auto done = [](const PlantRun& p) { return p.status == "complete" || p.status == "not_run"; };
   r.complete = done(r.dae) && done(r.ode);
   r.metrics = fold.finish(r.dae, r.ode, r.complete);
+  r.metrics.model_self_check = start.model_self_check;
+  r.metrics.model_self_check_term = start.model_self_check_term;
+  r.metrics.dae_start_residual = start.dae_start_residual;
   if (with_replay && replay_plant) r.metrics.replay_status = replay_run.status;
   if (!with_replay || r.dae.row_count < 2) r.metrics.replay_disagreement_q.reset(), r.metrics.replay_status.clear();
   judge(&r, plants);

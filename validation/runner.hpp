@@ -54,6 +54,13 @@ struct PlantRun {
 
 /// Every metric of a run, by the names summary.json uses.
 struct Metrics {
+  /// the model self-check at the start configuration (model/self_check.hpp):
+  /// the largest relative mismatch of an analytic term against its
+  /// independent route, and that term's name; empty if not evaluated
+  std::optional<double> model_self_check;
+  std::string model_self_check_term;
+  /// the DAE's force rows at its consistent start, relative (KKT route vs residual route)
+  std::optional<double> dae_start_residual;
   double max_constraint_drift_position = 0.0;  ///< DAE, max |phi| [m]
   double max_constraint_drift_velocity = 0.0;  ///< DAE, max |Phi_q dq'| [m/s]
   double max_model_disagreement_q = 0.0;       ///< max |q'_DAE - q'_ODE| over q1..q4 [rad]

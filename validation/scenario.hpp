@@ -127,6 +127,13 @@ struct Requirements {
 /// ~1e-14 relative; 1e-6 leaves room for integration error at rtol 1e-8.
 inline constexpr double kV2Tolerance = 1e-6;
 
+/// Limit of the DAE's start residual: an LU solve of the 6 x 6 KKT system
+/// leaves round-off, eps times its condition (measured 0.9e-16 to 3.2e-16 on
+/// the shipped scenarios); the condition grows near the singularity band,
+/// so the limit is set by round-off's reach there, not 30x the shipped
+/// values. A wrong residual row is off by order 0.1.
+inline constexpr double kStartResidualLimit = 1e-10;
+
 struct Scenario {
   std::string name = "scenario";
   /// the file it came from, or "built-in"

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "model/self_check.hpp"
 #include "validation/runner.hpp"
 
 namespace fivebar::validation {
@@ -62,7 +63,16 @@ void judge(Result* r, Plants plants) {
   r->failed_checks.clear();
   std::vector<Check>& out = r->checks;
   const std::string sim = "simulation", ctl = "controller";
+  {
+    Check k = make("model_self_check", sim, "model terms against independent routes (start, target)", m.model_self_check.value_or(0.0),
+                   model::kSelfCheckLimit, "");
+    if (!m.model_self_check_term.empty()) k.note = "worst term: " + m.model_self_check_term;
+    out.push_back(m.model_self_check ? k : not_checked(k, "the start cannot be assembled"));
+  }
   if (plants != Plants::ode_only) {
+    Check k = make("dae_start_residual", sim, "DAE residual at its consistent start", m.dae_start_residual.value_or(0.0),
+                   kStartResidualLimit, "");
+    out.push_back(m.dae_start_residual ? k : not_checked(k, "the start cannot be evaluated"));
     out.push_back(make("max_constraint_drift_position", sim, "DAE position closure |phi|", m.max_constraint_drift_position,
                        l.max_constraint_drift, "m"));
     out.push_back(make("max_constraint_drift_velocity", sim, "DAE velocity closure |Phi_q dq'|", m.max_constraint_drift_velocity,

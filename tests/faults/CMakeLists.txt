@@ -1,0 +1,30 @@
+# The fault-injection suite (docs/validation.md, "Fault injection"): its own
+# copy of the libraries, compiled with FIVEBAR_FAULT_INJECTION so that
+# fault::on() can be switched; the libraries everyone else links are built
+# without it and carry no live fault path.
+find_package(SUNDIALS 6.4 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+set(faulty_sources "")
+foreach(room fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation)
+  get_target_property(dir ${room} SOURCE_DIR)
+  get_target_property(sources ${room} SOURCES)
+  foreach(src ${sources})
+    if(src MATCHES "^\\$<")  # generator expressions (the odeint backend's objects) are added below
+      continue()
+    endif()
+    list(APPEND faulty_sources ${dir}/${src})
+  endforeach()
+endforeach()
+
+add_library(fivebar_faulty STATIC ${faulty_sources} $<TARGET_OBJECTS:fivebar_odeint_backend>)
+target_compile_definitions(fivebar_faulty PUBLIC FIVEBAR_FAULT_INJECTION)
+target_include_directories(fivebar_faulty PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fivebar_faulty
+  PUBLIC Eigen3::Eigen fivebar_plant nlohmann_json::nlohmann_json SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
+         SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  PRIVATE yaml-cpp fivebar_flags)
+
+add_executable(fivebar_fault_tests fault_test.cpp)
+target_link_libraries(fivebar_fault_tests PRIVATE fivebar_faulty GTest::gtest_main fivebar_flags)
+gtest_discover_tests(fivebar_fault_tests DISCOVERY_TIMEOUT 60)
