@@ -3,5 +3,6 @@ target_link_libraries(fivebar_app PUBLIC fivebar_model fivebar_controller fiveba
 
 add_executable(fivebar main.cpp)
 target_link_libraries(fivebar PRIVATE fivebar_app CLI11::CLI11 fivebar_flags)
+target_compile_definitions(fivebar PRIVATE FIVEBAR_VERSION="${PROJECT_VERSION}")
 # scripts/demo and the docs call build/fivebar: keep the executable at the top of the build tree.
 set_target_properties(fivebar PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

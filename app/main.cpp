@@ -7,12 +7,15 @@
 #include <iostream>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <sundials/sundials_config.h>
 
 #include "app/exit_codes.hpp"
 #include "app/gains_command.hpp"
@@ -88,6 +91,29 @@ int run_gains(const GainsArgs& args) {
   return fivebar::app::kExitOk;
 }
 
+/// "fivebar 0.1.0 (SUNDIALS 6.4.1, Eigen 3.4.0)": the versions a result depends on.
+std::string version_text() {
+  std::ostringstream os;
+  os << "fivebar " << FIVEBAR_VERSION << " (SUNDIALS " << SUNDIALS_VERSION << ", Eigen " << EIGEN_WORLD_VERSION << "."
+     << EIGEN_MAJOR_VERSION << "." << EIGEN_MINOR_VERSION << ")";
+  return os.str();
+}
+
+/// " (did you mean 'validate'?)" when a command is one or two edits away.
+std::string closest_hint(const std::string& word, CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const std::string& name = sub->get_name();
+    // a prefix, or the same length with at most two letters changed
+    if (name.rfind(word, 0) == 0 && word.size() >= 3) return " (did you mean '" + name + "'?)";
+    if (name.size() == word.size()) {
+      std::size_t diff = 0;
+      for (std::size_t i = 0; i < name.size(); ++i) diff += name[i] != word[i] ? 1U : 0U;
+      if (diff <= 2) return " (did you mean '" + name + "'?)";
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,6 +122,7 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"fivebar: verification of controllers for the planar five-bar parallel robot"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text());
   app.footer(
       "Exit codes (docs/cli.md):\n"
       "  0  done; for validate, the verdict is pass\n"
@@ -158,11 +185,28 @@ int main(int argc, char** argv) {
   CLI::App* report = app.add_subcommand("report", "Write report.html for a finished run from its files");
   report->add_option("dir", report_dir, "the run's directory (holds summary.json, dae.csv, ode.csv)")->required();
 
+  // a first word that is no command: say so, not "a subcommand is required"
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == word;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "fivebar: unknown command '" << word << "'" << closest_hint(word, app) << "; the commands are " << names
+                << " (see fivebar --help)\n";
+      return fivebar::app::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "fivebar: " << e.what() << " (see fivebar --help)\n";

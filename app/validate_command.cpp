@@ -1,6 +1,7 @@
 #include "app/validate_command.hpp"
 
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -47,8 +48,27 @@ validation::Scenario load(const ValidateArgs& args) {
     s.dae.rtol = s.ode.rtol = *args.rtol;
     s.dae.atol = s.ode.atol = *args.rtol * 1e-2;
   }
-  s.dae.validate();
-  s.ode.validate();
+  // the options and the file are each valid alone; together they may not
+  // be (--formulation ggl on a file with Baumgarte terms): say it in the
+  // user's words, the option and the file's key
+  std::string given;
+  if (args.formulation) given += " --formulation " + *args.formulation;
+  if (args.stepper) given += " --stepper " + *args.stepper;
+  if (args.rtol) {
+    std::ostringstream os;
+    os << " --rtol " << *args.rtol;
+    given += os.str();
+  }
+  try {
+    s.dae.validate();
+    s.ode.validate();
+  } catch (const std::invalid_argument& e) {
+    std::string what = e.what();
+    for (const auto& [cxx, key] : {std::pair{"DaeOptions::", "simulation.dae."}, std::pair{"OdeOptions::", "simulation.ode."}}) {
+      for (std::size_t at = what.find(cxx); at != std::string::npos; at = what.find(cxx)) what.replace(at, std::strlen(cxx), key);
+    }
+    throw std::invalid_argument(s.source + (given.empty() ? "" : ": with" + given) + ": " + what);
+  }
   return s;
 }
 

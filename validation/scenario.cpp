@@ -92,8 +92,12 @@ class Reader {
     throw ScenarioError(os.str());
   }
 
-  /// A mapping whose keys must all be in `allowed`.
-  void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
+  /// A mapping whose keys must all be in `allowed`. A key of `elsewhere`
+  /// (a real key in another place: kp of a PD controller under
+  /// output_feedback) is refused with its explanation instead of a
+  /// "did you mean" that would point at a wrong neighbour.
+  void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed,
+                   const std::map<std::string, std::string>& elsewhere = {}) const {
     if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
     std::map<std::string, YAML::Mark> seen;
     for (const auto& kv : n) {
@@ -106,6 +110,7 @@ class Reader {
              "duplicate key (first given at line " + std::to_string(at->second.line + 1) + "); give each key once");
       }
       if (allowed.count(key)) continue;
+      if (const auto it = elsewhere.find(key); it != elsewhere.end()) fail(kv.first, join_path(path, key), "unknown key '" + key + "': " + it->second);
       std::string best;
       std::size_t best_d = std::numeric_limits<std::size_t>::max();
       for (const std::string& a : allowed) {
@@ -191,17 +196,30 @@ class Reader {
 
 void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p) {
   r.require_map(n, "robot", {"links", "base_distance", "gravity", "singularity_threshold"});
+  // Each link's fields override the defaults (Table I) one by one: either a
+  // list of all four links, or a mapping from the link's index 0..3 (the
+  // paper's links 1..4) to the fields that change.
+  auto read_link = [&](const YAML::Node& l, std::size_t i) {
+    const std::string path = "robot.links[" + std::to_string(i) + "]";
+    if (l.IsNull()) return;  // `{}` written as an empty entry
+    r.require_map(l, path, {"mass", "length", "com", "inertia"});
+    model::Link& link = p->links[i];
+    if (l["mass"]) link.mass = r.positive(l["mass"], path + ".mass");
+    if (l["length"]) link.length = r.positive(l["length"], path + ".length");
+    if (l["com"]) link.com = r.nonnegative(l["com"], path + ".com");
+    if (l["inertia"]) link.inertia = r.positive(l["inertia"], path + ".inertia");
+  };
   if (const YAML::Node links = n["links"]) {
-    if (!links.IsSequence() || links.size() != 4) r.fail(links, "robot.links", "expected a list of 4 links");
-    for (std::size_t i = 0; i < 4; ++i) {
-      const std::string path = "robot.links[" + std::to_string(i) + "]";
-      const YAML::Node l = links[i];
-      r.require_map(l, path, {"mass", "length", "com", "inertia"});
-      for (const char* key : {"mass", "length", "com", "inertia"}) {
-        if (!l[key]) r.fail(l, path, std::string("missing '") + key + "'");
+    if (links.IsSequence()) {
+      if (links.size() != 4) r.fail(links, "robot.links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
+      for (std::size_t i = 0; i < 4; ++i) read_link(links[i], i);
+    } else if (links.IsMap()) {
+      r.require_map(links, "robot.links", {"0", "1", "2", "3"});
+      for (std::size_t i = 0; i < 4; ++i) {
+        if (const YAML::Node l = links[std::to_string(i)]) read_link(l, i);
       }
-      p->links[i] = {r.positive(l["mass"], path + ".mass"), r.positive(l["length"], path + ".length"),
-                     r.nonnegative(l["com"], path + ".com"), r.positive(l["inertia"], path + ".inertia")};
+    } else {
+      r.fail(links, "robot.links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
     }
   }
   if (n["base_distance"]) p->base_distance = r.positive(n["base_distance"], "robot.base_distance");
@@ -219,20 +237,35 @@ void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
   if (!n["type"]) r.fail(n, "controller", "missing 'type' (output_feedback, pd_gravity, pd_filtered, constant or none)");
   c->type = r.text(n["type"], "controller.type");
   const std::set<std::string> common = {"type", "torque_limit", "period", "noise_std", "seed"};
+  // each type's own keys (none has none)
+  const std::pair<const char*, std::set<std::string>> by_type[] = {
+      {"output_feedback", {"L", "a", "b", "c1", "velocity_bound", "observer_input", "law"}},
+      {"pd_gravity", {"kp", "kd"}},
+      {"pd_filtered", {"kp", "kd", "filter_tau"}},
+      {"constant", {"torque"}}};
   std::set<std::string> allowed = common;
-  if (c->type == "output_feedback") {
-    allowed.insert({"L", "a", "b", "c1", "velocity_bound", "observer_input", "law"});
-  } else if (c->type == "pd_gravity") {
-    allowed.insert({"kp", "kd"});
-  } else if (c->type == "pd_filtered") {
-    allowed.insert({"kp", "kd", "filter_tau"});
-  } else if (c->type == "constant") {
-    allowed.insert("torque");
-  } else if (c->type != "none") {
+  bool known = c->type == "none";
+  for (const auto& [type, keys] : by_type) {
+    if (c->type != type) continue;
+    allowed.insert(keys.begin(), keys.end());
+    known = true;
+  }
+  if (!known) {
     r.fail(n["type"], "controller.type",
            "unknown controller type '" + c->type + "' (expected output_feedback, pd_gravity, pd_filtered, constant or none)");
   }
-  r.require_map(n, "controller", allowed);
+  // the other types' keys, each named with the types it belongs to
+  std::map<std::string, std::string> elsewhere;
+  for (const auto& [type, keys] : by_type) {
+    for (const std::string& k : keys) {
+      if (allowed.count(k)) continue;
+      std::string& why = elsewhere[k];
+      why += why.empty() ? "it belongs to controller type " : " and ";
+      why += type;
+    }
+  }
+  for (auto& [k, why] : elsewhere) why += ", not " + c->type;
+  r.require_map(n, "controller", allowed, elsewhere);
   auto get = [&](const char* key, double* out, bool strictly_positive) {
     if (n[key]) *out = strictly_positive ? r.positive(n[key], std::string("controller.") + key)
                                          : r.nonnegative(n[key], std::string("controller.") + key);
@@ -411,7 +444,9 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   }
   if (root["robot"]) read_robot(r, root["robot"], &s.robot);
   const YAML::Node initial = root["initial"];
-  r.require_map(initial, "initial", {"q", "q_deg", "dq"});
+  r.require_map(initial, "initial", {"q", "q_deg", "dq"},
+                {{"dq_deg", "the initial velocities are given in rad/s as 'dq' (there is no dq_deg)"},
+                 {"ddq", "the start is a position and a velocity ('q' or 'q_deg', and 'dq')"}});
   s.q0 = r.angles(initial, "initial", "q", true);
   if (initial["dq"]) s.dq0 = r.pair(initial["dq"], "initial.dq");
   const YAML::Node target = root["target"];

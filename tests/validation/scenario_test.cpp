@@ -41,6 +41,17 @@ TEST(Scenario, ReadsAMinimalFileWithDefaults) {
   EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 1e2 * s.ode.rtol);
 }
 
+TEST(Scenario, OneFieldOfOneLinkOverridesTableI) {
+  // by index (0..3 = the paper's links 1..4), or in the list with the rest left out
+  for (const char* robot : {"robot: {links: {2: {mass: 0.3}}}\n", "robot: {links: [{}, {}, {mass: 0.3}, {}]}\n"}) {
+    const Scenario s = parse_scenario_text(std::string(kValid) + robot, "t.yaml");
+    const model::Parameters table1;
+    EXPECT_DOUBLE_EQ(s.robot.links[2].mass, 0.3) << robot;
+    EXPECT_DOUBLE_EQ(s.robot.links[2].inertia, table1.links[2].inertia) << robot;
+    for (std::size_t i : {0u, 1u, 3u}) EXPECT_DOUBLE_EQ(s.robot.links[i].mass, table1.links[i].mass) << robot << " link " << i;
+  }
+}
+
 TEST(Scenario, DefaultLimitsFollowToleranceChangedAfterParsing) {
   // `--rtol` sets the tolerances after the file is read: the defaults move, given limits stay
   Scenario s = parse_scenario_text(std::string(kValid) + "checks: {max_energy_balance_ode: 3e-5}\n", "t.yaml");
@@ -150,6 +161,13 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 0.46, com: 0.9, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}]}"),
                   "links[0].com = 0.9: must be within [0, length]"},
         Rejection{with("controller: {type: none}", "checks: {max_model_disagreement: 0}"), "checks.max_model_disagreement: must be > 0"},
+        Rejection{with("controller: {type: output_feedback, kp: [1, 2]}"),
+                  "controller.kp: unknown key 'kp': it belongs to controller type pd_gravity and pd_filtered, not output_feedback"},
+        Rejection{with("controller: {type: pd_gravity, L: 20}"), "controller.L: unknown key 'L': it belongs to controller type output_feedback, not pd_gravity"},
+        Rejection{"name: t\ninitial: {q_deg: [90, 100], dq_deg: [1, 0]}\ntarget: {q_deg: [150, 160]}\ncontroller: {type: none}\n",
+                  "initial.dq_deg: unknown key 'dq_deg': the initial velocities are given in rad/s as 'dq'"},
+        Rejection{with("controller: {type: none}", "robot: {links: {4: {mass: 1}}}"), "robot.links.4: unknown key '4'"},
+        Rejection{with("controller: {type: none}", "robot: {links: {2: {mass: -1}}}"), "robot.links[2].mass: must be > 0"},
         Rejection{with("controller: {type: none}", "checks: {max_energy_balance: 1e-4}"),
                   "checks.max_energy_balance: the energy balance is judged per plant now"},
         // found by the fuzz target: a flow mapping whose key is a sequence
