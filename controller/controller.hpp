@@ -1,5 +1,5 @@
 #pragma once
-/// The controller interface every plant closes its loop with (DESIGN.md).
+/// The controller interface every plant closes its loop with (docs/architecture.md).
 ///
 /// A controller has a state xi in R^n (n = state_size(), possibly 0), sees the
 /// measured actuated angles y = q = (q1, q2) and, only when it declares

@@ -2,7 +2,7 @@
 /// The DAE plant: the closed loop of DaeSystem integrated by SUNDIALS IDA
 /// with a dense direct linear solver and the analytic Jacobian.
 ///
-/// Interface shared with the ODE plant (DESIGN.md): reset(q, dq) from the
+/// Interface shared with the ODE plant (docs/architecture.md): reset(q, dq) from the
 /// independent coordinates, advance_to(t), sample(), stats().
 
 #include <exception>

@@ -56,7 +56,7 @@ Assembly try_assemble(const Parameters& p, const Vec2& q, PassiveAngles angles) 
     return out;
   }
   // P = E1 + x e + h n, with e the unit vector E1 -> E2 and n = e turned +90
-  // deg, which puts P to the left of E1 -> E2 (the MODEL.md assembly mode).
+  // deg, which puts P to the left of E1 -> E2 (the assembly mode of docs/model.md).
   const Vec2 e = e12 / d;
   const Vec2 n(-e(1), e(0));
   const double x = (d * d + a3 * a3 - a4 * a4) / (2.0 * d);

@@ -3,7 +3,7 @@
 /// (7) dq' = rho(q) dq from the actuated angles q = (q1, q2) to all four
 /// joint angles, the end-effector position, and the singularity margin.
 ///
-/// Assembly mode (MODEL.md): the end effector P lies to the left of the
+/// Assembly mode (docs/model.md): the end effector P lies to the left of the
 /// directed line E1 -> E2, i.e. z((E2 - E1) x (P - E1)) > 0. The relative
 /// angles q3 and q4 are returned wrapped to [-pi, pi].
 

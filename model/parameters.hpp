@@ -1,7 +1,7 @@
 #pragma once
 /// The immutable description of the five-bar: link data (Table I of the
 /// paper), base distance, gravity and the singularity threshold. Conventions
-/// are those of shared/MODEL.md: O1 = (0, 0), O2 = (c, 0), y up, gravity -y.
+/// are those of docs/model.md: O1 = (0, 0), O2 = (c, 0), y up, gravity -y.
 ///
 /// Link indices are 0-based in code: links[0..3] are the paper's links 1..4.
 /// Links 1 and 2 are the actuated proximal links; 3 and 4 the passive distal
@@ -34,7 +34,7 @@ struct Parameters {
   }};
   /// c, distance between the motor shafts O1 and O2 along +x [m] (paper, Sec. IV)
   double base_distance = 0.424;
-  /// g0, gravitational acceleration along -y [m/s^2] (MODEL.md)
+  /// g0, gravitational acceleration along -y [m/s^2] (docs/model.md)
   double gravity = 9.81;
   /// Smallest admissible singularity margin |sin(q1 + q3 - q2 - q4)| [-].
   /// Below it rho(q) is refused. The default 1e-2 keeps links 3 and 4 at

@@ -27,7 +27,7 @@ double rel(const A& a, const B& b, double floor) {
 double rel(double a, double b, double floor) { return std::abs(a - b) / std::max({std::abs(a), std::abs(b), floor}); }
 
 /// The centres of mass of links 1..4, derived here from the link geometry
-/// alone (MODEL.md conventions: O1 at the origin, O2 at (c, 0), y up).
+/// alone (docs/model.md conventions: O1 at the origin, O2 at (c, 0), y up).
 std::array<Vec2, 4> centres(const Parameters& p, const Vec4& q) {
   const auto& l = p.links;
   const Vec2 o2(p.base_distance, 0.0);

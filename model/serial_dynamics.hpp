@@ -3,7 +3,7 @@
 ///
 ///     D'(q') ddq' + C'(q', dq') dq' + g'(q') = u'
 ///
-/// with q' = (q1, q2, q3, q4) as in MODEL.md. Arm A is links 1 and 3, with
+/// with q' = (q1, q2, q3, q4) as in docs/model.md. Arm A is links 1 and 3, with
 /// coordinates (q1, q3); arm B is links 2 and 4, with (q2, q4). The arms do
 /// not interact until the closure constraint joins them, so D', C' and g'
 /// couple q1 only with q3 and q2 only with q4.

@@ -2,7 +2,7 @@
 /// The ODE plant: the reduced closed loop of OdeSystem integrated by a
 /// Boost.Odeint dense-output stepper (rosenbrock4 or dopri5).
 ///
-/// Same interface as the DAE plant (DESIGN.md): reset(q, dq),
+/// Same interface as the DAE plant (docs/architecture.md): reset(q, dq),
 /// advance_to(t), sample(), stats(). The odeint types stay in the .cpp.
 
 #include <memory>

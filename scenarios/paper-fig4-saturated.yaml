@@ -26,7 +26,8 @@ requirements:
   settle_tolerance: 1.0e-3
   final_error: 1.0e-3
 # Outcome (docs/controller.md): the move does not settle within 1 s: the
-# torques switch between the limits and the linkage swings between about
-# (55, 32) and (140, 147) deg. The simulation verdict passes (both models
+# torques switch between the limits and the linkage overshoots, q1 turning
+# at 54 deg (t = 0.38 s) and 132 deg (0.85 s), q2 at 26 deg (0.48 s) and
+# 129 deg (0.99 s). The simulation verdict passes (both models
 # agree, no drift); the controller verdict fails (the paper's claim does
 # not hold under saturation), so `fivebar validate` exits 1.

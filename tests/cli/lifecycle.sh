@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The run lifecycle under a hostile user and a flaky machine (issue 12 of
-# the tracker, docs/validation.md "Output files"): one case per call,
+# The run lifecycle under a hostile user and a flaky machine
+# (docs/validation.md, "Files"): one case per call,
 #   lifecycle.sh FIVEBAR SCENARIOS WORKDIR CASE
 # Exits 0 when the case holds, 1 with a message when it does not, 77 when
 # it cannot run here (ctest reports it as skipped).

@@ -1,4 +1,4 @@
-/// Closed-loop behaviour of the controllers on both plants (issue 5).
+/// Closed-loop behaviour of the controllers on both plants.
 
 #include <cmath>
 #include <cstdio>

@@ -30,7 +30,7 @@ OutputFeedback make(double L, ControlLaw law = ControlLaw::first_line) {
 }
 
 TEST(OutputFeedback, FirstLineOf31ExpandsAsTheErratumStates) {
-  // MODEL.md: v = -L d1 (L^2 + L (d2 - d1) + c1) z1hat - (L^2 + L d2 + c1) z2hat,
+  // the control law as docs/controller.md states it (the erratum's first line): v = -L d1 (L^2 + L (d2 - d1) + c1) z1hat - (L^2 + L d2 + c1) z2hat,
   // a second derivation of the same law. Round-off ~10 eps |v| with |v| ~ L^3.
   std::mt19937 rng(5u);
   std::uniform_real_distribution<double> x(-1.0, 1.0);

@@ -63,7 +63,7 @@ TEST(Kinematics, AssemblyModePutsEffectorLeftOfElbowLine) {
 }
 
 TEST(Kinematics, PaperInitialConfigurationHasEffectorAboveElbows) {
-  // MODEL.md: at q = (90, 100) deg, P is about (0.18, 0.88) m.
+  // the conventions' reference point (docs/model.md): at q = (90, 100) deg, P is about (0.18, 0.88) m.
   const Parameters p;
   const Assembly a = try_assemble(p, fivebar::testing::paper_initial());
   ASSERT_EQ(a.status, AssemblyStatus::ok);
