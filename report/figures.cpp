@@ -1,12 +1,14 @@
 #include "report/figures.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -44,6 +46,40 @@ Series make_series(std::string label, const std::vector<double>& t, const std::v
   }
   return s;
 }
+
+/// "set yrange [lo:hi]" of y_extent, or "set autoscale y" when it has none.
+std::string y_range(const FigureSpec& f) {
+  const std::optional<std::pair<double, double>> e = y_extent(f);
+  if (!e) return "set autoscale y";
+  std::ostringstream os;
+  os.precision(17);
+  os << "set yrange [" << e->first << ":" << e->second << "]";
+  return os.str();
+}
+
+}  // namespace
+
+std::optional<std::pair<double, double>> y_extent(const FigureSpec& f) {
+  double lo = INFINITY, hi = -INFINITY;
+  auto take = [&](double y) {
+    if (!std::isfinite(y) || (f.log_y && !(y > 0.0))) return;
+    lo = std::min(lo, y), hi = std::max(hi, y);
+  };
+  for (const Series& s : f.series) {
+    for (double y : s.y) take(y);
+  }
+  for (const Level& l : f.levels) take(l.y);
+  if (!(lo <= hi)) return std::nullopt;
+  if (f.log_y) {
+    lo /= 10.0, hi *= 10.0;
+  } else {
+    const double pad = hi > lo ? 0.08 * (hi - lo) : std::max(1e-12, 0.08 * std::abs(hi));
+    lo -= pad, hi += pad;
+  }
+  return std::pair{lo, hi};
+}
+
+namespace {
 
 /// As make_series, each point the largest y since the point before: a
 /// thinned series keeps its peaks (for a quantity judged by its maximum).
@@ -104,10 +140,12 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
   }
   const std::string zoom_note = zoom_words.str();
 
+  const nlohmann::json& target_json = run.summary.at("scenario").at("target").at("q_deg");
+  const std::array<double, 2> target_deg{target_json.at(0).get<double>(), target_json.at(1).get<double>()};
   auto angle_figure = [&](const std::string& id, double t_max, const std::string& note) {
     FigureSpec f{id, "Joint angles of both models" + std::string(note.empty() ? "" : ", start of the run"),
                  "q1, q2 actuated, q3, q4 passive (relative to links 1 and 2); DAE solid, ODE dashed. "
-                 "The curves should lie on top of each other." + note,
+                 "The curves should lie on top of each other; dotted: the targets q_d,1 and q_d,2." + note,
                  "angle [deg]", false, {}, {}};
     for (int i = 1; i <= 4; ++i) {
       const std::string q = numbered("q", i);
@@ -117,10 +155,28 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
       f.series.push_back(make_series(plant_label("q_", i, "DAE"), dae["t"], deg_dae, i - 1, false, max_points, t_max));
       f.series.push_back(make_series(plant_label("q_", i, "ODE"), ode["t"], deg_ode, i - 1, true, max_points, t_max));
     }
+    for (int i = 0; i < 2; ++i) f.levels.push_back({numbered("target q_d,", i + 1), target_deg[static_cast<std::size_t>(i)]});
     return f;
   };
   specs.push_back(angle_figure("angles", INFINITY, ""));
   if (zoom > 0.0) specs.push_back(angle_figure("angles-start", zoom, zoom_note));
+
+  {
+    const double tol = run.summary.at("scenario").at("checks").at("settle_tolerance").get<double>();
+    std::ostringstream caption;
+    caption << "|q_i - q_d,i| of the actuated joints on a log axis, DAE solid, ODE dashed; dotted: the settle band "
+            << tol << " rad (a joint counts as settled once it stays below).";
+    FigureSpec e{"tracking", "Tracking error", caption.str(), "|q - q_d| [rad]", true, {}, {{"settle band", tol}}};
+    for (int i = 1; i <= 2; ++i) {
+      const double qd = target_deg[static_cast<std::size_t>(i - 1)] / kRadToDeg;
+      for (const auto& [table, plant, dashed] : {std::tuple{&dae, "DAE", false}, std::tuple{&ode, "ODE", true}}) {
+        std::vector<double> err = (*table)[numbered("q", i)];
+        for (double& v : err) v = std::abs(std::remainder(v - qd, 2.0 * std::numbers::pi));
+        e.series.push_back(make_series(plant_label("q_", i, plant), (*table)["t"], err, i - 1, dashed, max_points));
+      }
+    }
+    specs.push_back(std::move(e));
+  }
 
   FigureSpec diff{"disagreement", "Difference between the models",
                   "|q_i(DAE) - q_i(ODE)| on the shared output grid (angles wrapped to (-pi, pi]); "
@@ -344,13 +400,17 @@ DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string&
     for (const Series& s : f.series) {
       if (!s.x.empty()) x0 = std::min(x0, s.x.front()), x1 = std::max(x1, s.x.back());
     }
+    // each limit its own dash and shade, so two limits can be told apart
+    static const char* const kLevelStyle[] = {"lc rgb '#444444' dt 3", "lc rgb '#8d6e00' dt 4", "lc rgb '#7b1fa2' dt 5",
+                                              "lc rgb '#00695c' dt 6"};
     for (std::size_t k = 0; k < f.levels.size(); ++k) {
       const Level& l = f.levels[k];
       const std::filesystem::path dat = scratch.path() / (f.id + "-level" + std::to_string(k) + ".dat");
       if (!write_series(dat, {l.label, {x0, x1}, {l.y, l.y}, 0, false}, f.log_y, f.log_x)) continue;
-      items.push_back(quoted(dat.string()) + " using 1:2 with lines lw 1 lc rgb '#555555' dt 3 title " + quoted(l.label));
+      items.push_back(quoted(dat.string()) + " using 1:2 with lines lw 1.4 " + kLevelStyle[k % 4] + " title " + quoted(l.label));
     }
     gp << "set output " << quoted((scratch.path() / (f.id + ".svg")).string()) << "\nset ylabel " << quoted(f.ylabel) << "\n"
+       << y_range(f) << "\n"
        << "set xlabel " << quoted(f.xlabel) << "\n"
        << (f.log_y ? "set logscale y\nset format y '10^{%L}'\n" : "unset logscale y\nset format y '% h'\n")
        << (f.log_x ? "set logscale x\nset format x '10^{%L}'\n" : "unset logscale x\nset format x '% h'\n") << "plot ";

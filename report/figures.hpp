@@ -8,7 +8,9 @@
 /// report then shows its tables alone.
 
 #include <atomic>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/types.h>
@@ -56,6 +58,12 @@ struct FigureSpec {
 /// even stride (the last row always kept). On a log axis, draw_figures
 /// leaves a gap where a value is <= 0.
 std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points = 1500);
+
+/// The y range a figure is drawn with: every series value and every limit
+/// (Level) inside, with a margin of 8 % of the span on a linear axis and a
+/// decade on a log one, so that no limit lies on the frame. Empty when
+/// nothing can be drawn (no values; on a log axis, none > 0).
+std::optional<std::pair<double, double>> y_extent(const FigureSpec& f);
 
 struct Figure {
   FigureSpec spec;

@@ -109,8 +109,8 @@ TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
   const std::vector<FigureSpec> specs = figure_specs(read_run(dir));
   std::vector<std::string> ids;
   for (const FigureSpec& f : specs) ids.push_back(f.id);
-  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "angles-start", "disagreement", "drift", "torques", "torques-start",
-                                          "observer", "energy"));
+  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "angles-start", "tracking", "disagreement", "drift", "torques",
+                                          "torques-start", "observer", "energy"));
   for (const std::string& id : ids) {
     EXPECT_EQ(xml.count("//h:figure[@id='fig-" + id + "']/s:svg"), 1) << id;
     // gnuplot drew a curve for each series: one path per legend entry at least
@@ -216,7 +216,8 @@ RunFiles synthetic_run(std::size_t rows) {
   RunFiles r;
   r.summary = {{"scenario",
                 {{"checks", {{"max_model_disagreement", 1e-5}, {"max_constraint_drift", 1e-7}, {"max_velocity_drift", 1e-5},
-                             {"max_energy_balance_dae", 1e-4}, {"max_energy_balance_ode", 1e-6}}},
+                             {"max_energy_balance_dae", 1e-4}, {"max_energy_balance_ode", 1e-6}, {"settle_tolerance", 1e-3}}},
+                 {"target", {{"q_deg", {90.0, 100.0}}}},
                  {"simulation", {{"t_end", 1.0}, {"output_dt", 1e-3}}},
                  {"controller", {{"type", "pd_gravity"}, {"torque_limit", {3.0, 4.0}}}}}},
                {"metrics", {{"energy_reference", 4.0}, {"settling_time_dae", nullptr}}}};
@@ -272,6 +273,42 @@ TEST(FigureSpecs, EnergyFigureDrawsTheCheckedQuantityWithEachPlantsLimit) {
   ASSERT_EQ(e.levels.size(), 2U);
   EXPECT_DOUBLE_EQ(e.levels[0].y, 1e-4);
   EXPECT_DOUBLE_EQ(e.levels[1].y, 1e-6);
+}
+
+TEST(FigureSpecs, TrackingErrorIsTheWrappedDistanceToTheTargetWithTheSettleBand) {
+  RunFiles r = synthetic_run(3);
+  const double deg = M_PI / 180.0;
+  r.dae.columns[1] = {0.0, 90.0 * deg + 2e-3, 90.0 * deg - 2.0 * M_PI};  // q1: off, 2e-3 off, on target a turn away
+  const std::vector<FigureSpec> specs = figure_specs(r);
+  const FigureSpec& e = spec(specs, "tracking");
+  EXPECT_TRUE(e.log_y);
+  ASSERT_EQ(e.series.size(), 4U);  // q1, q2 of DAE and ODE
+  EXPECT_NEAR(e.series[0].y[0], 90.0 * deg, 1e-12);
+  EXPECT_NEAR(e.series[0].y[1], 2e-3, 1e-12);
+  EXPECT_NEAR(e.series[0].y[2], 0.0, 1e-12);
+  ASSERT_EQ(e.levels.size(), 1U);
+  EXPECT_DOUBLE_EQ(e.levels[0].y, 1e-3);
+  // the angles figure carries the targets, in degrees like its curves
+  const FigureSpec& a = spec(specs, "angles");
+  ASSERT_EQ(a.levels.size(), 2U);
+  EXPECT_DOUBLE_EQ(a.levels[0].y, 90.0);
+  EXPECT_DOUBLE_EQ(a.levels[1].y, 100.0);
+}
+
+TEST(FigureSpecs, EveryLimitLiesInsideTheDrawnRange) {
+  // a limit above the data (linear) and below it (log): both inside, off the frame
+  FigureSpec lin{"l", "", "", "", false, {{"s", {0.0, 1.0}, {0.0, 1.0}, 0, false}}, {{"limit", 1.0}, {"low", -0.5}}};
+  const auto [lo, hi] = *y_extent(lin);
+  EXPECT_LT(hi, INFINITY);
+  EXPECT_GT(hi, 1.0 + 0.05 * 1.5);
+  EXPECT_LT(lo, -0.5 - 0.05 * 1.5);
+  FigureSpec log{"g", "", "", "", true, {{"s", {0.0, 1.0}, {1e-9, 1e-8}, 0, false}}, {{"limit", 1e-5}}};
+  const auto [llo, lhi] = *y_extent(log);
+  EXPECT_DOUBLE_EQ(lhi, 1e-4);
+  EXPECT_DOUBLE_EQ(llo, 1e-10);
+  // nothing positive on a log axis: no range
+  FigureSpec none{"n", "", "", "", true, {{"s", {0.0}, {0.0}, 0, false}}, {}};
+  EXPECT_FALSE(y_extent(none).has_value());
 }
 
 TEST(FigureSpecs, ThinsLongSeriesButKeepsTheLastRow) {
