@@ -8,7 +8,6 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
-#include <tuple>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -128,6 +127,17 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
   const Table& dae = run.dae;
   const Table& ode = run.ode;
   std::vector<FigureSpec> specs;
+  // the plants whose files the run wrote (`fivebar simulate` writes one): DAE solid, ODE dashed
+  struct Plant {
+    const Table* table;
+    const char* name;
+    bool dashed;
+  };
+  std::vector<Plant> plants;
+  if (!dae.names.empty()) plants.push_back({&dae, "DAE", false});
+  if (!ode.names.empty()) plants.push_back({&ode, "ODE", true});
+  if (plants.empty()) throw RunFilesError(run.dir.string() + ": the run wrote no plant's rows");
+  const bool both = plants.size() == 2;
 
   // A motion that settles within the first fifth of the run gets a second,
   // zoomed view of its start (the L = 800 move settles in 12 ms of 1 s).
@@ -148,12 +158,11 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                  "The curves should lie on top of each other; dotted: the targets q_d,1 and q_d,2." + note,
                  "angle [deg]", false, {}, {}};
     for (int i = 1; i <= 4; ++i) {
-      const std::string q = numbered("q", i);
-      std::vector<double> deg_dae = dae[q], deg_ode = ode[q];
-      for (double& v : deg_dae) v *= kRadToDeg;
-      for (double& v : deg_ode) v *= kRadToDeg;
-      f.series.push_back(make_series(plant_label("q_", i, "DAE"), dae["t"], deg_dae, i - 1, false, max_points, t_max));
-      f.series.push_back(make_series(plant_label("q_", i, "ODE"), ode["t"], deg_ode, i - 1, true, max_points, t_max));
+      for (const Plant& p : plants) {
+        std::vector<double> deg = (*p.table)[numbered("q", i)];
+        for (double& v : deg) v *= kRadToDeg;
+        f.series.push_back(make_series(plant_label("q_", i, p.name), (*p.table)["t"], deg, i - 1, p.dashed, max_points, t_max));
+      }
     }
     for (int i = 0; i < 2; ++i) f.levels.push_back({numbered("target q_d,", i + 1), target_deg[static_cast<std::size_t>(i)]});
     return f;
@@ -169,15 +178,16 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     FigureSpec e{"tracking", "Tracking error", caption.str(), "|q - q_d| [rad]", true, {}, {{"settle band", tol}}};
     for (int i = 1; i <= 2; ++i) {
       const double qd = target_deg[static_cast<std::size_t>(i - 1)] / kRadToDeg;
-      for (const auto& [table, plant, dashed] : {std::tuple{&dae, "DAE", false}, std::tuple{&ode, "ODE", true}}) {
-        std::vector<double> err = (*table)[numbered("q", i)];
+      for (const Plant& p : plants) {
+        std::vector<double> err = (*p.table)[numbered("q", i)];
         for (double& v : err) v = std::abs(std::remainder(v - qd, 2.0 * std::numbers::pi));
-        e.series.push_back(make_series(plant_label("q_", i, plant), (*table)["t"], err, i - 1, dashed, max_points));
+        e.series.push_back(make_series(plant_label("q_", i, p.name), (*p.table)["t"], err, i - 1, p.dashed, max_points));
       }
     }
     specs.push_back(std::move(e));
   }
 
+  if (both) {
   FigureSpec diff{"disagreement", "Difference between the models",
                   "|q_i(DAE) - q_i(ODE)| on the shared output grid (angles wrapped to (-pi, pi]); "
                   "the dotted line is the max_model_disagreement check.",
@@ -201,7 +211,9 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     diff.series.push_back(make_series(numbered("q_", i), t, d, i - 1, false, max_points));
   }
   specs.push_back(std::move(diff));
+  }
 
+  if (!dae.names.empty()) {
   specs.push_back({"drift",
                    "Constraint drift of the DAE plant",
                    "Position closure |phi(q')| [m] and velocity closure |Phi_q dq'| [m/s]; dotted: the "
@@ -211,15 +223,17 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
                    {make_series("|phi|", dae["t"], hypot_of(dae, "phi1", "phi2"), 0, false, max_points),
                     make_series("|Phi_q dq'|", dae["t"], hypot_of(dae, "dphi1", "dphi2"), 1, false, max_points)},
                    {{"|phi| limit", check(run, "max_constraint_drift")}, {"|Phi_q dq'| limit", check(run, "max_velocity_drift")}}});
+  }
 
   const nlohmann::json& controller = run.summary.at("scenario").at("controller");
   auto torque_figure = [&](const std::string& id, double t_max, const std::string& note) {
     FigureSpec f{id, "Motor torques" + std::string(note.empty() ? "" : ", start of the run"),
                  "u1, u2 as applied to each plant; DAE solid, ODE dashed." + note, "torque [N m]", false, {}, {}};
     for (int i = 1; i <= 2; ++i) {
-      const std::string u = numbered("u", i);
-      f.series.push_back(make_series(plant_label("u_", i, "DAE"), dae["t"], dae[u], i - 1, false, max_points, t_max));
-      f.series.push_back(make_series(plant_label("u_", i, "ODE"), ode["t"], ode[u], i - 1, true, max_points, t_max));
+      for (const Plant& p : plants) {
+        f.series.push_back(make_series(plant_label("u_", i, p.name), (*p.table)["t"], (*p.table)[numbered("u", i)], i - 1, p.dashed,
+                                       max_points, t_max));
+      }
     }
     if (controller.contains("torque_limit")) {
       f.caption += " Dotted: the saturation limits.";
@@ -234,31 +248,32 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
   specs.push_back(torque_figure("torques", INFINITY, ""));
   if (zoom > 0.0) specs.push_back(torque_figure("torques-start", zoom, zoom_note));
 
-  if (dae.has("z2hat_1") && dae.has("z2hat_2")) {
+  // the observer of the first plant that ran (the DAE's in a validation run)
+  if (const Table& first = *plants.front().table; first.has("z2hat_1") && first.has("z2hat_2")) {
     FigureSpec obs{"observer", "Observer estimates against the true velocities",
-                   "dq1, dq2 of the DAE plant (solid) and the compensator's estimates z2hat (dashed).",
+                   std::string("dq1, dq2 of the ") + plants.front().name + " plant (solid) and the compensator's estimates z2hat (dashed).",
                    "velocity [rad/s]", false, {}, {}};
     for (int i = 1; i <= 2; ++i) {
       const std::string n = std::to_string(i);
-      obs.series.push_back(make_series("dq_" + n, dae["t"], dae["dq" + n], i - 1, false, max_points));
-      obs.series.push_back(make_series("estimate of dq_" + n, dae["t"], dae["z2hat_" + n], i - 1, true, max_points));
+      obs.series.push_back(make_series("dq_" + n, first["t"], first["dq" + n], i - 1, false, max_points));
+      obs.series.push_back(make_series("estimate of dq_" + n, first["t"], first["z2hat_" + n], i - 1, true, max_points));
     }
     specs.push_back(std::move(obs));
   }
 
   {
-    for (const Table* plant : {&dae, &ode}) {
-      (void)(*plant)["energy"], (void)(*plant)["work"];  // missing ones refused by name
+    FigureSpec energy{"energy",
+                      std::string("Energy balance of ") + (both ? "both plants" : "the plant") + ", per output interval",
+                      "|dE - dW| of each output interval relative to E_ref + |E - E0| + |dE| + |dW| (the checked quantity; "
+                      "thinned rows show the largest interval since the row before); dotted: each plant's limit.",
+                      "relative residual", true, {}, {}};
+    for (const Plant& p : plants) {
+      const Table& t = *p.table;
+      (void)t["energy"], (void)t["work"];  // missing ones refused by name
+      energy.series.push_back(make_envelope(p.name, t["t"], t[kEnergyIntervalColumn], p.dashed ? 1 : 0, p.dashed, max_points));
+      energy.levels.push_back({std::string(p.name) + " limit", check(run, p.dashed ? "max_energy_balance_ode" : "max_energy_balance_dae")});
     }
-    specs.push_back({"energy",
-                     "Energy balance of both plants, per output interval",
-                     "|dE - dW| of each output interval relative to E_ref + |E - E0| + |dE| + |dW| (the checked quantity; "
-                     "thinned rows show the largest interval since the row before); dotted: each plant's limit.",
-                     "relative residual",
-                     true,
-                     {make_envelope("DAE", dae["t"], dae[kEnergyIntervalColumn], 0, false, max_points),
-                      make_envelope("ODE", ode["t"], ode[kEnergyIntervalColumn], 1, true, max_points)},
-                     {{"DAE limit", check(run, "max_energy_balance_dae")}, {"ODE limit", check(run, "max_energy_balance_ode")}}});
+    specs.push_back(std::move(energy));
   }
   return specs;
 }

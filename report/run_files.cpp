@@ -218,7 +218,6 @@ RunFiles read_run(const std::filesystem::path& dir) {
       reader.line(line);
     }
     if (files) {
-      if (!files->contains(name)) throw RunFilesError(summary.string() + ": its run record lists no " + name);
       const nlohmann::json& f = files->at(name);
       if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != hash.hex()) {
         throw RunFilesError(path.string() + " is not the file of the run in " + summary.string() + " (run " +
@@ -228,8 +227,12 @@ RunFiles read_run(const std::filesystem::path& dir) {
     }
     return reader.finish();
   };
-  r.dae = read_csv("dae.csv");
-  r.ode = read_csv("ode.csv");
+  // a run record names the files the run wrote: `fivebar simulate` writes
+  // one plant's, and the other stays an empty table
+  for (const auto& [name, table] : {std::pair{"dae.csv", &r.dae}, std::pair{"ode.csv", &r.ode}}) {
+    if (!files || files->contains(name)) *table = read_csv(name);
+  }
+  if (r.dae.names.empty() && r.ode.names.empty()) throw RunFilesError(summary.string() + ": its run record lists no plant's file");
   return r;
 }
 
