@@ -105,6 +105,9 @@ set_tests_properties(cli.validate_no_progress_line_in_a_pipe PROPERTIES PASS_REG
 # fivebar report DIR: the same page as validate wrote; exit 2 without a run
 add_test(NAME cli.report_reproduces_the_validate_page
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/report --force >/dev/null && cp ${cli_runs}/report/report.html ${cli_runs}/report-first.html && $<TARGET_FILE:fivebar> report ${cli_runs}/report && cmp ${cli_runs}/report/report.html ${cli_runs}/report-first.html")
+# every `$ build/fivebar ...` example of README.md and docs/, and the demo's numbers README.md quotes
+add_test(NAME docs.examples_print_what_the_docs_show COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/doctest.sh $<TARGET_FILE:fivebar> ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.examples_print_what_the_docs_show PROPERTIES TIMEOUT 300)
 add_test(NAME cli.report_of_a_one_plant_simulate_run
   COMMAND sh -c "$<TARGET_FILE:fivebar> simulate ${shipped}/free-fall.yaml --model ode --out ${cli_runs}/simulate-report --force >/dev/null && $<TARGET_FILE:fivebar> report ${cli_runs}/simulate-report >/dev/null && grep -q 'id=\"fig-tracking\"' ${cli_runs}/simulate-report/report.html && ! grep -q 'id=\"fig-disagreement\"' ${cli_runs}/simulate-report/report.html && ! grep -q 'id=\"fig-drift\"' ${cli_runs}/simulate-report/report.html")
 add_test(NAME cli.report_refuses_a_directory_without_a_run
