@@ -65,7 +65,10 @@ std::optional<std::pair<double, double>> y_extent(const FigureSpec& f) {
     lo = std::min(lo, y), hi = std::max(hi, y);
   };
   for (const Series& s : f.series) {
-    for (double y : s.y) take(y);
+    for (std::size_t k = 0; k < s.y.size(); ++k) {
+      if (k < s.x.size() && s.x[k] < f.y_range_from_t) continue;
+      take(s.y[k]);
+    }
   }
   for (const Level& l : f.levels) take(l.y);
   if (!(lo <= hi)) return std::nullopt;
@@ -245,20 +248,47 @@ std::vector<FigureSpec> figure_specs(const RunFiles& run, std::size_t max_points
     }
     return f;
   };
-  specs.push_back(torque_figure("torques", INFINITY, ""));
+  {
+    FigureSpec whole = torque_figure("torques", INFINITY, "");
+    // a transient the start-of-run figure shows would flatten the rest:
+    // scale to the run after it when it is ten times larger
+    if (zoom > 0.0) {
+      FigureSpec after = whole;
+      after.y_range_from_t = zoom;
+      const auto all = y_extent(whole), rest = y_extent(after);
+      if (all && rest && (all->second - all->first) > 10.0 * (rest->second - rest->first)) {
+        whole.y_range_from_t = zoom;
+        double peak = 0.0;
+        for (const Series& s : whole.series) {
+          for (double y : s.y) peak = std::max(peak, std::abs(y));
+        }
+        std::ostringstream note;
+        note.precision(3);
+        note << " Scaled to the run after its first " << std::lround(zoom * 1e3) << " ms: the start reaches " << peak
+             << " N m (next figure).";
+        whole.caption += note.str();
+      }
+    }
+    specs.push_back(std::move(whole));
+  }
   if (zoom > 0.0) specs.push_back(torque_figure("torques-start", zoom, zoom_note));
 
   // the observer of the first plant that ran (the DAE's in a validation run)
   if (const Table& first = *plants.front().table; first.has("z2hat_1") && first.has("z2hat_2")) {
-    FigureSpec obs{"observer", "Observer estimates against the true velocities",
-                   std::string("dq1, dq2 of the ") + plants.front().name + " plant (solid) and the compensator's estimates z2hat (dashed).",
-                   "velocity [rad/s]", false, {}, {}};
-    for (int i = 1; i <= 2; ++i) {
-      const std::string n = std::to_string(i);
-      obs.series.push_back(make_series("dq_" + n, first["t"], first["dq" + n], i - 1, false, max_points));
-      obs.series.push_back(make_series("estimate of dq_" + n, first["t"], first["z2hat_" + n], i - 1, true, max_points));
-    }
-    specs.push_back(std::move(obs));
+    auto observer_figure = [&](const std::string& id, double t_max, const std::string& note) {
+      FigureSpec obs{id, "Observer estimates against the true velocities" + std::string(note.empty() ? "" : ", start of the run"),
+                     std::string("dq1, dq2 of the ") + plants.front().name +
+                         " plant (solid) and the compensator's estimates z2hat (dashed)." + note,
+                     "velocity [rad/s]", false, {}, {}};
+      for (int i = 1; i <= 2; ++i) {
+        const std::string n = std::to_string(i);
+        obs.series.push_back(make_series("dq_" + n, first["t"], first["dq" + n], i - 1, false, max_points, t_max));
+        obs.series.push_back(make_series("estimate of dq_" + n, first["t"], first["z2hat_" + n], i - 1, true, max_points, t_max));
+      }
+      return obs;
+    };
+    specs.push_back(observer_figure("observer", INFINITY, ""));
+    if (zoom > 0.0) specs.push_back(observer_figure("observer-start", zoom, zoom_note));
   }
 
   {

@@ -8,6 +8,7 @@
 /// report then shows its tables alone.
 
 #include <atomic>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <utility>
@@ -49,6 +50,10 @@ struct FigureSpec {
   bool log_x = false;
   /// mark each point (for a few points per series, as in a work-precision diagram)
   bool points = false;
+  /// draw only values at t >= this in the y range (the rest clipped): a
+  /// transient at the start, shown in its own start-of-run figure, would
+  /// flatten the rest of the run
+  double y_range_from_t = -INFINITY;
 };
 
 /// The figures a run's files support: joint angles of both models, their

@@ -110,7 +110,7 @@ TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
   std::vector<std::string> ids;
   for (const FigureSpec& f : specs) ids.push_back(f.id);
   EXPECT_THAT(ids, ::testing::ElementsAre("angles", "angles-start", "tracking", "disagreement", "drift", "torques",
-                                          "torques-start", "observer", "energy"));
+                                          "torques-start", "observer", "observer-start", "energy"));
   for (const std::string& id : ids) {
     EXPECT_EQ(xml.count("//h:figure[@id='fig-" + id + "']/s:svg"), 1) << id;
     // gnuplot drew a curve for each series: one path per legend entry at least
@@ -318,6 +318,27 @@ TEST(FigureSpecs, ThinsLongSeriesButKeepsTheLastRow) {
   EXPECT_LE(a.series[0].x.size(), 1501U);
   EXPECT_GE(a.series[0].x.size(), 1000U);
   EXPECT_DOUBLE_EQ(a.series[0].x.back(), 1.0);
+}
+
+TEST(FigureSpecs, AStartTransientIsLeftToTheStartFigureAndTheRestOfTheRunIsReadable) {
+  // 1e8 N m in the first row, 1 N m after; settled at 0.01 s: a 40 ms start figure
+  RunFiles r = synthetic_run(101);
+  r.summary["metrics"]["settling_time_dae"] = 0.01;
+  for (Table* t : {&r.dae, &r.ode}) {
+    t->columns[5].assign(101, 1.0);
+    t->columns[5][0] = 1e8;
+  }
+  const std::vector<FigureSpec> specs = figure_specs(r);
+  const FigureSpec& whole = spec(specs, "torques");
+  EXPECT_DOUBLE_EQ(whole.y_range_from_t, 0.04);
+  EXPECT_THAT(whole.caption, HasSubstr("the start reaches 1e+08 N m"));
+  const auto [lo, hi] = *y_extent(whole);
+  // the rest of the run (1 N m) and the saturation limits (3, 4 N m) fill the range, not 1e8
+  EXPECT_GT(hi, 4.0);
+  EXPECT_LT(hi, 5.0);
+  EXPECT_LT(lo, -4.0);
+  EXPECT_EQ(spec(specs, "torques-start").y_range_from_t, -INFINITY);  // the start figure shows it all
+  EXPECT_GT(y_extent(spec(specs, "torques-start"))->second, 1e8);
 }
 
 TEST(FigureSpecs, TorqueLimitsBecomeLevelsAndObserverNeedsItsColumns) {
