@@ -355,24 +355,53 @@ class Page {
       o_ << "<p class=\"notice\">No rows to animate.</p>\n</section>\n";
       return;
     }
-    // frames: t, A1, A2, E along arm A, E along arm B (world frame, y up)
-    std::vector<std::array<double, 9>> frames;
-    const std::size_t stride = (n + 399) / 400;
-    double xmin = -0.05, xmax = p.base_distance + 0.05, ymin = -0.05, ymax = 0.05;
-    std::ostringstream path;
-    path.precision(5);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vec4 q(t["q1"][k], t["q2"][k], t["q3"][k], t["q4"][k]);
+    // every row as t, A1, A2, E along arm A, E along arm B (world frame, y up)
+    using Pose = std::array<double, 9>;
+    auto pose = [&](double time, const Vec4& q) {
       const Vec2 ea = model::calc_effector_position(p, q, model::Arm::a);
       const Vec2 eb = model::calc_effector_position(p, q, model::Arm::b);
-      const double a1x = p.links[0].length * std::cos(q(0)), a1y = p.links[0].length * std::sin(q(0));
-      const double a2x = p.base_distance + p.links[1].length * std::cos(q(1)), a2y = p.links[1].length * std::sin(q(1));
-      xmin = std::min({xmin, a1x, a2x, ea(0)}), xmax = std::max({xmax, a1x, a2x, ea(0)});
-      ymin = std::min({ymin, a1y, a2y, ea(1)}), ymax = std::max({ymax, a1y, a2y, ea(1)});
-      if (k % stride == 0 || k + 1 == n) {
-        frames.push_back({t["t"][k], a1x, a1y, a2x, a2y, ea(0), ea(1), eb(0), eb(1)});
-        path << (frames.size() == 1 ? "M" : " L") << ea(0) << "," << ea(1);
+      return Pose{time, p.links[0].length * std::cos(q(0)), p.links[0].length * std::sin(q(0)),
+                  p.base_distance + p.links[1].length * std::cos(q(1)), p.links[1].length * std::sin(q(1)), ea(0), ea(1), eb(0), eb(1)};
+    };
+    std::vector<Pose> rows;
+    double xmin = -0.05, xmax = p.base_distance + 0.05, ymin = -0.05, ymax = 0.05;
+    for (std::size_t k = 0; k < n; ++k) {
+      rows.push_back(pose(t["t"][k], Vec4(t["q1"][k], t["q2"][k], t["q3"][k], t["q4"][k])));
+      const Pose& r = rows.back();
+      xmin = std::min({xmin, r[1], r[3], r[5]}), xmax = std::max({xmax, r[1], r[3], r[5]});
+      ymin = std::min({ymin, r[2], r[4], r[6]}), ymax = std::max({ymax, r[2], r[4], r[6]});
+    }
+    // Frames by motion, not by time: 80 % of them evenly along the path of
+    // the elbows and the end effector, 20 % evenly in time, so a 12 ms move
+    // in a 1 s run gets most frames and a hold still shows its clock.
+    std::vector<double> progress(n, 0.0);
+    {
+      std::vector<double> moved(n, 0.0);
+      for (std::size_t k = 1; k < n; ++k) {
+        double d = 0.0;
+        for (std::size_t i = 1; i < 7; i += 2) d += std::hypot(rows[k][i] - rows[k - 1][i], rows[k][i + 1] - rows[k - 1][i + 1]);
+        moved[k] = moved[k - 1] + d;
       }
+      const double span = rows.back()[0] - rows.front()[0];
+      for (std::size_t k = 0; k < n; ++k) {
+        const double by_motion = moved.back() > 0.0 ? moved[k] / moved.back() : 0.0;
+        const double by_time = span > 0.0 ? (rows[k][0] - rows.front()[0]) / span : 0.0;
+        progress[k] = 0.8 * by_motion + 0.2 * by_time;
+      }
+      if (moved.back() <= 0.0 && span > 0.0) {
+        for (std::size_t k = 0; k < n; ++k) progress[k] = (rows[k][0] - rows.front()[0]) / span;
+      }
+    }
+    std::vector<Pose> frames;
+    std::ostringstream path;
+    path.precision(5);
+    constexpr std::size_t kFrames = 400;
+    for (std::size_t k = 0, next = 0; k < n; ++k) {
+      const bool due = k == 0 || k + 1 == n || progress[k] * static_cast<double>(kFrames - 1) >= static_cast<double>(next);
+      if (!due) continue;
+      frames.push_back(rows[k]);
+      path << (frames.size() == 1 ? "M" : " L") << rows[k][5] << "," << rows[k][6];
+      next = static_cast<std::size_t>(std::floor(progress[k] * static_cast<double>(kFrames - 1))) + 1;
     }
     const double pad = 0.06;
     xmin -= pad, xmax += pad, ymin -= pad, ymax += pad;
@@ -394,7 +423,22 @@ class Page {
          << num(f[2], "%.4f") << " " << num(f[5], "%.4f") << "," << num(f[6], "%.4f") << " " << num(f[3], "%.4f") << "," << num(f[4], "%.4f")
          << " " << num(p.base_distance, "%.4f") << ",0\"/>\n";
     }
+    // the target configuration, dashed green, where it can be assembled
+    try {
+      const Vec2 qd(sc_.at("target").at("q_deg").at(0).get<double>() * std::numbers::pi / 180.0,
+                    sc_.at("target").at("q_deg").at(1).get<double>() * std::numbers::pi / 180.0);
+      const Pose g = pose(0.0, model::calc_sigma(p, qd));
+      o_ << "<polyline id=\"linkage-target\" fill=\"none\" stroke=\"#2e7d32\" stroke-width=\"0.007\" stroke-dasharray=\"0.02 0.012\" "
+            "points=\"0,0 "
+         << num(g[1], "%.4f") << "," << num(g[2], "%.4f") << " " << num(g[5], "%.4f") << "," << num(g[6], "%.4f") << " " << num(g[3], "%.4f")
+         << "," << num(g[4], "%.4f") << " " << num(p.base_distance, "%.4f") << ",0\"/>\n";
+    } catch (const std::exception&) {
+      // a target that cannot be assembled was refused before the run; nothing to draw
+    }
     o_ << "<path id=\"effector-path\" d=\"" << path.str() << "\" fill=\"none\" stroke=\"#ff7f0e\" stroke-width=\"0.005\"/>\n";
+    // a 0.1 m scale bar at the lower left
+    o_ << "<line id=\"linkage-scale\" x1=\"" << num(xmin + 0.03, "%.4f") << "\" y1=\"" << num(ymin + 0.03, "%.4f") << "\" x2=\""
+       << num(xmin + 0.13, "%.4f") << "\" y2=\"" << num(ymin + 0.03, "%.4f") << "\" stroke=\"#333\" stroke-width=\"0.004\"/>\n";
     const auto& f0 = frames.front();
     auto line = [&](const char* id, const char* colour, double x1, double y1, double x2, double y2) {
       o_ << "<line id=\"" << id << "\" x1=\"" << num(x1, "%.4f") << "\" y1=\"" << num(y1, "%.4f") << "\" x2=\"" << num(x2, "%.4f") << "\" y2=\""
@@ -407,13 +451,15 @@ class Page {
     o_ << "<circle cx=\"0\" cy=\"0\" r=\"0.012\" fill=\"#333\"/><circle cx=\"" << num(p.base_distance, "%.4f")
        << "\" cy=\"0\" r=\"0.012\" fill=\"#333\"/>\n"
        << "<circle id=\"effector\" cx=\"" << num(f0[5], "%.4f") << "\" cy=\"" << num(f0[6], "%.4f") << "\" r=\"0.012\" fill=\"#ff7f0e\"/>\n"
-       << "</g>\n</svg>\n"
+       << "</g>\n<text x=\"" << num(xmin + 0.08, "%.4f") << "\" y=\"" << num(-(ymin + 0.045), "%.4f")
+       << "\" font-size=\"0.03\" text-anchor=\"middle\" fill=\"#333\">0.1 m</text>\n</svg>\n"
        << "<div class=\"controls\"><button type=\"button\" id=\"linkage-play\">Play</button>"
        << "<input type=\"range\" id=\"linkage-slider\" min=\"0\" max=\"" << frames.size() - 1 << "\" value=\"0\" step=\"1\"/>"
        << "<span id=\"linkage-time\">t = " << num(f0[0], "%.3f") << " s</span></div>\n"
        << "<figcaption>The robot as the " << (&t == &run_.dae ? "DAE" : "ODE") << " plant moved it (" << frames.size()
-       << " frames): links 1, 3 blue, links 2, 4 red, the end-effector path orange, five snapshots in grey. "
-          "Play or drag the slider.</figcaption>\n</figure>\n";
+       << " frames, spaced by motion: most along the move, a fifth evenly in time, so Play runs at an even pace of "
+          "motion and the clock shows the simulated time): links 1, 3 blue, links 2, 4 red, the end-effector path orange, "
+          "the target configuration dashed green, five snapshots in grey. Play or drag the slider.</figcaption>\n</figure>\n";
     o_ << "<script type=\"application/json\" id=\"linkage-data\">{\"c\":" << num(p.base_distance, "%.6g") << ",\"frames\":[";
     for (std::size_t k = 0; k < frames.size(); ++k) {
       o_ << (k ? "," : "") << "[";
@@ -466,30 +512,24 @@ class Page {
     label.textContent = 't = ' + f[0].toFixed(3) + ' s';
     slider.value = String(k);
   }
-  var playing = false, startTime = 0, startFrame = 0;
-  var span = frames[frames.length - 1][0] - frames[0][0];
-  var playSeconds = Math.min(Math.max(span, 4), 20);
-  function frameAt(elapsed) {
-    var target = frames[startFrame][0] + span * elapsed / playSeconds;
-    var k = startFrame;
-    while (k + 1 < frames.length && frames[k + 1][0] <= target) k += 1;
-    return k;
+  // frames are spaced by motion: Play shows the next one every 40 ms
+  var timer = null, current = 0;
+  function tick() {
+    current = Math.min(frames.length - 1, current + 1);
+    show(current);
+    if (current + 1 >= frames.length) stop();
   }
-  function tick(now) {
-    if (!playing) return;
-    var k = frameAt((now - startTime) / 1000);
-    show(k);
-    if (k + 1 >= frames.length) { stop(); return; }
-    window.requestAnimationFrame(tick);
+  function stop() {
+    if (timer !== null) window.clearInterval(timer);
+    timer = null;
+    button.textContent = 'Play';
   }
-  function stop() { playing = false; button.textContent = 'Play'; }
   button.addEventListener('click', function () {
-    if (playing) { stop(); return; }
-    startFrame = Number(slider.value);
-    if (startFrame + 1 >= frames.length) startFrame = 0;
-    playing = true; button.textContent = 'Pause';
-    startTime = window.performance.now();
-    window.requestAnimationFrame(tick);
+    if (timer !== null) { stop(); return; }
+    current = Number(slider.value);
+    if (current + 1 >= frames.length) current = 0;
+    button.textContent = 'Pause';
+    timer = window.setInterval(tick, 40);
   });
   slider.addEventListener('input', function () { stop(); show(Number(slider.value)); });
   show(0);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -439,6 +440,55 @@ Image read_png(const fs::path& path) {
   if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) return {};
   out.width = img.width, out.height = img.height;
   return out;
+}
+
+TEST(ReportInBrowser, PlayAdvancesTheLinkageFrames) {
+  // A copy of the page that clicks Play once loaded; Chromium's virtual
+  // clock runs the animation frames. The clock label and the drawing must
+  // move; a copy that never clicks stays at the first frame.
+  const fs::path dir = compensator_run("browser-play");
+  const std::string page = slurp(write_report(dir));
+  const fs::path work = fresh_dir("chromium-play");
+  const std::string click =
+      "<script>window.addEventListener('load', function () { document.getElementById('linkage-play').click(); });</script></body>";
+  // both copies show the linkage section alone, so the screenshots frame it
+  const std::string only_linkage = "<style>body > :not(#linkage):not(script){display:none}</style></head>";
+  std::string still = page;
+  still.replace(still.find("</head>"), 7, only_linkage);
+  std::string played = still;
+  played.replace(played.rfind("</body>"), 7, click);
+  validation::write_file_atomically(work / "still.html", still);
+  validation::write_file_atomically(work / "played.html", played);
+  const std::string chromium = std::string(FIVEBAR_CHROMIUM) +
+                               " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
+                               " --disable-component-update --disable-sync --disable-extensions --virtual-time-budget=3000"
+                               " --user-data-dir=" + (work / "profile").string() + " --window-size=1100,1400 ";
+  for (const char* name : {"still", "played"}) {
+    const std::string url = "file://" + fs::absolute(work / (std::string(name) + ".html")).string();
+    const std::string base = (work / name).string();
+    ASSERT_EQ(std::system(("timeout 120 " + chromium + "--dump-dom " + url + " > " + base + ".dom 2> " + base + ".log").c_str()), 0)
+        << slurp(base + ".log");
+    ASSERT_EQ(std::system(("timeout 120 " + chromium + "--screenshot=" + base + ".png " + url + " > /dev/null 2>> " + base + ".log").c_str()), 0)
+        << slurp(base + ".log");
+  }
+  auto clock = [&](const char* name) {
+    const std::string dom = slurp(work / (std::string(name) + ".dom"));
+    EXPECT_THAT(dom, ::testing::Not(HasSubstr("data-js-error="))) << name;
+    const std::size_t at = dom.find("id=\"linkage-time\">t = ");
+    return at == std::string::npos ? -1.0 : std::atof(dom.c_str() + at + std::strlen("id=\"linkage-time\">t = "));
+  };
+  EXPECT_EQ(clock("still"), 0.0);
+  const double t = clock("played");
+  std::printf("after Play and 3 s of virtual time the linkage shows t = %.3f s\n", t);
+  EXPECT_GT(t, 0.0);
+  EXPECT_THAT(slurp(work / "played.dom"), HasSubstr("id=\"linkage-play\">Pause"));
+  // the two screenshots differ (the moving links), and only in a small part of the page
+  const Image a = read_png(work / "still.png"), b = read_png(work / "played.png");
+  ASSERT_EQ(a.rgba.size(), b.rgba.size());
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); i += 4) changed += a.rgba[i] != b.rgba[i] || a.rgba[i + 1] != b.rgba[i + 1] || a.rgba[i + 2] != b.rgba[i + 2] ? 1U : 0U;
+  EXPECT_GT(changed, 50U);
+  EXPECT_LT(static_cast<double>(changed) / static_cast<double>(a.width * a.height), 0.05);
 }
 
 TEST(ReportInBrowser, LoadsFromDiskWithoutConsoleMessagesAndRendersAPage) {
