@@ -20,6 +20,12 @@ std::string esc(const std::string& s) { return escape_xml(s); }
 
 std::string num(double v, const char* fmt = "%.3g") { return format_number(v, fmt); }
 
+/// An angle as the page gives every angle: radians (the checks' unit) with
+/// degrees beside them (the figures' unit), "1e-03 rad (0.0573 deg)".
+std::string rad_deg(double v, const char* fmt = "%.3g") {
+  return num(v, fmt) + " rad (" + num(v * 180.0 / std::numbers::pi, fmt) + " deg)";
+}
+
 std::string num_or_dash(const json& v, const char* fmt = "%.3g") { return v.is_number() ? num(v.get<double>(), fmt) : "&#8212;"; }
 
 std::string vec_deg(const json& v) {
@@ -254,12 +260,16 @@ class Page {
        << "<tr><th>kind</th><th>check</th><th>value</th><th>limit</th><th>result</th></tr>\n";
     for (const json& c : s_.at("checks")) {
       const std::string unit = c.at("unit").get<std::string>();
-      const std::string value = c.at("value").is_null() ? std::string("never") : num(c.at("value").get<double>(), "%.4g") + (unit.empty() ? "" : " " + unit);
+      const double v = c.at("value").is_null() ? 0.0 : c.at("value").get<double>(), lim = c.at("limit").get<double>();
+      const std::string value = c.at("value").is_null() ? std::string("never")
+                                : unit == "rad"          ? rad_deg(v, "%.4g")
+                                                         : num(v, "%.4g") + (unit.empty() ? "" : " " + unit);
+      const std::string limit = unit == "rad" ? rad_deg(lim, "%.4g") : num(lim, "%.4g") + (unit.empty() ? "" : " " + unit);
       const std::string bound = c.at("bound").get<std::string>() == "at_most" ? "&#8804; " : "&#8805; ";
       const std::string status = c.at("status").get<std::string>();
       o_ << "<tr><td>" << esc(c.at("kind").get<std::string>()) << "</td><td>" << esc(c.at("label").get<std::string>())
          << " <span class=\"muted\">(" << esc(c.at("name").get<std::string>()) << ")</span></td><td class=\"num\">" << esc(value)
-         << "</td><td class=\"num\">" << bound << esc(num(c.at("limit").get<double>(), "%.4g")) << esc(unit.empty() ? "" : " " + unit)
+         << "</td><td class=\"num\">" << bound << esc(limit)
          << "</td><td class=\"" << (status == "not_checked" ? "muted" : status) << "\">" << esc(status)
          << (c.contains("note") ? " <span class=\"muted\">(" + esc(c.at("note").get<std::string>()) + ")</span>" : "") << "</td></tr>\n";
     }
@@ -288,8 +298,8 @@ class Page {
         num(checks.at("max_constraint_drift").get<double>()), failed_class("max_constraint_drift_position"));
     row("velocity drift max |Phi_q dq'| [m/s]", num(m.at("max_constraint_drift_velocity").get<double>()), "exact by construction",
         num(checks.at("max_velocity_drift").get<double>()), failed_class("max_constraint_drift_velocity"));
-    shared_row("model disagreement max |q'_DAE - q'_ODE| [rad]", num(m.at("max_model_disagreement_q").get<double>()),
-               num(checks.at("max_model_disagreement").get<double>()), failed_class("max_model_disagreement_q"));
+    shared_row("model disagreement max |q'_DAE - q'_ODE|", rad_deg(m.at("max_model_disagreement_q").get<double>()),
+               rad_deg(checks.at("max_model_disagreement").get<double>()), failed_class("max_model_disagreement_q"));
     shared_row("velocity disagreement max |dq'_DAE - dq'_ODE| [rad/s]", num(m.at("max_model_disagreement_dq").get<double>()), dash, "");
     shared_row("torque disagreement max |u_DAE - u_ODE| [N m]", num(m.at("max_torque_disagreement").get<double>()), dash, "");
     const std::string energy_check = worst(failed_class("energy_balance_dae"), failed_class("energy_balance_ode"));
@@ -300,9 +310,10 @@ class Page {
     row("energy residual over the whole run max |E - E0 - W| [J]", num(m.at("energy_balance_residual_dae").get<double>()),
         num(m.at("energy_balance_residual_ode").get<double>()), dash, "");
     row("energy reference E_ref [J]", num(m.at("energy_reference").get<double>()), num(m.at("energy_reference").get<double>()), dash, "");
-    const std::string tol = num(checks.at("settle_tolerance").get<double>(), "%g");
-    row("settling time to |q - q_d| &#8804; " + tol + " rad [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
-    row("final error max_i |q_i - q_d,i| at the last row [rad]", ran(pd, pd.final_error), ran(po, po.final_error), dash, "");
+    const std::string tol = rad_deg(checks.at("settle_tolerance").get<double>(), "%g");
+    row("settling time to |q - q_d| &#8804; " + tol + " [s]", settle(m.at("settling_time_dae")), settle(m.at("settling_time_ode")), dash, "");
+    auto ran_angle = [&](const PlantFigures& f, double v) { return f.ran ? rad_deg(v) : dash; };
+    row("final error max_i |q_i - q_d,i| at the last row", ran_angle(pd, pd.final_error), ran_angle(po, po.final_error), dash, "");
     row("peak torque max |u_i| [N m]", ran(pd, pd.peak_torque), ran(po, po.peak_torque), dash, "");
     row("peak joint velocity max ||(dq1, dq2)|| [rad/s]", ran(pd, pd.peak_velocity), ran(po, po.peak_velocity), dash, "");
     row("least singularity margin |sin(q1 + q3 - q2 - q4)|", ran(pd, pd.min_margin), ran(po, po.min_margin),
