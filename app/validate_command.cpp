@@ -216,7 +216,7 @@ validation::Result run_into(const validation::Scenario& s, validation::RunDirect
     validation::append_csv_row(&line, row, p.plant == "dae", names.size());
     files[p.plant == which.front() ? 0 : 1]->write(line);
   };
-  const validation::Result r = validation::run_scenario(s, *c, options);
+  const validation::Result r = validation::run_scenario(s, options);  // the scenario's own controller, built again
   validation::RunRecord record{out->run_id(), {}};
   for (std::size_t k = 0; k < files.size(); ++k) {
     files[k]->close();

@@ -50,6 +50,7 @@ json scenario_echo(const Scenario& s) {
   j["target"] = {{"q_deg", vec(s.target * kRadToDeg)}};
   const ControllerSpec& c = s.controller;
   json cj = {{"type", c.type}};
+  if (c.type == "user") cj["name"] = c.name;
   if (c.type == "output_feedback") {
     cj["L"] = c.gains.L, cj["a"] = c.gains.a, cj["b"] = c.gains.b;
     if (c.velocity_bound) cj["velocity_bound"] = *c.velocity_bound;
@@ -66,9 +67,13 @@ json scenario_echo(const Scenario& s) {
   j["simulation"] = {{"t_end", s.t_end},
                      {"output_dt", s.output_dt},
                      {"max_steps", s.max_steps},
+                     // every option in force, defaults included (initial_step 0: IDA's own choice)
                      {"dae", {{"formulation", dae::to_string(s.dae.formulation)}, {"rtol", s.dae.rtol}, {"atol", s.dae.atol},
-                              {"baumgarte_alpha", s.dae.baumgarte_alpha}, {"baumgarte_beta", s.dae.baumgarte_beta}}},
-                     {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol}}}};
+                              {"algebraic_atol", s.dae.algebraic_atol}, {"baumgarte_alpha", s.dae.baumgarte_alpha},
+                              {"baumgarte_beta", s.dae.baumgarte_beta}, {"initial_step", s.dae.initial_step},
+                              {"max_steps", s.dae.max_steps}}},
+                     {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol},
+                              {"initial_dt", s.ode.initial_dt}, {"max_steps", s.ode.max_steps}}}};
   const Requirements& q = s.requirements;
   json req = json::object();
   if (q.settle_within) req["settle_within"] = *q.settle_within;

@@ -298,11 +298,25 @@ void preflight(const Scenario& s) {
   check("ODE", ode_plant);
 }
 
-Result run_scenario(const Scenario& s, const RunOptions& options) {
-  return run_scenario(s, *make_controller(s), options);
-}
+namespace {
+Result run_with(const Scenario& s, const controller::Controller& prototype, const RunOptions& options);
+}  // namespace
+
+Result run_scenario(const Scenario& s, const RunOptions& options) { return run_with(s, *make_controller(s), options); }
 
 Result run_scenario(const Scenario& s, const controller::Controller& prototype, const RunOptions& options) {
+  // the scenario's controller section does not apply: the result names the
+  // user's controller, and the paper's premises are not judged on it
+  Scenario own = s;
+  own.controller = ControllerSpec{};
+  own.controller.type = "user";
+  own.controller.name = prototype.name();
+  return run_with(own, prototype, options);
+}
+
+namespace {
+
+Result run_with(const Scenario& s, const controller::Controller& prototype, const RunOptions& options) {
   const Plants plants = options.plants;
   const Progress& progress = options.progress;
   Result r;
@@ -418,5 +432,7 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   judge(&r, plants);
   return r;
 }
+
+}  // namespace
 
 }  // namespace fivebar::validation

@@ -435,7 +435,7 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "checks", "requirements"});
   Scenario s;
   s.source = source;
-  for (const char* key : {"name", "initial", "target", "controller"}) {
+  for (const char* key : {"name", "initial", "target"}) {
     if (!root[key]) r.fail(root, "", std::string("missing '") + key + "'");
   }
   s.name = r.text(root["name"], "name");
@@ -454,7 +454,10 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   s.target = r.angles(target, "target", "q", true);
   check_start(r, initial, s, "initial", s.q0);
   check_start(r, target, s, "target", s.target);
-  read_controller(r, root["controller"], &s.controller);
+  // no controller section: no torque (`fivebar validate` runs the robot
+  // unactuated; a user's controller handed to run_scenario ignores it anyway)
+  if (root["controller"]) read_controller(r, root["controller"], &s.controller);
+  else s.controller.type = "none";
   if (root["simulation"]) read_simulation(r, root["simulation"], &s);
   if (s.controller.period && s.t_end / *s.controller.period > kMaxSamples) {
     std::ostringstream os;

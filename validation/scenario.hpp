@@ -68,6 +68,8 @@ struct ControllerSpec {
   /// sampled: measurement noise standard deviation [rad] and seed
   double noise_std = 0.0;
   unsigned seed = 1;
+  /// type "user" (run_scenario with a user's controller): its name()
+  std::string name;
 };
 
 /// Thresholds of the simulation verdict as the scenario gives them: an

@@ -119,14 +119,18 @@ void judge(Result* r, Plants plants) {
     out.push_back(make("min_singularity_margin", ctl, "smallest singularity margin", m.min_singularity_margin,
                        *q.min_singularity_margin, "", false));
   }
+  // the proof's premises belong to the paper's compensator
+  const std::string no_premise = s.controller.type == "output_feedback" ? "no rows"
+                                 : "a premise of the paper's compensator; the controller is " + s.controller.type +
+                                       (s.controller.name.empty() ? "" : " '" + s.controller.name + "'");
   if (q.assumption1) {
     Check k = make("assumption1", ctl, "Assumption 1: peak velocity <= k_v", m.peak_velocity, m.velocity_bound.value_or(0.0), "rad/s");
-    out.push_back(m.velocity_bound ? k : not_checked(k, "no rows"));
+    out.push_back(m.velocity_bound ? k : not_checked(k, no_premise));
   }
   if (q.v2_nonincreasing) {
     Check k = make("v2_nonincreasing", ctl, "largest relative increase of V2 between rows", m.max_v2_increase.value_or(0.0),
                    kV2Tolerance, "");
-    out.push_back(m.max_v2_increase ? k : not_checked(k, "no rows"));
+    out.push_back(m.max_v2_increase ? k : not_checked(k, no_premise));
   }
 
   auto verdict_of = [&](const std::string& kind) {

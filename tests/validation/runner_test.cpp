@@ -402,6 +402,21 @@ TEST(Verdict, AFailureBeforeAStopIsFailAndAStopAloneIsAborted) {
   EXPECT_EQ(check_named(singular, "final_error").status, "fail");
 }
 
+TEST(Requirements, ThePapersPremisesAreNotJudgedOnAUsersController) {
+  // paper-fig3.yaml asks for v2_nonincreasing; handed a user's PD controller, the
+  // premise of the compensator's proof does not apply (it ran with default gains before)
+  const Scenario s = shipped("paper-fig3.yaml");
+  ASSERT_TRUE(s.requirements.v2_nonincreasing);
+  controller::PdGravityGains gains;
+  gains.kp = Vec2(20, 20), gains.kd = Vec2(2, 2);
+  const controller::PdGravity pd(s.robot, s.target, gains);
+  const Result r = run_scenario(s, pd);
+  const Check& v2 = check_named(r, "v2_nonincreasing");
+  EXPECT_EQ(v2.status, "not_checked");
+  EXPECT_THAT(v2.note, ::testing::HasSubstr("a premise of the paper's compensator; the controller is user 'pd_gravity'"));
+  EXPECT_FALSE(r.metrics.max_v2_increase.has_value());
+}
+
 TEST(Requirements, APdGravityCompensationWithTheWrongGravityFailsTheController) {
   // The plant has g = 9.81; the controller compensates gravity for 9.18 (a
   // transposed digit). The simulation is sound, the controller is not: it
@@ -417,6 +432,10 @@ TEST(Requirements, APdGravityCompensationWithTheWrongGravityFailsTheController) 
   EXPECT_EQ(r.controller_verdict, "fail");
   EXPECT_EQ(check_named(r, "final_error").status, "fail");
   EXPECT_EQ(r.verdict, "fail");
+  // the result names the user's controller, not the scenario's section
+  EXPECT_EQ(r.scenario.controller.type, "user");
+  EXPECT_EQ(r.scenario.controller.name, "pd_gravity");
+  EXPECT_EQ(make_summary(r)["scenario"]["controller"]["name"], "pd_gravity");
   // the right gravity passes the same requirements
   EXPECT_EQ(run_scenario(s).controller_verdict, "pass");
 }
@@ -491,6 +510,9 @@ TEST(Matchers, ReadTheResultAndExplainAMismatch) {
   ::testing::StringMatchResultListener listener;
   EXPECT_FALSE(::testing::ExplainMatchResult(ModelsAgreeWithin(1e-12), r, &listener));
   EXPECT_THAT(listener.str(), ::testing::HasSubstr("max_model_disagreement_q = "));
+  // a failed expectation prints the result as a sentence, not as bytes
+  EXPECT_EQ(::testing::PrintToString(r).rfind("Result of scenario 'pd-gravity': verdict pass (simulation pass, controller pass), ", 0), 0U)
+      << ::testing::PrintToString(r);
 }
 
 TEST(Runner, ReplayOfASampledRunIsExactUpToTheIntegrator) {

@@ -41,6 +41,11 @@ TEST(Scenario, ReadsAMinimalFileWithDefaults) {
   EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 1e2 * s.ode.rtol);
 }
 
+TEST(Scenario, TheControllerSectionIsOptional) {
+  const Scenario s = parse_scenario_text("name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\n", "t.yaml");
+  EXPECT_EQ(s.controller.type, "none");
+}
+
 TEST(Scenario, OneFieldOfOneLinkOverridesTableI) {
   // by index (0..3 = the paper's links 1..4), or in the list with the rest left out
   for (const char* robot : {"robot: {links: {2: {mass: 0.3}}}\n", "robot: {links: [{}, {}, {mass: 0.3}, {}]}\n"}) {

@@ -15,6 +15,18 @@
 
 #include "validation/runner.hpp"
 
+namespace fivebar::validation {
+
+/// How GoogleTest prints a Result in a failed expectation: one line with
+/// the scenario, the verdicts and the rows, not the object's bytes.
+inline void PrintTo(const Result& r, std::ostream* os) {
+  *os << "Result of scenario '" << r.scenario.name << "': verdict " << r.verdict << " (simulation " << r.simulation_verdict
+      << ", controller " << r.controller_verdict << "), " << r.dae.row_count << " DAE rows (" << r.dae.status << "), "
+      << r.ode.row_count << " ODE rows (" << r.ode.status << ")";
+}
+
+}  // namespace fivebar::validation
+
 namespace fivebar::validation::testing {
 
 /// Verdict pass: complete, and every check inside its threshold.
