@@ -24,7 +24,7 @@ expect() {
   [ "$rc" -eq "$code" ] || fail "exit $rc, expected $code: $* -> $out"
   [ -z "$pattern" ] || grep -qE -- "$pattern" <<<"$out" || fail "no '$pattern' in: $out"
 }
-no_staging() { ! ls -a "$1" | grep -q 'staging' || fail "a staging directory was left in $1: $(ls -a "$1")"; }
+no_staging() { [[ $(ls -a "$1") != *staging* ]] || fail "a staging directory was left in $1: $(ls -a "$1")"; }
 wait_for_rows() {  # until the long run has integrated for a while (its staging CSV grows)
   for _ in $(seq 1 100); do
     if ls "$1"/.*.staging-*/dae.csv >/dev/null 2>&1; then sleep 1; return 0; fi
@@ -182,7 +182,10 @@ PY
     [ -x /usr/bin/time ] || skip "no /usr/bin/time (Debian package time)"
     # under AddressSanitizer freed memory waits in a quarantine, so the peak
     # RSS follows what was ever allocated, not what is live: nothing to measure
-    ! ldd "$fivebar" 2>/dev/null | grep -q libasan || skip "an ASan build: its quarantine keeps freed memory resident"
+    # (ldd's output read whole: `ldd | grep -q` under pipefail fails at
+    # random when grep exits first and ldd dies of SIGPIPE)
+    libs=$(ldd "$fivebar" 2>/dev/null || true)
+    case $libs in *libasan*) skip "an ASan build: its quarantine keeps freed memory resident" ;; esac
     sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 5.0/' "$scenarios/pd-gravity.yaml" >small.yaml
     sed -e 's/^name: .*/name: rows/' -e 's/t_end: 3.0/t_end: 50.0/' "$scenarios/pd-gravity.yaml" >big.yaml
     /usr/bin/time -f %M -o small.rss "$fivebar" validate small.yaml --out small >/dev/null 2>&1 || fail "small run"
