@@ -359,8 +359,6 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
   } else {
     r.ode.status = "not_run";
   }
-  Metrics start;
-  start_checks(s, dae_plant ? &*dae_plant : nullptr, &start);
   // The replay: a second ODE plant driven open loop by the DAE's torques,
   // one DAE row behind, stopped at every DAE row (the input has a kink there).
   const bool with_replay = plants == Plants::both && options.replay;
@@ -424,9 +422,8 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
   auto done = [](const PlantRun& p) { return p.status == "complete" || p.status == "not_run"; };
   r.complete = done(r.dae) && done(r.ode);
   r.metrics = fold.finish(r.dae, r.ode, r.complete);
-  r.metrics.model_self_check = start.model_self_check;
-  r.metrics.model_self_check_term = start.model_self_check_term;
-  r.metrics.dae_start_residual = start.dae_start_residual;
+  // the start checks read the model and the DAE system only, not the run's state
+  start_checks(s, dae_plant ? &*dae_plant : nullptr, &r.metrics);
   if (with_replay && replay_plant) r.metrics.replay_status = replay_run.status;
   if (!with_replay || r.dae.row_count < 2) r.metrics.replay_disagreement_q.reset(), r.metrics.replay_status.clear();
   judge(&r, plants);
