@@ -15,11 +15,20 @@
 
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
 
 #include "model/types.hpp"
 
 namespace fivebar::controller {
+
+/// A controller that cannot go on (a user's controller raising an error, a
+/// Python controller's exception): both plants stop at once, without the
+/// retries a model error gets, and run_scenario rethrows it to the caller.
+class ControllerError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What a controller may measure at one instant.
 struct Measurement {

@@ -1,7 +1,17 @@
-find_package(SUNDIALS 6.4 REQUIRED)
+# The DAE plant's options (parsed from scenarios) need no SUNDIALS: a
+# library of their own, which the scenario parser and its fuzz build link.
+add_library(fivebar_dae_options options.cpp)
+add_library(fivebar::dae_options ALIAS fivebar_dae_options)
+target_link_libraries(fivebar_dae_options PUBLIC fivebar_model PRIVATE $<BUILD_INTERFACE:fivebar_flags>)
+if(FIVEBAR_FUZZ)
+  return()
+endif()
 
-add_library(fivebar_dae options.cpp sundials.cpp system.cpp dae_plant.cpp)
+fivebar_find_sundials()
+
+add_library(fivebar_dae sundials.cpp system.cpp dae_plant.cpp)
+add_library(fivebar::dae ALIAS fivebar_dae)
 target_link_libraries(fivebar_dae
-  PUBLIC fivebar_model fivebar_controller fivebar_plant SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
+  PUBLIC fivebar_dae_options fivebar_model fivebar_controller fivebar_plant SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
-  PRIVATE fivebar_flags)
+  PRIVATE $<BUILD_INTERFACE:fivebar_flags>)

@@ -232,6 +232,8 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
         stop_reason_ = e.what();
         stopped_ = PlantStatus::diverged;
         return stopped_;
+      } catch (const controller::ControllerError&) {
+        throw;  // the controller's own failure, whatever IDA made of it
       } catch (...) {
         if (flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) throw;
       }

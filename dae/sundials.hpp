@@ -16,6 +16,12 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 
+// The same gate as cmake/sundials_version.cmake, for a build that bypasses
+// the CMake package: the calls here are SUNDIALS 6's.
+#if !defined(SUNDIALS_VERSION_MAJOR) || SUNDIALS_VERSION_MAJOR != 6
+#error "fivebar is written for the SUNDIALS 6 API (6.4 or a later 6.x)"
+#endif
+
 namespace fivebar::dae {
 
 /// A SUNDIALS call failed for a reason that is not a numerical outcome of the

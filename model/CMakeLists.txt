@@ -7,5 +7,9 @@ add_library(fivebar_model
   reduced_dynamics.cpp
   self_check.cpp)
 add_library(fivebar::model ALIAS fivebar_model)
-target_include_directories(fivebar_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fivebar_model PUBLIC Eigen3::Eigen PRIVATE fivebar_flags)
+# Headers are included by their room's path ("model/parameters.hpp"), from
+# the source tree when building and from <prefix>/include/fivebar installed.
+target_include_directories(fivebar_model PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fivebar>)
+target_compile_features(fivebar_model PUBLIC cxx_std_20)
+target_link_libraries(fivebar_model PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:fivebar_flags>)

@@ -97,6 +97,9 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
       stopped_ = PlantStatus::diverged;
       wall_time_s_ += elapsed();
       return stopped_;
+    } catch (const controller::ControllerError&) {
+      wall_time_s_ += elapsed();
+      throw;  // the controller's own failure: not a step to retry
     } catch (const std::runtime_error& e) {  // odeint's step_adjustment_error after repeated rejections
       return stop_or_fail("ODE_STEP_ADJUSTMENT", e.what());
     }

@@ -1,2 +1,3 @@
 add_library(fivebar_plant INTERFACE)
-target_include_directories(fivebar_plant INTERFACE ${PROJECT_SOURCE_DIR})
+add_library(fivebar::plant ALIAS fivebar_plant)
+target_link_libraries(fivebar_plant INTERFACE fivebar_model)

@@ -126,3 +126,21 @@ foreach(case kill_keeps_previous_run second_run_is_locked_out out_is_checked_bef
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/lifecycle.sh $<TARGET_FILE:fivebar> ${shipped} ${CMAKE_CURRENT_BINARY_DIR}/lifecycle ${case})
   set_tests_properties(cli.lifecycle.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+
+# The installed package, used from a project of its own (examples/), and the
+# SUNDIALS version gate. The example links the installed static libraries
+# as they are: not in a sanitizer build, whose libraries need the sanitizer
+# runtime at link time.
+if(NOT FIVEBAR_SANITIZE)
+  add_test(NAME package.example_builds_against_the_installed_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/consume_installed_package.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(package.example_builds_against_the_installed_package PROPERTIES TIMEOUT 600)
+endif()
+set(sundials_check ${CMAKE_CURRENT_SOURCE_DIR}/package/sundials_version_check.cmake)
+add_test(NAME package.sundials_7_is_refused COMMAND ${CMAKE_COMMAND} -DVERSION=7.1.1 -P ${sundials_check})
+set_tests_properties(package.sundials_7_is_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "needs SUNDIALS 6.4 or a later 6.x .it uses the SUNDIALS 6 API.; found SUNDIALS 7.1.1 at /made/up/prefix")
+add_test(NAME package.sundials_6_3_is_refused COMMAND ${CMAKE_COMMAND} -DVERSION=6.3.0 -P ${sundials_check})
+set_tests_properties(package.sundials_6_3_is_refused PROPERTIES PASS_REGULAR_EXPRESSION "found SUNDIALS 6.3.0")
+add_test(NAME package.sundials_6_4_is_accepted COMMAND ${CMAKE_COMMAND} -DVERSION=6.4.1 -P ${sundials_check})
+set_tests_properties(package.sundials_6_4_is_accepted PROPERTIES PASS_REGULAR_EXPRESSION "SUNDIALS 6.4.1 accepted")

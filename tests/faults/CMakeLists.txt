@@ -2,12 +2,12 @@
 # copy of the libraries, compiled with FIVEBAR_FAULT_INJECTION so that
 # fault::on() can be switched; the libraries everyone else links are built
 # without it and carry no live fault path.
-find_package(SUNDIALS 6.4 REQUIRED)
+fivebar_find_sundials()
 find_package(yaml-cpp REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
 set(faulty_sources "")
-foreach(room fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation)
+foreach(room fivebar_model fivebar_controller fivebar_dae_options fivebar_dae fivebar_ode_options fivebar_ode fivebar_scenario fivebar_validation)
   get_target_property(dir ${room} SOURCE_DIR)
   get_target_property(sources ${room} SOURCES)
   foreach(src ${sources})

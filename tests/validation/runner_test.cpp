@@ -171,6 +171,42 @@ TEST(Runner, ANonFiniteTorqueStopsBothPlantsAsDivergedKeepingTheFiniteRows) {
   }
 }
 
+/// Zero torque until t_bad, then a ControllerError (what a Python
+/// controller's exception becomes).
+class ThrowsAfter final : public controller::Controller {
+ public:
+  explicit ThrowsAfter(double t_bad) : t_bad_(t_bad) {}
+  std::string name() const override { return "throws-after"; }
+  Vec2 torque(double t, std::span<const double>, const controller::Measurement&) const override {
+    if (t > t_bad_) throw controller::ControllerError("the user's law failed at t = " + std::to_string(t));
+    return Vec2::Zero();
+  }
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<ThrowsAfter>(*this); }
+
+ private:
+  double t_bad_;
+};
+
+TEST(Runner, AControllerErrorReachesTheCallerFromEitherPlantUnretried) {
+  Scenario s = shipped("free-fall.yaml");
+  s.t_end = 0.2;
+  for (const Plants plants : {Plants::dae_only, Plants::ode_only, Plants::both}) {
+    RunOptions o;
+    o.plants = plants;
+    o.replay = false;
+    EXPECT_THROW(
+        {
+          try {
+            run_scenario(s, ThrowsAfter(0.05), o);
+          } catch (const controller::ControllerError& e) {
+            EXPECT_THAT(e.what(), ::testing::HasSubstr("the user's law failed at t = 0.05"));
+            throw;
+          }
+        },
+        controller::ControllerError);
+  }
+}
+
 TEST(Runner, ANonFiniteStartIsDivergedAtTimeZeroWithNoRow) {
   Scenario s = shipped("free-fall.yaml");
   s.dq0 = Vec2(1e300, 0.0);  // finite, but its kinetic energy is not
