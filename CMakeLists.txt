@@ -15,6 +15,7 @@ option(FIVEBAR_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(FIVEBAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
 option(FIVEBAR_BUILD_TOOLS "Build the study and paper-page tools (bench/, report/)" ${PROJECT_IS_TOP_LEVEL})
 option(FIVEBAR_FUZZ "Build only the scenario-parser fuzz target (clang, libFuzzer)" OFF)
+option(FIVEBAR_BUILD_PYTHON "Build the Python module (pybind11, numpy; docs/python.md)" ${PROJECT_IS_TOP_LEVEL})
 option(FIVEBAR_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 # Static libraries by default, position independent so that a shared
@@ -57,6 +58,11 @@ set_target_properties(fivebar_all PROPERTIES EXPORT_NAME fivebar)
 if(FIVEBAR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# Not under the sanitizers: the module would load into an uninstrumented
+# interpreter, which cannot host ASan's runtime.
+if(FIVEBAR_BUILD_PYTHON AND NOT FIVEBAR_SANITIZE)
+  add_subdirectory(python)
 endif()
 if(FIVEBAR_BUILD_TOOLS OR FIVEBAR_BUILD_TESTS)
   add_subdirectory(bench)  # the micro-benchmarks inside only with FIVEBAR_BUILD_BENCHMARKS

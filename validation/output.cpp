@@ -119,7 +119,7 @@ json make_summary(const Result& r) {
   json checks = json::array();
   for (const Check& c : r.checks) {
     json k = {{"name", c.name}, {"kind", c.kind}, {"label", c.label}, {"limit", c.limit}, {"unit", c.unit},
-              {"bound", c.at_most ? "at_most" : "at_least"}, {"status", c.status}};
+              {"bound", c.at_most ? "at_most" : "at_least"}, {"plant", c.plant}, {"status", c.status}};
     k["value"] = std::isfinite(c.value) ? json(c.value) : json(nullptr);  // null: never (a run that never settles)
     if (!c.note.empty()) k["note"] = c.note;
     checks.push_back(k);

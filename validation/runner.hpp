@@ -105,6 +105,9 @@ struct Check {
   double limit = 0.0;
   std::string unit;        ///< "m", "rad", "" ...
   bool at_most = true;     ///< passes when value <= limit (false: value >= limit)
+  /// whose rows it reads: "dae", "ode", "both" (compared or over both
+  /// plants) or "model" (the model itself, before the run)
+  std::string plant;
   std::string status;      ///< pass | fail | not_checked
   std::string note;        ///< why not checked, or a remark
 };

@@ -15,7 +15,7 @@ namespace {
 constexpr double kNever = std::numeric_limits<double>::infinity();
 
 Check make(std::string name, std::string kind, std::string label, double value, double limit, std::string unit, bool at_most = true) {
-  Check c{std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most, "", ""};
+  Check c{std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most, "", "", ""};
   c.status = (at_most ? value <= limit : value >= limit) ? "pass" : "fail";
   return c;
 }
@@ -144,6 +144,14 @@ void judge(Result* r, Plants plants) {
     if (failed) return std::string("fail");
     return any && !unchecked ? std::string("pass") : std::string("not_checked");
   };
+  // the plant each check reads (Metrics documents where each value comes from)
+  const std::string judged_plant = plants == Plants::ode_only ? "ode" : "dae";
+  for (Check& k : out) {
+    if (k.name == "model_self_check") k.plant = "model";
+    else if (k.name == "max_model_disagreement_q" || k.name == "min_singularity_margin") k.plant = plants == Plants::both ? "both" : judged_plant;
+    else if (k.name == "energy_balance_ode") k.plant = "ode";
+    else k.plant = judged_plant;
+  }
   for (const Check& k : out) {
     if (k.status == "fail") r->failed_checks.push_back(failure_text(k));
   }

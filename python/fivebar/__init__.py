@@ -1,0 +1,132 @@
+"""fivebar: verify controllers of the planar five-bar robot on two plants.
+
+Each run integrates the robot's full constrained model (a DAE, SUNDIALS IDA)
+and its reduced model (an ODE, Boost.Odeint) side by side, checks the
+constraint drift, the agreement of the two models and each one's energy
+balance, and judges the controller against the scenario's requirements.
+
+    import fivebar
+    s = fivebar.load_scenario("scenarios/paper-fig3.yaml")
+    r = fivebar.validate(s)                  # the scenario's own controller
+    r.verdict, r.failed_checks, r.metrics    # 'pass', [], {...}
+    r.dae.t, r.dae.q                         # numpy views of the rows
+    r.write("runs/fig3")                     # summary.json, CSVs, report.html
+
+Full guide: docs/python.md.
+"""
+
+import json as _json
+import os as _os
+
+import numpy as _np
+
+from . import _core
+from ._core import ControllerError, PlantRun, Result, Scenario
+
+__version__ = _core.__version__
+__all__ = ["Controller", "ControllerError", "PlantRun", "Result", "Scenario", "load_scenario", "validate"]
+
+
+def load_scenario(path):
+    """Reads a scenario file (YAML, schema in docs/scenarios.md).
+
+    Raises ValueError naming the file, line and key of a bad entry, and
+    TypeError when path is not a str or os.PathLike.
+    """
+    if not isinstance(path, (str, _os.PathLike)):
+        raise TypeError(f"load_scenario: path must be a str or os.PathLike, got {type(path).__name__}")
+    return _core._load_scenario(_os.fspath(path))
+
+
+def _plain(value):
+    # numpy arrays and scalars in a scenario dict, as JSON numbers
+    if isinstance(value, _np.ndarray):
+        return value.tolist()
+    if isinstance(value, _np.generic):
+        return value.item()
+    raise TypeError(f"a scenario value must be a number, string, list or dict, got {type(value).__name__}")
+
+
+def _scenario_json(spec, keys):
+    # Scenario(spec, **keys): the scenario file's keys (docs/scenarios.md) as
+    # JSON, which the file parser reads (YAML is a superset of JSON), so a
+    # dict is checked exactly as a file is
+    if spec is None:
+        spec = {}
+    if not isinstance(spec, dict):
+        raise TypeError(f"Scenario: spec must be a dict, got {type(spec).__name__}")
+    merged = {"name": "scenario"}  # a file must name itself; a dict may leave it
+    merged.update(spec)
+    merged.update(keys)
+    try:
+        return _json.dumps(merged, default=_plain, allow_nan=False)
+    except ValueError as e:  # NaN or infinity
+        raise ValueError(f"Scenario: {e} (scenario values must be finite)") from None
+
+
+class Controller:
+    """Base class of a controller written in Python.
+
+    Override torque() (and, for a controller with a state xi, state_size,
+    initial_state() and derivative()). Each plant integrates xi with its own
+    solver: dxi/dt = derivative(t, xi, q, dq), u = torque(t, xi, q, dq).
+    q and dq are the actuated angles [rad] and velocities [rad/s] as numpy
+    arrays of 2; dq is zero unless reads_velocity is True. torque() returns
+    the two motor torques [N m]. Both must be pure functions of their
+    arguments: the solvers call them at trial points, and one instance
+    serves both plants. An exception stops the run; validate() raises
+    fivebar.ControllerError from it, with its traceback.
+    """
+
+    #: reported in the result and summary.json (controller type "user")
+    name = "python"
+    #: n, the size of xi
+    state_size = 0
+    #: whether torque() and derivative() read dq (state feedback)
+    reads_velocity = False
+    #: whether torque() and derivative() ignore t
+    time_invariant = False
+
+    def initial_state(self, q):
+        """xi(0) from the first measured angles."""
+        return _np.zeros(self.state_size)
+
+    def derivative(self, t, xi, q, dq):
+        """dxi/dt."""
+        return _np.zeros(self.state_size)
+
+    def torque(self, t, xi, q, dq):
+        """u = (u1, u2) [N m]."""
+        raise NotImplementedError(f"{type(self).__name__}.torque() is not defined")
+
+
+def validate(scenario, controller=None, *, plants="both"):
+    """Runs the scenario and judges it; returns a Result.
+
+    controller: None (the scenario's own controller, integrated with the GIL
+    released, so runs in several threads proceed in parallel) or a
+    fivebar.Controller instance (called with the GIL held). plants: "both"
+    (validation: DAE and ODE in lockstep, compared), "dae" or "ode".
+    """
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"validate: scenario must be a fivebar.Scenario, got {type(scenario).__name__}")
+    if controller is not None and not isinstance(controller, Controller):
+        raise TypeError(f"validate: controller must be a fivebar.Controller or None, got {type(controller).__name__}")
+    if not isinstance(plants, str):
+        raise TypeError(f"validate: plants must be a str, got {type(plants).__name__}")
+    if plants not in ("both", "dae", "ode"):
+        raise ValueError(f"validate: plants must be 'both', 'dae' or 'ode', got {plants!r}")
+    return _core._validate(scenario, controller, plants)
+
+
+def _write(self, out_dir, *, force=False, report=True):
+    """Writes summary.json, dae.csv, ode.csv and (report=True) report.html
+    into out_dir, all together or not at all. A directory holding a run is
+    refused (FileExistsError) unless force."""
+    if not isinstance(out_dir, (str, _os.PathLike)):
+        raise TypeError(f"write: out_dir must be a str or os.PathLike, got {type(out_dir).__name__}")
+    self._write(_os.fspath(out_dir), bool(force), bool(report))
+
+
+Result.write = _write
+del _write

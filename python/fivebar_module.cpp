@@ -1,0 +1,368 @@
+// fivebar._core: the C++ side of the Python module (docs/python.md). The
+// Python package (fivebar/__init__.py) checks arguments and defines the
+// Controller base class; this file runs scenarios and exposes results.
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "controller/controller.hpp"
+#include "model/reduced_dynamics.hpp"
+#include "report/report.hpp"
+#include "validation/output.hpp"
+#include "validation/run_directory.hpp"
+#include "validation/runner.hpp"
+#include "validation/scenario.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace fivebar::python {
+namespace {
+
+using validation::PlantRun;
+using validation::Result;
+using validation::Row;
+using validation::Scenario;
+
+/// A Python exception raised inside a controller call, kept (with its
+/// traceback) until the run has unwound to the binding.
+struct PendingPythonError {
+  std::optional<py::error_already_set> error;
+};
+
+py::array_t<double> to_array(std::span<const double> v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::array_t<double> to_array(const Vec2& v) { return to_array(std::span<const double>(v.data(), 2)); }
+
+/// A controller written in Python (a fivebar.Controller subclass), seen by
+/// the plants as any other. The Python object is shared by the clones: the
+/// interface asks derivative() and torque() to be pure functions of their
+/// arguments, so one instance serves both plants. Every call runs with the
+/// GIL held (validate keeps it for a Python controller).
+class PythonController final : public controller::Controller {
+ public:
+  PythonController(py::object obj, std::shared_ptr<PendingPythonError> pending)
+      : obj_(std::move(obj)), pending_(std::move(pending)) {
+    name_ = py::str(obj_.attr("name"));
+    const py::object n = obj_.attr("state_size");
+    if (!py::isinstance<py::int_>(n) || n.cast<long>() < 0 || n.cast<long>() > 1000) {
+      throw py::value_error("controller.state_size must be an int in [0, 1000], got " + std::string(py::repr(n)));
+    }
+    state_size_ = n.cast<int>();
+    reads_velocity_ = py::bool_(obj_.attr("reads_velocity"));
+    time_invariant_ = py::bool_(obj_.attr("time_invariant"));
+  }
+
+  std::string name() const override { return name_; }
+  int state_size() const override { return state_size_; }
+  bool reads_velocity() const override { return reads_velocity_; }
+  bool time_invariant() const override { return time_invariant_; }
+
+  void initial_state(const controller::Measurement& y0, std::span<double> xi) const override {
+    if (state_size_ == 0) return;
+    call_into(xi, "initial_state", [&] { return obj_.attr("initial_state")(to_array(y0.q)); });
+  }
+
+  void derivative(double t, std::span<const double> xi, const controller::Measurement& y,
+                  std::span<double> dxi) const override {
+    if (state_size_ == 0) return;
+    call_into(dxi, "derivative",
+              [&] { return obj_.attr("derivative")(t, to_array(xi), to_array(y.q), to_array(y.dq)); });
+  }
+
+  Vec2 torque(double t, std::span<const double> xi, const controller::Measurement& y) const override {
+    Vec2 u;
+    call_into(std::span<double>(u.data(), 2), "torque",
+              [&] { return obj_.attr("torque")(t, to_array(xi), to_array(y.q), to_array(y.dq)); });
+    return u;
+  }
+
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<PythonController>(*this); }
+
+ private:
+  /// Calls the Python method and copies its result (a sequence of
+  /// out.size() finite numbers) into out. A Python exception is kept in
+  /// pending_ and the run stopped with a ControllerError.
+  template <typename Call>
+  void call_into(std::span<double> out, const char* method, Call&& call) const {
+    std::string wrong;
+    try {
+      const py::object r = call();
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+      if (!a || a.ndim() != 1 || static_cast<std::size_t>(a.size()) != out.size()) {
+        PyErr_Clear();
+        wrong = std::string(py::repr(r));
+      } else {
+        for (std::size_t i = 0; i < out.size(); ++i) out[i] = a.at(static_cast<py::ssize_t>(i));
+        return;
+      }
+    } catch (py::error_already_set& e) {
+      pending_->error = std::move(e);
+      throw controller::ControllerError("the Python controller '" + name_ + "' raised in " + method + "()");
+    }
+    throw controller::ControllerError("the Python controller '" + name_ + "'." + method + "() returned " + wrong +
+                                      ": expected a sequence of " + std::to_string(out.size()) + " numbers");
+  }
+
+  py::object obj_;
+  std::shared_ptr<PendingPythonError> pending_;
+  std::string name_;
+  int state_size_ = 0;
+  bool reads_velocity_ = false;
+  bool time_invariant_ = false;
+};
+
+validation::Plants plants_from(const std::string& which) {
+  if (which == "both") return validation::Plants::both;
+  if (which == "dae") return validation::Plants::dae_only;
+  if (which == "ode") return validation::Plants::ode_only;
+  throw py::value_error("plants must be 'both', 'dae' or 'ode', got '" + which + "'");
+}
+
+/// Runs s with its own controller (obj None, the GIL released while it
+/// integrates) or with a Python controller (the GIL held).
+std::shared_ptr<Result> validate(const Scenario& s, const py::object& controller_obj, const std::string& plants) {
+  validation::RunOptions options;
+  options.plants = plants_from(plants);
+  if (controller_obj.is_none()) {
+    // Ctrl-C: Python's handler only runs when Python code runs; poll it from
+    // the progress callback (main thread only, at most every 0.1 s)
+    std::atomic<bool> interrupt{false};
+    bool signalled = false;
+    auto last = std::chrono::steady_clock::now();
+    options.interrupt = &interrupt;
+    options.progress = [&](double, double) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::milliseconds(100)) return;
+      last = now;
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) signalled = true, interrupt.store(true);
+    };
+    std::shared_ptr<Result> r;
+    {
+      py::gil_scoped_release release;
+      r = std::make_shared<Result>(validation::run_scenario(s, options));
+    }
+    if (signalled) throw py::error_already_set();
+    return r;
+  }
+  auto pending = std::make_shared<PendingPythonError>();
+  const PythonController prototype(controller_obj, pending);
+  try {
+    return std::make_shared<Result>(validation::run_scenario(s, prototype, options));
+  } catch (const controller::ControllerError& e) {
+    if (!pending->error) throw;
+    if (pending->error->matches(PyExc_KeyboardInterrupt)) {
+      pending->error->restore();
+      throw py::error_already_set();
+    }
+    // the controller's exception as the cause of fivebar.ControllerError:
+    // Python prints its traceback, then ours
+    const py::object error_type = py::module_::import("fivebar._core").attr("ControllerError");
+    pending->error->restore();
+    py::raise_from(error_type.ptr(), e.what());
+    throw py::error_already_set();
+  }
+}
+
+/// A read-only numpy view of one field of every row, no copy: rows are an
+/// array of Row structs, so a column is a strided view whose base (the
+/// Python PlantRun, which keeps its Result alive) owns the memory.
+py::array column(const py::object& owner, const PlantRun& run, const double* first_row_field, py::ssize_t width) {
+  const auto n = static_cast<py::ssize_t>(run.rows.size());
+  std::vector<py::ssize_t> shape{n};
+  std::vector<py::ssize_t> strides{static_cast<py::ssize_t>(sizeof(Row))};
+  if (width > 1) shape.push_back(width), strides.push_back(static_cast<py::ssize_t>(sizeof(double)));
+  static const double kNoRows[4] = {0.0, 0.0, 0.0, 0.0};
+  py::array a(py::dtype::of<double>(), shape, strides, n == 0 ? kNoRows : first_row_field, owner);
+  a.attr("setflags")("write"_a = false);
+  return a;
+}
+
+/// PlantRun columns: offsets of the fields inside Row.
+template <typename Field>
+py::array field_view(const py::object& self, Field Row::*field, py::ssize_t width) {
+  const PlantRun& run = self.cast<const PlantRun&>();
+  const double* first = nullptr;
+  if (!run.rows.empty()) {
+    const auto& f = run.rows.front().*field;
+    if constexpr (std::is_same_v<Field, double>) first = &f;
+    else first = f.data();
+  }
+  return column(self, run, first, width);
+}
+
+py::object json_to_python(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+py::dict check_dict(const validation::Check& c) {
+  py::dict d;
+  d["name"] = c.name, d["kind"] = c.kind, d["label"] = c.label, d["value"] = c.value, d["limit"] = c.limit;
+  d["unit"] = c.unit, d["bound"] = c.at_most ? "at_most" : "at_least", d["plant"] = c.plant, d["status"] = c.status;
+  d["note"] = c.note;
+  return d;
+}
+
+}  // namespace
+}  // namespace fivebar::python
+
+PYBIND11_MODULE(_core, m) {
+  using namespace fivebar;
+  using namespace fivebar::python;
+  m.doc() = "fivebar's C++ core: scenarios, runs on both plants, results (see the fivebar package)";
+  m.attr("__version__") = FIVEBAR_VERSION;
+
+  static py::exception<controller::ControllerError> controller_error(m, "ControllerError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const validation::ScenarioError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const validation::OutputExistsError& e) {
+      PyErr_SetString(PyExc_FileExistsError, e.what());
+    } catch (const validation::OutputDirError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const validation::WriteError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const controller::ControllerError& e) {
+      PyErr_SetString(controller_error.ptr(), e.what());
+    }
+  });
+
+  py::class_<validation::Scenario>(m, "Scenario", R"(A scenario: Scenario(spec=None, **keys) with the keys of a scenario
+file (docs/scenarios.md) as a dict and/or keyword arguments, e.g.
+Scenario(initial={"q_deg": [90, 100]}, target={"q_deg": [150, 160]},
+controller={"type": "pd_gravity"}). Checked as a file is: ValueError
+names the key that is wrong.)")
+      .def(py::init([](const py::object& spec, const py::kwargs& keys) {
+             const py::object text = py::module_::import("fivebar").attr("_scenario_json")(spec, keys);
+             try {
+               return validation::parse_scenario_text(text.cast<std::string>(), "Scenario(...)");
+             } catch (const validation::ScenarioError& e) {
+               // one line of JSON: its line and column mean nothing to the caller
+               std::string message = e.what();
+               const std::string head = "Scenario(...):";
+               if (const auto at = message.find(": ", head.size()); message.rfind(head, 0) == 0 && at != std::string::npos) {
+                 message = "Scenario: " + message.substr(at + 2);
+               }
+               throw py::value_error(message);
+             }
+           }),
+           "spec"_a = py::none())
+      .def_readwrite("name", &Scenario::name)
+      .def_readonly("source", &Scenario::source)
+      .def_property(
+          "q0", [](const Scenario& s) { return to_array(s.q0); },
+          [](Scenario& s, const Vec2& v) { s.q0 = v; }, "q(0) [rad]")
+      .def_property(
+          "dq0", [](const Scenario& s) { return to_array(s.dq0); },
+          [](Scenario& s, const Vec2& v) { s.dq0 = v; }, "dq(0) [rad/s]")
+      .def_property(
+          "target", [](const Scenario& s) { return to_array(s.target); },
+          [](Scenario& s, const Vec2& v) { s.target = v; }, "set point [rad]")
+      .def_readwrite("t_end", &Scenario::t_end, "[s]")
+      .def_readwrite("output_dt", &Scenario::output_dt, "[s]")
+      .def_property(
+          "rtol", [](const Scenario& s) { return py::make_tuple(s.dae.rtol, s.ode.rtol); },
+          [](Scenario& s, double rtol) { s.dae.rtol = rtol, s.ode.rtol = rtol; },
+          "relative tolerance of (DAE, ODE); assign one number for both")
+      .def(
+          "gravity", [](const Scenario& s, const Vec2& q) { return to_array(model::calc_reduced_gravity(s.robot, q)); },
+          "q"_a, "g(q), the reduced gravity torque (18) of the scenario's robot at actuated angles q [rad], in N m")
+      .def_property_readonly("controller_type", [](const Scenario& s) { return s.controller.type; })
+      .def("__repr__", [](const Scenario& s) {
+        return "<fivebar.Scenario '" + s.name + "' from " + s.source + ", controller " + s.controller.type + ">";
+      });
+
+  m.def("_parse_scenario_text", &validation::parse_scenario_text, "text"_a, "source"_a);
+  m.def("_load_scenario", &validation::parse_scenario_file, "path"_a);
+  m.def("_validate", &validate, "scenario"_a, "controller"_a, "plants"_a);
+
+  py::class_<PlantRun>(m, "PlantRun")
+      .def_readonly("plant", &PlantRun::plant)
+      .def_readonly("method", &PlantRun::method)
+      .def_readonly("status", &PlantRun::status)
+      .def_readonly("reason", &PlantRun::reason)
+      .def_readonly("t_reached", &PlantRun::t_reached)
+      .def_readonly("row_count", &PlantRun::row_count)
+      .def_property_readonly("t", [](const py::object& self) { return field_view(self, &Row::t, 1); })
+      .def_property_readonly("q", [](const py::object& self) { return field_view(self, &Row::q, 4); })
+      .def_property_readonly("dq", [](const py::object& self) { return field_view(self, &Row::dq, 4); })
+      .def_property_readonly("u", [](const py::object& self) { return field_view(self, &Row::u, 2); })
+      .def_property_readonly("lam", [](const py::object& self) { return field_view(self, &Row::lambda, 2); })
+      .def_property_readonly("phi", [](const py::object& self) { return field_view(self, &Row::phi, 2); })
+      .def_property_readonly("dphi", [](const py::object& self) { return field_view(self, &Row::dphi, 2); })
+      .def_property_readonly("energy", [](const py::object& self) { return field_view(self, &Row::energy, 1); })
+      .def_property_readonly("work", [](const py::object& self) { return field_view(self, &Row::work, 1); })
+      .def_property_readonly("margin", [](const py::object& self) { return field_view(self, &Row::margin, 1); })
+      .def_property_readonly("xi", [](const PlantRun& run) {
+        // the controller state is a vector per row: a copy, not a view
+        const std::size_t n = run.rows.empty() ? 0 : run.rows.front().xi.size();
+        py::array_t<double> a({static_cast<py::ssize_t>(run.rows.size()), static_cast<py::ssize_t>(n)});
+        auto w = a.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < run.rows.size(); ++i)
+          for (std::size_t k = 0; k < n; ++k) w(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(k)) = run.rows[i].xi[k];
+        return a;
+      })
+      .def_property_readonly("stats", [](const PlantRun& p) {
+        py::dict d;
+        d["steps"] = p.stats.steps, d["rhs_evals"] = p.stats.rhs_evals, d["jacobian_evals"] = p.stats.jacobian_evals;
+        d["error_test_failures"] = p.stats.error_test_failures, d["nonlinear_failures"] = p.stats.nonlinear_failures;
+        d["wall_time_s"] = p.stats.wall_time_s;
+        return d;
+      })
+      .def("__repr__", [](const PlantRun& p) {
+        return "<fivebar.PlantRun " + p.plant + " (" + p.method + "): " + p.status + ", " + std::to_string(p.rows.size()) + " rows>";
+      });
+
+  py::class_<Result, std::shared_ptr<Result>>(m, "Result")
+      .def_readonly("verdict", &Result::verdict)
+      .def_readonly("simulation_verdict", &Result::simulation_verdict)
+      .def_readonly("controller_verdict", &Result::controller_verdict)
+      .def_readonly("complete", &Result::complete)
+      .def_readonly("scenario", &Result::scenario)
+      .def_readonly("state_names", &Result::state_names)
+      .def_property_readonly("dae", [](const Result& r) -> const PlantRun& { return r.dae; }, py::return_value_policy::reference_internal)
+      .def_property_readonly("ode", [](const Result& r) -> const PlantRun& { return r.ode; }, py::return_value_policy::reference_internal)
+      .def_property_readonly("checks", [](const Result& r) {
+        py::list l;
+        for (const validation::Check& c : r.checks) l.append(check_dict(c));
+        return l;
+      })
+      .def_property_readonly("failed_checks", [](const Result& r) {
+        py::list l;
+        for (const validation::Check& c : r.checks)
+          if (c.status == "fail") l.append(check_dict(c));
+        return l;
+      })
+      .def_property_readonly("metrics", [](const Result& r) { return json_to_python(validation::make_summary(r)["metrics"]); })
+      .def_property_readonly("summary", [](const Result& r) { return json_to_python(validation::make_summary(r)); },
+                             "summary.json's content, as a dict")
+      .def(
+          "_write",
+          [](const Result& r, const std::string& dir, bool force, bool with_report) {
+            py::gil_scoped_release release;
+            validation::write_outputs(r, dir, force);
+            if (with_report) report::write_report(dir);
+          },
+          "out_dir"_a, "force"_a, "report"_a)
+      .def("__repr__", [](const Result& r) {
+        return "<fivebar.Result '" + r.scenario.name + "': " + r.verdict + " (simulation " + r.simulation_verdict +
+               ", controller " + r.controller_verdict + ")>";
+      });
+}
