@@ -283,3 +283,25 @@ def test_rtol_moves_the_derived_limits():
     # the default drift limit is 10 x the DAE's rtol (docs/validation.md)
     assert drift["limit"] == pytest.approx(1e-5, rel=1e-12)
     assert r.verdict == "pass"
+
+
+REPO = pathlib.Path(__file__).parents[2]
+
+
+def test_the_documented_example_runs_and_is_the_one_shown(tmp_path):
+    # docs/python.md shows examples/python/compensator.py whole: the two must
+    # not drift apart, and the script must run (here for 0.2 s of the move)
+    import subprocess
+    import sys
+
+    script = REPO / "examples" / "python" / "compensator.py"
+    doc = (REPO / "docs" / "python.md").read_text()
+    shown = doc.split("<!-- example: examples/python/compensator.py -->\n```python\n", 1)[1].split("```\n", 1)[0]
+    assert shown == script.read_text()
+    out = subprocess.run([sys.executable, str(script), "--t-end", "0.2", "--out", str(tmp_path)], cwd=REPO,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert "<fivebar.Result 'paper-fig3': pass" in out.stdout
+    assert "<fivebar.Result 'my-pd'" in out.stdout
+    for f in ("fig3/report.html", "fig3-q.png", "my-pd/summary.json"):
+        assert (tmp_path / f).stat().st_size > 0, f
