@@ -76,6 +76,8 @@ endfunction()
 fivebar_cli_exits(validate_pass 0 validate ${shipped}/free-fall.yaml --out ${cli_runs}/pass --force)
 fivebar_cli_exits(validate_fail 1 validate ${CMAKE_CURRENT_SOURCE_DIR}/cli/failing-check.yaml --out ${cli_runs}/fail --force)
 fivebar_cli_exits(validate_aborted 3 validate ${CMAKE_CURRENT_SOURCE_DIR}/cli/singular-free-fall.yaml --out ${cli_runs}/aborted --force)
+# --rtol moves the default limits: the PD baseline at rtol 1e-3 passes against limits of 1e-3
+fivebar_cli_exits(validate_loose_rtol_passes_against_its_own_limits 0 validate ${shipped}/pd-gravity.yaml --rtol 1e-3 --out ${cli_runs}/rtol3 --force)
 # a requirement failed before the stop: fail (1), not aborted (3)
 fivebar_cli_exits(validate_stopped_run_failing_its_requirements 1 validate ${shipped}/paper-fig3-saturated.yaml --out ${cli_runs}/saturated --force)
 fivebar_cli_exits(validate_builtin 0 validate --out ${cli_runs}/builtin --force)

@@ -83,25 +83,22 @@ json scenario_echo(const Scenario& s) {
   if (q.min_singularity_margin) req["min_singularity_margin"] = *q.min_singularity_margin;
   if (q.assumption1 || q.v2_nonincreasing) req["premise"] = {{"assumption1", q.assumption1}, {"v2_nonincreasing", q.v2_nonincreasing}};
   j["requirements"] = req;
-  // the limits in force, and which of them the scenario gave
+  // the limits in force, and where each comes from
   const Limits l = limits_in_force(s);
-  const Checks& k = s.checks;
-  json given = json::array();
-  const std::pair<const char*, std::optional<double>> user[] = {{"max_constraint_drift", k.max_constraint_drift},
-                                                                {"max_velocity_drift", k.max_velocity_drift},
-                                                                {"max_model_disagreement", k.max_model_disagreement},
-                                                                {"max_energy_balance_dae", k.max_energy_balance_dae},
-                                                                {"max_energy_balance_ode", k.max_energy_balance_ode}};
-  for (const auto& [name, v] : user) {
-    if (v) given.push_back(name);
+  const std::pair<const char*, double> limits[] = {{"max_constraint_drift", l.max_constraint_drift},
+                                                   {"max_velocity_drift", l.max_velocity_drift},
+                                                   {"max_model_disagreement", l.max_model_disagreement},
+                                                   {"max_energy_balance_dae", l.max_energy_balance_dae},
+                                                   {"max_energy_balance_ode", l.max_energy_balance_ode}};
+  json checks = {{"settle_tolerance", s.checks.settle_tolerance}}, given = json::array(), origin = json::object();
+  for (const auto& [name, value] : limits) {
+    checks[name] = value;
+    origin[name] = limit_origin(s, name);
+    if (origin[name] == "scenario") given.push_back(name);
   }
-  j["checks"] = {{"max_constraint_drift", l.max_constraint_drift},
-                 {"max_velocity_drift", l.max_velocity_drift},
-                 {"max_model_disagreement", l.max_model_disagreement},
-                 {"max_energy_balance_dae", l.max_energy_balance_dae},
-                 {"max_energy_balance_ode", l.max_energy_balance_ode},
-                 {"settle_tolerance", k.settle_tolerance},
-                 {"given", given}};
+  checks["given"] = given;
+  checks["origin"] = origin;
+  j["checks"] = checks;
   return j;
 }
 

@@ -521,21 +521,73 @@ Scenario parse_scenario_file(const std::string& path) {
   }
 }
 
+namespace {
+
+// Each default is a multiple of the tolerance of the plant it judges, set
+// about 30 times above the largest value a correct run of a shipped
+// scenario reaches at rtol 1e-8 (docs/validation.md, "Default limits",
+// measured with bench/threshold_margins.py). IDA's BDF with its WRMS error
+// test over all components leaves ~100 times the energy error of the
+// one-step ODE methods at the same rtol.
+struct DefaultLimit {
+  const char* name;
+  double per_rtol;
+  const char* plant;  // whose rtol: "DAE", "ODE" or "the larger"
+  bool capped;        // a relative energy measure: at most kEnergyBalanceCap
+};
+constexpr DefaultLimit kDefaults[] = {{"max_constraint_drift", 10.0, "DAE", false},
+                                      {"max_velocity_drift", 200.0, "DAE", false},
+                                      {"max_model_disagreement", 1e3, "the larger", false},
+                                      {"max_energy_balance_dae", 1e4, "DAE", true},
+                                      {"max_energy_balance_ode", 1e2, "ODE", true}};
+
+/// The scenario's value of a limit and its default rule, by name.
+std::pair<std::optional<double>, const DefaultLimit*> limit_entry(const Scenario& s, const std::string& name) {
+  const Checks& c = s.checks;
+  const std::optional<double> given = name == "max_constraint_drift"     ? c.max_constraint_drift
+                                      : name == "max_velocity_drift"     ? c.max_velocity_drift
+                                      : name == "max_model_disagreement" ? c.max_model_disagreement
+                                      : name == "max_energy_balance_dae" ? c.max_energy_balance_dae
+                                      : name == "max_energy_balance_ode" ? c.max_energy_balance_ode
+                                                                         : std::nullopt;
+  for (const DefaultLimit& d : kDefaults) {
+    if (name == d.name) return {given, &d};
+  }
+  throw std::invalid_argument("no limit named '" + name + "'");
+}
+
+double rtol_of(const Scenario& s, const DefaultLimit& d) {
+  const std::string plant = d.plant;
+  return plant == "DAE" ? s.dae.rtol : plant == "ODE" ? s.ode.rtol : std::max(s.dae.rtol, s.ode.rtol);
+}
+
+double limit_value(const Scenario& s, const std::string& name) {
+  const auto [given, d] = limit_entry(s, name);
+  if (given) return *given;
+  const double v = d->per_rtol * rtol_of(s, *d);
+  return d->capped ? std::min(v, kEnergyBalanceCap) : v;
+}
+
+}  // namespace
+
 Limits limits_in_force(const Scenario& s) {
-  // Each default is a multiple of the tolerance of the plant it judges,
-  // set about 30 times above the largest value a correct run of a shipped
-  // scenario reaches at rtol 1e-8 (docs/validation.md, "Default limits",
-  // measured with bench/threshold_margins.py).
-  const double dae_rtol = s.dae.rtol, ode_rtol = s.ode.rtol;
   Limits l;
-  l.max_constraint_drift = s.checks.max_constraint_drift.value_or(10.0 * dae_rtol);
-  l.max_velocity_drift = s.checks.max_velocity_drift.value_or(200.0 * dae_rtol);
-  l.max_model_disagreement = s.checks.max_model_disagreement.value_or(1e3 * std::max(dae_rtol, ode_rtol));
-  // IDA's BDF with its WRMS error test over all components leaves ~100
-  // times the energy error of the one-step ODE methods at the same rtol
-  l.max_energy_balance_dae = s.checks.max_energy_balance_dae.value_or(1e4 * dae_rtol);
-  l.max_energy_balance_ode = s.checks.max_energy_balance_ode.value_or(1e2 * ode_rtol);
+  l.max_constraint_drift = limit_value(s, "max_constraint_drift");
+  l.max_velocity_drift = limit_value(s, "max_velocity_drift");
+  l.max_model_disagreement = limit_value(s, "max_model_disagreement");
+  l.max_energy_balance_dae = limit_value(s, "max_energy_balance_dae");
+  l.max_energy_balance_ode = limit_value(s, "max_energy_balance_ode");
   return l;
+}
+
+std::string limit_origin(const Scenario& s, const std::string& name) {
+  const auto [given, d] = limit_entry(s, name);
+  if (given) return "scenario";
+  const double rtol = rtol_of(s, *d);
+  std::ostringstream os;
+  os << "default: " << d->per_rtol << " x " << d->plant << " rtol " << rtol;
+  if (d->capped && d->per_rtol * rtol > kEnergyBalanceCap) os << ", capped at " << kEnergyBalanceCap;
+  return os.str();
 }
 
 Scenario builtin_paper_fig3() {

@@ -169,6 +169,16 @@ Scenario parse_scenario_text(const std::string& text, const std::string& source)
 /// changed after parsing moves the defaults with it).
 Limits limits_in_force(const Scenario& s);
 
+/// Where a limit of limits_in_force comes from, for summary.json:
+/// "scenario", or "default: 10 x DAE rtol 1e-08" (with ", capped at 0.1"
+/// where the cap applies). name: a Checks field ("max_constraint_drift").
+std::string limit_origin(const Scenario& s, const std::string& name);
+
+/// Largest default of an energy-balance limit: the per-interval measure is
+/// at most 1 (|dE - dW| <= |dE| + |dW|, both in its scale), so a default of
+/// 1e4 x rtol at a loose rtol would judge nothing.
+inline constexpr double kEnergyBalanceCap = 0.1;
+
 /// The paper's Fig. 3 run (q^i -> q^f, L = 800), the default of `fivebar validate`.
 Scenario builtin_paper_fig3();
 

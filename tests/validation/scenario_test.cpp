@@ -65,8 +65,15 @@ TEST(Scenario, DefaultLimitsFollowToleranceChangedAfterParsing) {
   const Limits l = limits_in_force(s);
   EXPECT_DOUBLE_EQ(l.max_constraint_drift, 10.0 * 1e-3);
   EXPECT_DOUBLE_EQ(l.max_model_disagreement, 1e3 * 1e-3);  // the larger rtol
-  EXPECT_DOUBLE_EQ(l.max_energy_balance_dae, 1e4 * 1e-3);
+  // 1e4 x 1e-3 = 10 could never fail a measure bounded by 1: the cap holds
+  EXPECT_DOUBLE_EQ(l.max_energy_balance_dae, kEnergyBalanceCap);
   EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 3e-5);
+  // and summary.json says where each one comes from
+  EXPECT_EQ(limit_origin(s, "max_constraint_drift"), "default: 10 x DAE rtol 0.001");
+  EXPECT_EQ(limit_origin(s, "max_model_disagreement"), "default: 1000 x the larger rtol 0.001");
+  EXPECT_EQ(limit_origin(s, "max_energy_balance_dae"), "default: 10000 x DAE rtol 0.001, capped at 0.1");
+  EXPECT_EQ(limit_origin(s, "max_energy_balance_ode"), "scenario");
+  EXPECT_THROW(limit_origin(s, "max_nonsense"), std::invalid_argument);
 }
 
 TEST(Scenario, ReadsEverySection) {
