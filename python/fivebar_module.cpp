@@ -346,8 +346,7 @@ names the key that is wrong.)")
       })
       .def_property_readonly("failed_checks", [](const Result& r) {
         py::list l;
-        for (const validation::Check& c : r.checks)
-          if (c.status == "fail") l.append(check_dict(c));
+        for (const validation::Check& c : r.failed_checks) l.append(check_dict(c));
         return l;
       })
       .def_property_readonly("metrics", [](const Result& r) { return json_to_python(validation::make_summary(r)["metrics"]); })

@@ -100,7 +100,7 @@ std::string verdict_text(const validation::Result& r) {
   std::string v = r.verdict + " (simulation " + r.simulation_verdict + ", controller " + r.controller_verdict;
   for (std::size_t k = 0; k < r.failed_checks.size(); ++k) {
     v += k ? ", " : "; failed: ";
-    v += r.failed_checks[k].substr(0, r.failed_checks[k].find(" = "));
+    v += r.failed_checks[k].name;
   }
   return v + ")";
 }

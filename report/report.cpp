@@ -72,16 +72,14 @@ PlantFigures plant_figures(const Table& t, const json& solver, const Vec2& targe
   return f;
 }
 
-/// A failed check as a sentence. The runner writes "name = value > limit"
-/// (or "< limit" for a lower bound such as the singularity margin).
-std::string in_words(const std::string& check) {
-  const std::size_t eq = check.find(" = ");
-  std::size_t gt = check.find(" > ");
-  if (gt == std::string::npos) gt = check.find(" < ");
-  if (eq == std::string::npos || gt == std::string::npos || gt < eq) return esc(check);
-  const std::string name = check.substr(0, eq), limit = check.substr(gt + 3);
-  std::string value = check.substr(eq + 3, gt - eq - 3);
-  if (value == "inf") value = "never";
+/// A failed check (an entry of summary.json's failed_checks) as a sentence.
+/// Runs written before the entries were objects have "name = value > limit"
+/// strings: shown as they are.
+std::string in_words(const json& check) {
+  if (check.is_string()) return esc(check.get<std::string>());
+  const std::string name = check.at("name").get<std::string>();
+  const std::string value = check.at("value").is_number() ? num(check.at("value").get<double>(), "%g") : "never";
+  const std::string limit = num(check.at("limit").get<double>(), "%g");
   struct Phrase {
     const char* name;
     const char* what;
@@ -109,7 +107,7 @@ std::string in_words(const std::string& check) {
              " <span class=\"muted\">(" + esc(name) + ")</span>";
     }
   }
-  return esc(check);
+  return "<b>" + esc(name) + " = " + esc(value) + "</b>; the check allows " + esc(limit);
 }
 
 class Page {
@@ -140,7 +138,8 @@ class Page {
 
   std::string failed_class(const char* name) const {
     for (const json& f : s_.at("failed_checks")) {
-      if (f.get<std::string>().rfind(name, 0) == 0) return "fail";
+      const std::string n = f.is_string() ? f.get<std::string>() : f.at("name").get<std::string>();
+      if (n.rfind(name, 0) == 0) return "fail";
     }
     return "pass";
   }
@@ -188,7 +187,7 @@ class Page {
            << " plant at t = " << num(st.at("t").get<double>(), "%.4g") << " s) and these checks fail on what was computed:</p>\n";
       }
       o_ << "<ul id=\"failed-checks\">\n";
-      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f.get<std::string>()) << "</li>\n";
+      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f) << "</li>\n";
       o_ << "</ul>\n";
     } else {
       o_ << "<p>The run aborted before t_end = " << num(t_end, "%g") << " s:</p>\n<ul id=\"failed-checks\">\n";
@@ -199,7 +198,7 @@ class Page {
            << " s: <b>" << esc(p.at("status").get<std::string>()) << "</b>" << (p.at("reason").get<std::string>().empty() ? "" : ": ")
            << esc(p.at("reason").get<std::string>()) << "</li>\n";
       }
-      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f.get<std::string>()) << " (up to the stop)</li>\n";
+      for (const json& f : s_.at("failed_checks")) o_ << "<li>" << in_words(f) << " (up to the stop)</li>\n";
       o_ << "</ul>\n";
     }
     o_ << "</header>\n";

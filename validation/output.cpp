@@ -112,16 +112,18 @@ json make_summary(const Result& r) {
   j["verdict"] = r.verdict;
   j["simulation_verdict"] = r.simulation_verdict;
   j["controller_verdict"] = r.controller_verdict;
-  j["failed_checks"] = r.failed_checks;
-  json checks = json::array();
-  for (const Check& c : r.checks) {
+  auto check_json = [](const Check& c) {
     json k = {{"name", c.name}, {"kind", c.kind}, {"label", c.label}, {"limit", c.limit}, {"unit", c.unit},
               {"bound", c.at_most ? "at_most" : "at_least"}, {"plant", c.plant}, {"status", c.status}};
     k["value"] = std::isfinite(c.value) ? json(c.value) : json(nullptr);  // null: never (a run that never settles)
     if (!c.note.empty()) k["note"] = c.note;
-    checks.push_back(k);
-  }
+    return k;
+  };
+  json checks = json::array(), failed = json::array();
+  for (const Check& c : r.checks) checks.push_back(check_json(c));
+  for (const Check& c : r.failed_checks) failed.push_back(check_json(c));
   j["checks"] = checks;
+  j["failed_checks"] = failed;
   if (r.stop) {
     const StopInfo& st = *r.stop;
     j["stop"] = {{"class", st.cls}, {"plant", st.plant}, {"t", st.t}, {"reason", st.reason}, {"q_deg", vec(st.q * kRadToDeg)}};

@@ -138,8 +138,8 @@ struct Result {
   std::string simulation_verdict = "pass";      ///< pass | fail | not_checked
   std::string controller_verdict = "not_checked";  ///< pass | fail | not_checked
   std::vector<Check> checks;
-  /// "name = value > limit" for each failed check (value < limit for a lower bound)
-  std::vector<std::string> failed_checks;
+  /// the checks that failed, in the order of `checks` (copies)
+  std::vector<Check> failed_checks;
   /// set when a plant stopped before t_end
   std::optional<StopInfo> stop;
 };

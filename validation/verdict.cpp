@@ -26,13 +26,6 @@ Check not_checked(Check c, std::string why) {
   return c;
 }
 
-/// "name = value > limit" (or "< limit" for a lower bound), as the report reads it.
-std::string failure_text(const Check& c) {
-  std::ostringstream os;
-  os << c.name << " = " << c.value << (c.at_most ? " > " : " < ") << c.limit;
-  return os.str();
-}
-
 /// The first plant to stop early, and why, in classes a user can act on.
 std::optional<StopInfo> stop_of(const Result& r) {
   const PlantRun* first = nullptr;
@@ -153,7 +146,7 @@ void judge(Result* r, Plants plants) {
     else k.plant = judged_plant;
   }
   for (const Check& k : out) {
-    if (k.status == "fail") r->failed_checks.push_back(failure_text(k));
+    if (k.status == "fail") r->failed_checks.push_back(k);
   }
   r->simulation_verdict = verdict_of(sim);
   r->controller_verdict = verdict_of(ctl);

@@ -164,7 +164,8 @@ TEST(ReportPage, NamesFailedChecksInWords) {
   const fs::path dir = compensator_run("failed");
   nlohmann::json summary = nlohmann::json::parse(slurp(dir / "summary.json"));
   summary["verdict"] = "fail";
-  summary["failed_checks"] = {"max_constraint_drift_position = 3e-07 > 1e-07"};
+  summary["failed_checks"] = nlohmann::json::array(
+      {{{"name", "max_constraint_drift_position"}, {"value", 3e-7}, {"limit", 1e-7}, {"unit", "m"}, {"plant", "dae"}}});
   validation::write_file_atomically(dir / "summary.json", summary.dump());
   const Xml xml(slurp(write_report(dir)));
   ASSERT_TRUE(xml.ok());

@@ -14,6 +14,7 @@
 
 #include "controller/baselines.hpp"
 #include "validation/output.hpp"
+#include "validation/testing/matchers.hpp"
 
 #ifndef FIVEBAR_SCENARIO_DIR
 #error "FIVEBAR_SCENARIO_DIR must point to scenarios/"
@@ -89,7 +90,7 @@ TEST(Runner, AWrongInertiaInTheOdeModelFailsTheDisagreementCheck) {
   EXPECT_EQ(good.simulation_verdict, "pass");
   EXPECT_EQ(bad.simulation_verdict, "fail");
   EXPECT_GT(bad.metrics.max_model_disagreement_q, limits_in_force(s).max_model_disagreement);
-  EXPECT_THAT(bad.failed_checks, ::testing::Contains(::testing::HasSubstr("max_model_disagreement_q")));
+  EXPECT_THAT(bad.failed_checks, ::testing::Contains(::testing::Field(&Check::name, "max_model_disagreement_q")));
 }
 
 TEST(Runner, PlainIndex1OverALongRunFailsTheDriftCheck) {
@@ -99,7 +100,7 @@ TEST(Runner, PlainIndex1OverALongRunFailsTheDriftCheck) {
   std::printf("index1, 3 s PD move: max |phi| %.2e m (threshold %.1e)\n", r.metrics.max_constraint_drift_position,
               limits_in_force(s).max_constraint_drift);
   EXPECT_EQ(r.verdict, "fail");
-  EXPECT_THAT(r.failed_checks, ::testing::Contains(::testing::HasSubstr("max_constraint_drift")));
+  EXPECT_THAT(r.failed_checks, ::testing::Contains(::testing::Field(&Check::name, ::testing::StartsWith("max_constraint_drift"))));
 }
 
 TEST(Runner, AStoppedRunIsJudgedOnWhatItComputed) {
@@ -407,7 +408,8 @@ TEST(Verdict, EachCheckReadsItsOwnMetricAndBothVerdictsFollow) {
     EXPECT_EQ(std::string(c.verdict) == "simulation" ? r.controller_verdict : r.simulation_verdict, "pass") << c.check;
     for (const Check& k : r.checks) EXPECT_EQ(k.status, k.name == c.check ? "fail" : "pass") << c.check << " / " << k.name;
     ASSERT_EQ(r.failed_checks.size(), 1u);
-    EXPECT_THAT(r.failed_checks[0], ::testing::StartsWith(std::string(c.check) + " = "));
+    EXPECT_EQ(r.failed_checks[0].name, c.check);
+    EXPECT_EQ(r.failed_checks[0].status, "fail");
   }
 }
 
@@ -523,7 +525,6 @@ TEST(Output, WritesTheThreeFilesAndRefusesToOverwrite) {
 }  // namespace
 }  // namespace fivebar::validation
 
-#include "validation/testing/matchers.hpp"
 
 namespace fivebar::validation {
 namespace {

@@ -25,6 +25,12 @@ inline void PrintTo(const Result& r, std::ostream* os) {
       << r.ode.row_count << " ODE rows (" << r.ode.status << ")";
 }
 
+/// A check as "name = value > limit unit (plant)", e.g. in a failed_checks list.
+inline void PrintTo(const Check& c, std::ostream* os) {
+  *os << c.name << " = " << c.value << (c.at_most ? " > " : " < ") << c.limit << (c.unit.empty() ? "" : " " + c.unit)
+      << " (" << c.plant << ", " << c.status << ")";
+}
+
 }  // namespace fivebar::validation
 
 namespace fivebar::validation::testing {
@@ -33,7 +39,7 @@ namespace fivebar::validation::testing {
 MATCHER(Passes, "passes its checks") {
   if (arg.verdict == "pass") return true;
   *result_listener << "verdict " << arg.verdict;
-  for (const std::string& f : arg.failed_checks) *result_listener << "; " << f;
+  for (const Check& f : arg.failed_checks) *result_listener << "; " << ::testing::PrintToString(f);
   if (!arg.dae.reason.empty()) *result_listener << "; dae: " << arg.dae.reason;
   if (!arg.ode.reason.empty()) *result_listener << "; ode: " << arg.ode.reason;
   return false;
