@@ -17,6 +17,8 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "model/types.hpp"
 
@@ -49,6 +51,9 @@ class Controller {
   virtual int state_size() const { return 0; }
   /// Name of state component i, for output columns (e.g. "z1hat_1").
   virtual std::string state_name(int i) const { return "xi" + std::to_string(i + 1); }
+  /// Its parameters by name (gains, time constants), for summary.json and
+  /// the report when it runs as a user's controller; none by default.
+  virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
   /// Whether torque() and derivative() read Measurement::dq (state feedback).
   virtual bool reads_velocity() const { return false; }
   /// Whether torque() and derivative() ignore t. A plant may then skip

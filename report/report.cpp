@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "model/kinematics.hpp"
@@ -204,20 +205,29 @@ class Page {
     o_ << "</header>\n";
   }
 
+  /// The controller as summary.json echoes it: its type (and a user's
+  /// controller's name), then every parameter its type reports, then
+  /// saturation and sampling. Read from the echo alone, so every type,
+  /// a user's too, is shown the same way.
   std::string controller_text() const {
     const json& c = sc_.at("controller");
-    const std::string type = c.at("type").get<std::string>();
     std::ostringstream os;
-    os << "<code>" << esc(type) << "</code>";
-    if (type == "output_feedback") {
-      os << ": L = " << num(c.at("L").get<double>(), "%g") << ", a = " << num(c.at("a").get<double>(), "%g") << ", b = " << num(c.at("b").get<double>(), "%g");
-      if (c.contains("c1")) os << ", c1 = " << num(c.at("c1").get<double>(), "%g");
-      if (c.contains("velocity_bound")) os << ", c1 from k_v = " << num(c.at("velocity_bound").get<double>(), "%g") << " rad/s";
-      os << "; law " << esc(c.at("law").get<std::string>()) << ", observer fed the " << esc(c.at("observer_input").get<std::string>()) << " torque";
+    os << "<code>" << esc(c.at("type").get<std::string>()) << "</code>";
+    if (c.contains("name")) os << " '" << esc(c.at("name").get<std::string>()) << "'";
+    const std::set<std::string> later = {"type", "name", "parameters", "torque_limit", "period", "noise_std", "seed"};
+    auto value = [](const json& v) { return v.is_number() ? num(v.get<double>(), "%g") : v.is_string() ? esc(v.get<std::string>()) : esc(v.dump()); };
+    std::string sep = ": ";
+    for (const auto& [key, v] : c.items()) {
+      if (later.count(key)) continue;
+      os << sep << esc(key) << " = " << value(v);
+      sep = ", ";
     }
-    if (c.contains("kp")) os << ": kp = " << esc(c.at("kp").dump()) << ", kd = " << esc(c.at("kd").dump());
-    if (c.contains("filter_tau")) os << ", filter tau = " << num(c.at("filter_tau").get<double>(), "%g") << " s";
-    if (c.contains("torque")) os << ": u = " << esc(c.at("torque").dump()) << " N m";
+    if (c.contains("parameters")) {
+      for (const auto& [key, v] : c.at("parameters").items()) {
+        os << sep << esc(key) << " = " << value(v);
+        sep = ", ";
+      }
+    }
     if (c.contains("torque_limit")) os << "; saturated at |u| &#8804; " << esc(c.at("torque_limit").dump()) << " N m";
     if (c.contains("period")) {
       os << "; sampled every " << num(c.at("period").get<double>() * 1e3, "%g") << " ms, noise std " << num(c.at("noise_std").get<double>(), "%g")

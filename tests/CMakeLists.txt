@@ -17,6 +17,7 @@ add_executable(fivebar_tests
   controller/output_feedback_test.cpp
   controller/closed_loop_test.cpp
   validation/scenario_test.cpp
+  validation/controller_types_test.cpp
   validation/runner_test.cpp
   validation/metrics_test.cpp
   report/report_test.cpp

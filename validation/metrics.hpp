@@ -6,11 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <optional>
 
-#include "controller/gain_design.hpp"
 #include "model/fault_injection.hpp"
+#include "validation/controller_types.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
 
@@ -45,9 +46,8 @@ inline double energy_interval_residual(double e_ref, double e0, double e_prev, d
 class MetricsFold {
  public:
   explicit MetricsFold(const Scenario& s) : s_(s), e_ref_(energy_reference(s.robot)) {
-    if (s.controller.type == "output_feedback") {
-      design_ = controller::design_gains(s.robot, s.controller.gains, {}, s.controller.velocity_bound);
-    }
+    // the metrics only the controller's type defines (the compensator's premises)
+    if (const ControllerType* type = find_controller_type(s.controller.type); type && type->metrics) type_ = type->metrics(s);
   }
 
   void add_dae(const Row& r) {
@@ -59,7 +59,7 @@ class MetricsFold {
     m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &dae_settled_);
-    premise(r);
+    if (type_) type_->add_dae(r);
   }
 
   void add_ode(const Row& r) {
@@ -96,12 +96,7 @@ class MetricsFold {
     const PlantRun& last = dae.row_count > 0 ? dae : ode;
     if (last.row_count > 0) m_.final_error = (last.last_q.head<2>() - s_.target).cwiseAbs().maxCoeff();
     if (complete) m_.settling_time_dae = dae_settled_, m_.settling_time_ode = ode_settled_;
-    if (design_ && dae.row_count > 0) {
-      const controller::GainDesign& d = *design_;
-      m_.velocity_bound = d.velocity_bound ? *d.velocity_bound : d.gains.c1 / (6.0 * d.p_norm * d.k_phi);
-      m_.assumption1_holds = m_.peak_velocity <= *m_.velocity_bound;
-      m_.max_v2_increase = v2_worst_;
-    }
+    if (type_) type_->finish(dae, &m_);
     return m_;
   }
 
@@ -127,34 +122,13 @@ class MetricsFold {
     }
   }
 
-  /// V2 of the proof between consecutive DAE rows, until it falls to
-  /// 1e-14 of its start (round-off beyond)
-  void premise(const Row& r) {
-    if (!design_ || v2_done_) return;
-    double v2 = 0.0;
-    if (r.xi.size() >= 4) {
-      v2 = controller::calc_lyapunov_v2(design_->gains, design_->p_matrix, r.q.head<2>() - s_.target, r.dq.head<2>(),
-                                        Vec2(r.xi[0], r.xi[1]), Vec2(r.xi[2], r.xi[3]));
-    }
-    if (!v2_prev_) {
-      v2_floor_ = 1e-14 * std::max(v2, 1e-300);
-    } else if (*v2_prev_ < v2_floor_) {
-      v2_done_ = true;
-      return;
-    } else {
-      v2_worst_ = std::max(v2_worst_, (v2 - *v2_prev_) / *v2_prev_);
-    }
-    v2_prev_ = v2;
-  }
-
   const Scenario& s_;
   Metrics m_;
-  std::optional<controller::GainDesign> design_;
+  std::unique_ptr<TypeMetrics> type_;
   double e_ref_;
   EnergyTrace dae_energy_, ode_energy_;
-  std::optional<double> dae_settled_, ode_settled_, v2_prev_;
-  double v2_floor_ = 0.0, v2_worst_ = 0.0, ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
-  bool v2_done_ = false;
+  std::optional<double> dae_settled_, ode_settled_;
+  double ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
 };
 
 

@@ -1,5 +1,7 @@
 #include "validation/output.hpp"
 
+#include "validation/controller_types.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -50,17 +52,14 @@ json scenario_echo(const Scenario& s) {
   j["target"] = {{"q_deg", vec(s.target * kRadToDeg)}};
   const ControllerSpec& c = s.controller;
   json cj = {{"type", c.type}};
-  if (c.type == "user") cj["name"] = c.name;
-  if (c.type == "output_feedback") {
-    cj["L"] = c.gains.L, cj["a"] = c.gains.a, cj["b"] = c.gains.b;
-    if (c.velocity_bound) cj["velocity_bound"] = *c.velocity_bound;
-    else cj["c1"] = c.gains.c1;
-    cj["observer_input"] = c.observer_input == controller::ObserverInput::applied ? "applied" : "commanded";
-    cj["law"] = c.law == controller::ControlLaw::first_line ? "first_line" : "printed_second_line";
+  if (!c.name.empty()) cj["name"] = c.name;
+  // the type's own parameters, as the type echoes them; a user's controller
+  // handed to run_scenario: those its parameters() reports
+  if (const ControllerType* type = find_controller_type(c.type)) {
+    cj.update(type->echo ? type->echo(c) : c.params);
+  } else if (!c.params.empty()) {
+    cj["parameters"] = c.params;
   }
-  if (c.type == "pd_gravity" || c.type == "pd_filtered") cj["kp"] = vec(c.pd.kp), cj["kd"] = vec(c.pd.kd);
-  if (c.type == "pd_filtered") cj["filter_tau"] = c.filter_tau;
-  if (c.type == "constant") cj["torque"] = vec(c.torque);
   if (c.torque_limit) cj["torque_limit"] = vec(*c.torque_limit);
   if (c.period) cj["period"] = *c.period, cj["noise_std"] = c.noise_std, cj["seed"] = c.seed;
   j["controller"] = cj;
@@ -81,7 +80,11 @@ json scenario_echo(const Scenario& s) {
   if (q.max_torque) req["max_torque"] = *q.max_torque;
   if (q.max_velocity) req["max_velocity"] = *q.max_velocity;
   if (q.min_singularity_margin) req["min_singularity_margin"] = *q.min_singularity_margin;
-  if (q.assumption1 || q.v2_nonincreasing) req["premise"] = {{"assumption1", q.assumption1}, {"v2_nonincreasing", q.v2_nonincreasing}};
+  if (!q.premises.empty()) {
+    json premise = json::object();
+    for (const std::string& k : q.premises) premise[k] = true;
+    req["premise"] = premise;
+  }
   j["requirements"] = req;
   // the limits in force, and where each comes from
   const Limits l = limits_in_force(s);

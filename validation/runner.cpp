@@ -311,6 +311,7 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
   own.controller = ControllerSpec{};
   own.controller.type = "user";
   own.controller.name = prototype.name();
+  for (const auto& [key, value] : prototype.parameters()) own.controller.params[key] = value;
   return run_with(own, prototype, options);
 }
 

@@ -18,6 +18,7 @@
 #include "controller/saturation.hpp"
 #include "model/errors.hpp"
 #include "model/kinematics.hpp"
+#include "validation/controller_types.hpp"
 #include "validation/input_file.hpp"
 
 namespace fivebar::validation {
@@ -232,85 +233,87 @@ void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p) {
   }
 }
 
+/// A type's own keys, read through the Reader (its messages and locations).
+class YamlControllerParams final : public ControllerParams {
+ public:
+  YamlControllerParams(const Reader& r, const YAML::Node& n) : r_(r), n_(n) {}
+  bool has(const std::string& key) const override { return static_cast<bool>(n_[key]); }
+  double number(const std::string& key) const override { return r_.number(n_[key], path(key)); }
+  double positive(const std::string& key) const override { return r_.positive(n_[key], path(key)); }
+  double nonnegative(const std::string& key) const override { return r_.nonnegative(n_[key], path(key)); }
+  Vec2 pair(const std::string& key) const override { return r_.pair(n_[key], path(key)); }
+  std::string text(const std::string& key) const override { return r_.text(n_[key], path(key)); }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const override {
+    if (key.empty() || !n_[key]) r_.fail(n_, "controller", what);
+    r_.fail(n_[key], path(key), what);
+  }
+
+ private:
+  static std::string path(const std::string& key) { return "controller." + key; }
+  const Reader& r_;
+  const YAML::Node& n_;
+};
+
+/// "a, b or c"
+std::string one_of(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return out;
+}
+
+/// A type's own key as the file gives it: a number, a string, or a list of
+/// numbers (ControllerSpec::params).
+nlohmann::json param_value(const Reader& r, const YAML::Node& n, const std::string& path) {
+  if (n.IsSequence()) {
+    nlohmann::json a = nlohmann::json::array();
+    for (std::size_t i = 0; i < n.size(); ++i) a.push_back(r.number(n[i], path + "[" + std::to_string(i) + "]"));
+    return a;
+  }
+  if (!n.IsScalar()) r.fail(n, path, "expected a number, a string or a list of numbers");
+  double v = 0.0;
+  if (YAML::convert<double>::decode(n, v) && std::isfinite(v)) return v;
+  return r.text(n, path);
+}
+
 void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
+  const std::vector<std::string> names = controller_type_names();
   if (!n.IsMap()) r.fail(n, "controller", "expected a mapping of keys");
-  if (!n["type"]) r.fail(n, "controller", "missing 'type' (output_feedback, pd_gravity, pd_filtered, constant or none)");
+  if (!n["type"]) r.fail(n, "controller", "missing 'type' (" + one_of(names) + ")");
   c->type = r.text(n["type"], "controller.type");
-  const std::set<std::string> common = {"type", "torque_limit", "period", "noise_std", "seed"};
-  // each type's own keys (none has none)
-  const std::pair<const char*, std::set<std::string>> by_type[] = {
-      {"output_feedback", {"L", "a", "b", "c1", "velocity_bound", "observer_input", "law"}},
-      {"pd_gravity", {"kp", "kd"}},
-      {"pd_filtered", {"kp", "kd", "filter_tau"}},
-      {"constant", {"torque"}}};
-  std::set<std::string> allowed = common;
-  bool known = c->type == "none";
-  for (const auto& [type, keys] : by_type) {
-    if (c->type != type) continue;
-    allowed.insert(keys.begin(), keys.end());
-    known = true;
-  }
-  if (!known) {
-    r.fail(n["type"], "controller.type",
-           "unknown controller type '" + c->type + "' (expected output_feedback, pd_gravity, pd_filtered, constant or none)");
-  }
+  const ControllerType* type = find_controller_type(c->type);
+  if (!type) r.fail(n["type"], "controller.type", "unknown controller type '" + c->type + "' (expected " + one_of(names) + ")");
+  std::set<std::string> allowed = kCommonControllerKeys;
+  allowed.insert(type->keys.begin(), type->keys.end());
   // the other types' keys, each named with the types it belongs to
   std::map<std::string, std::string> elsewhere;
-  for (const auto& [type, keys] : by_type) {
-    for (const std::string& k : keys) {
+  for (const std::string& other : names) {
+    for (const std::string& k : find_controller_type(other)->keys) {
       if (allowed.count(k)) continue;
       std::string& why = elsewhere[k];
       why += why.empty() ? "it belongs to controller type " : " and ";
-      why += type;
+      why += other;
     }
   }
   for (auto& [k, why] : elsewhere) why += ", not " + c->type;
   r.require_map(n, "controller", allowed, elsewhere);
-  auto get = [&](const char* key, double* out, bool strictly_positive) {
-    if (n[key]) *out = strictly_positive ? r.positive(n[key], std::string("controller.") + key)
-                                         : r.nonnegative(n[key], std::string("controller.") + key);
-  };
-  get("L", &c->gains.L, true);
-  get("a", &c->gains.a, true);
-  get("b", &c->gains.b, true);
-  if (n["c1"] && n["velocity_bound"]) r.fail(n["velocity_bound"], "controller.velocity_bound", "give either 'c1' or 'velocity_bound', not both");
-  get("c1", &c->gains.c1, true);
-  if (n["velocity_bound"]) c->velocity_bound = r.positive(n["velocity_bound"], "controller.velocity_bound");
-  if (c->type == "output_feedback" && c->gains.L <= 1.0) r.fail(n["L"], "controller.L", "must be > 1 (the proof's L > 1)");
-  if (n["observer_input"]) {
-    const std::string v = r.text(n["observer_input"], "controller.observer_input");
-    if (v == "commanded") c->observer_input = controller::ObserverInput::commanded;
-    else if (v == "applied") c->observer_input = controller::ObserverInput::applied;
-    else r.fail(n["observer_input"], "controller.observer_input", "expected 'commanded' or 'applied', got '" + v + "'");
-  }
-  if (n["law"]) {
-    const std::string v = r.text(n["law"], "controller.law");
-    if (v == "first_line") c->law = controller::ControlLaw::first_line;
-    else if (v == "printed_second_line") c->law = controller::ControlLaw::printed_second_line;
-    else r.fail(n["law"], "controller.law", "expected 'first_line' or 'printed_second_line', got '" + v + "'");
-  }
-  if (n["kp"]) c->pd.kp = r.pair(n["kp"], "controller.kp");
-  if (n["kd"]) c->pd.kd = r.pair(n["kd"], "controller.kd");
-  for (const char* key : {"kp", "kd"}) {
-    if (n[key] && (c->pd.kp.minCoeff() < 0 || c->pd.kd.minCoeff() < 0)) r.fail(n[key], std::string("controller.") + key, "gains must be >= 0");
-  }
-  get("filter_tau", &c->filter_tau, true);
-  if (n["torque"]) c->torque = r.pair(n["torque"], "controller.torque");
+  // the common keys
   if (n["torque_limit"]) {
     c->torque_limit = r.pair(n["torque_limit"], "controller.torque_limit");
     if (c->torque_limit->minCoeff() <= 0.0) r.fail(n["torque_limit"], "controller.torque_limit", "limits must be > 0 [N m]");
   }
   if (n["period"]) c->period = r.positive(n["period"], "controller.period");
-  get("noise_std", &c->noise_std, false);
+  if (n["noise_std"]) c->noise_std = r.nonnegative(n["noise_std"], "controller.noise_std");
   if (c->noise_std > 0.0 && !c->period) r.fail(n["noise_std"], "controller.noise_std", "measurement noise needs a sampled controller ('period')");
   if (n["seed"]) {
     const double s = r.nonnegative(n["seed"], "controller.seed");
     if (s != std::floor(s) || s > 4294967295.0) r.fail(n["seed"], "controller.seed", "must be a whole number below 2^32");
     c->seed = static_cast<unsigned>(s);
   }
-  if (c->observer_input == controller::ObserverInput::applied && !c->torque_limit) {
-    r.fail(n["observer_input"], "controller.observer_input", "'applied' needs a 'torque_limit'");
+  // the type's own
+  for (const std::string& k : type->keys) {
+    if (n[k]) c->params[k] = param_value(r, n[k], "controller." + k);
   }
+  if (type->parse) type->parse(YamlControllerParams(r, n), c);
 }
 
 void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
@@ -396,19 +399,18 @@ void read_requirements(const Reader& r, const YAML::Node& n, Scenario* s) {
   }
   if (n["settle_tolerance"]) s->checks.settle_tolerance = r.positive(n["settle_tolerance"], "requirements.settle_tolerance");
   if (const YAML::Node p = n["premise"]) {
-    r.require_map(p, "requirements.premise", {"assumption1", "v2_nonincreasing"});
-    if (s->controller.type != "output_feedback") {
-      r.fail(p, "requirements.premise", "the premise checks belong to the paper's compensator (controller.type output_feedback)");
+    const std::vector<std::string> keys = premise_keys();
+    r.require_map(p, "requirements.premise", std::set<std::string>(keys.begin(), keys.end()));
+    for (const auto& kv : p) {
+      const std::string key = kv.first.Scalar(), path = "requirements.premise." + key;
+      const ControllerType* owner = premise_owner(key);
+      if (owner->name != s->controller.type) {
+        r.fail(p, "requirements.premise", "the premise checks belong to " + owner->premise_owner + " (controller.type " + owner->name + ")");
+      }
+      const std::string v = r.text(kv.second, path);
+      if (v == "true") q.premises.insert(key);
+      else if (v != "false") r.fail(kv.second, path, "expected true or false, got '" + v + "'");
     }
-    auto flag = [&](const char* key, bool* out) {
-      if (!p[key]) return;
-      const std::string v = r.text(p[key], std::string("requirements.premise.") + key);
-      if (v == "true") *out = true;
-      else if (v == "false") *out = false;
-      else r.fail(p[key], std::string("requirements.premise.") + key, "expected true or false, got '" + v + "'");
-    };
-    flag("assumption1", &q.assumption1);
-    flag("v2_nonincreasing", &q.v2_nonincreasing);
   }
 }
 
@@ -601,32 +603,16 @@ Scenario builtin_paper_fig3() {
   // the paper's claim, as scenarios/paper-fig3.yaml states it
   s.requirements.settle_within = 1.0;
   s.requirements.final_error = 1e-3;
-  s.requirements.v2_nonincreasing = true;
+  s.requirements.premises = {"v2_nonincreasing"};
   return s;
 }
 
 std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
   const ControllerSpec& c = s.controller;
-  std::unique_ptr<controller::Controller> base;
-  if (c.type == "output_feedback") {
-    controller::OutputFeedbackGains gains = c.gains;
-    if (c.velocity_bound) gains = controller::design_gains(s.robot, gains, {}, c.velocity_bound).gains;
-    controller::OutputFeedbackOptions o;
-    o.law = c.law;
-    o.observer_input = c.observer_input;
-    o.torque_limit = c.torque_limit;
-    base = std::make_unique<controller::OutputFeedback>(s.robot, s.target, gains, o);
-  } else if (c.type == "pd_gravity") {
-    base = std::make_unique<controller::PdGravity>(s.robot, s.target, c.pd);
-  } else if (c.type == "pd_filtered") {
-    base = std::make_unique<controller::PdFiltered>(s.robot, s.target, c.pd, c.filter_tau);
-  } else if (c.type == "constant") {
-    base = std::make_unique<controller::ConstantTorque>(c.torque);
-  } else if (c.type == "none") {
-    base = std::make_unique<controller::NoTorque>();
-  } else {
-    throw std::invalid_argument("unknown controller type '" + c.type + "'");
-  }
+  const ControllerType* type = find_controller_type(c.type);
+  if (!type) throw std::invalid_argument("unknown controller type '" + c.type + "' (expected " + one_of(controller_type_names()) + ")");
+  std::unique_ptr<controller::Controller> base = type->make(s);
+  if (!base) throw std::invalid_argument("controller type '" + c.type + "' made no controller");
   if (c.torque_limit) base = std::make_unique<controller::SaturatedController>(std::move(base), *c.torque_limit);
   if (c.period) {
     controller::SamplingOptions so;

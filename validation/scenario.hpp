@@ -7,8 +7,11 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "controller/baselines.hpp"
 #include "controller/controller.hpp"
@@ -43,9 +46,16 @@ class ScenarioError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// The controller section.
+/// The keys of `controller:` every type has (validation/controller_types.hpp
+/// lists each type's own).
+inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed"};
+
+/// The controller section. The typed fields are those of the built-in
+/// types; every type's own keys are also in `params` as the file gave them.
 struct ControllerSpec {
-  /// output_feedback | pd_gravity | pd_filtered | constant | none
+  /// a registered type (output_feedback, pd_gravity, pd_filtered, constant,
+  /// none, or a user's: validation/controller_types.hpp), or "user" for a
+  /// controller handed to run_scenario
   std::string type = "output_feedback";
   /// output_feedback: L, a, b, c1
   controller::OutputFeedbackGains gains;
@@ -70,6 +80,8 @@ struct ControllerSpec {
   unsigned seed = 1;
   /// type "user" (run_scenario with a user's controller): its name()
   std::string name;
+  /// the type's own keys as numbers, lists of numbers or strings
+  nlohmann::json params = nlohmann::json::object();
 };
 
 /// Thresholds of the simulation verdict as the scenario gives them: an
@@ -114,13 +126,13 @@ struct Requirements {
   std::optional<double> max_velocity;
   /// the smallest singularity margin the run may reach
   std::optional<double> min_singularity_margin;
-  /// the paper's compensator only: the proof's Assumption 1 (peak velocity
-  /// <= k_v) and V2 never increasing between output rows
-  bool assumption1 = false;
-  bool v2_nonincreasing = false;
+  /// premise checks of the controller type, by key (requirements.premise;
+  /// the paper's compensator: assumption1, peak velocity <= k_v, and
+  /// v2_nonincreasing, V2 never increasing between output rows)
+  std::set<std::string> premises;
 
   bool any() const {
-    return settle_within || final_error || max_torque || max_velocity || min_singularity_margin || assumption1 || v2_nonincreasing;
+    return settle_within || final_error || max_torque || max_velocity || min_singularity_margin || !premises.empty();
   }
 };
 

@@ -2,11 +2,13 @@
 /// verdicts (simulation: can the run be trusted; controller: does it meet
 /// the scenario's requirements) and the class of an early stop.
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include "model/self_check.hpp"
+#include "validation/controller_types.hpp"
 #include "validation/runner.hpp"
 
 namespace fivebar::validation {
@@ -15,9 +17,7 @@ namespace {
 constexpr double kNever = std::numeric_limits<double>::infinity();
 
 Check make(std::string name, std::string kind, std::string label, double value, double limit, std::string unit, bool at_most = true) {
-  Check c{std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most, "", "", ""};
-  c.status = (at_most ? value <= limit : value >= limit) ? "pass" : "fail";
-  return c;
+  return make_check(std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most);
 }
 
 Check not_checked(Check c, std::string why) {
@@ -112,18 +112,23 @@ void judge(Result* r, Plants plants) {
     out.push_back(make("min_singularity_margin", ctl, "smallest singularity margin", m.min_singularity_margin,
                        *q.min_singularity_margin, "", false));
   }
-  // the proof's premises belong to the paper's compensator
-  const std::string no_premise = s.controller.type == "output_feedback" ? "no rows"
-                                 : "a premise of the paper's compensator; the controller is " + s.controller.type +
-                                       (s.controller.name.empty() ? "" : " '" + s.controller.name + "'");
-  if (q.assumption1) {
-    Check k = make("assumption1", ctl, "Assumption 1: peak velocity <= k_v", m.peak_velocity, m.velocity_bound.value_or(0.0), "rad/s");
-    out.push_back(m.velocity_bound ? k : not_checked(k, no_premise));
-  }
-  if (q.v2_nonincreasing) {
-    Check k = make("v2_nonincreasing", ctl, "largest relative increase of V2 between rows", m.max_v2_increase.value_or(0.0),
-                   kV2Tolerance, "");
-    out.push_back(m.max_v2_increase ? k : not_checked(k, no_premise));
+  // premise checks belong to the controller type that defines them: judged
+  // when that type ran, not checked on any other controller
+  const ControllerType* mine = find_controller_type(s.controller.type);
+  for (const std::string& key : q.premises) {
+    const ControllerType* owner = premise_owner(key);
+    if (!owner) throw std::invalid_argument("requirements.premise." + key + ": no controller type defines it");
+    const PremiseCheck& premise = *std::find_if(owner->premises.begin(), owner->premises.end(), [&](const PremiseCheck& p) { return p.key == key; });
+    std::optional<Check> k;
+    if (mine == owner) k = premise.judge(s, m);
+    if (k) {
+      out.push_back(*k);
+      continue;
+    }
+    const std::string why = mine == owner ? "no rows"
+                                          : "a premise of " + owner->premise_owner + "; the controller is " + s.controller.type +
+                                                (s.controller.name.empty() ? "" : " '" + s.controller.name + "'");
+    out.push_back(not_checked(make(key, ctl, premise.label, 0.0, 0.0, ""), why));
   }
 
   auto verdict_of = [&](const std::string& kind) {

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "model/reduced_dynamics.hpp"        // fivebar::model::calc_reduced_gravity
+#include "validation/controller_types.hpp"   // register_controller_type
 #include "validation/runner.hpp"             // fivebar::validation::run_scenario
 #include "validation/testing/matchers.hpp"   // Passes, ModelsAgreeWithin, ...
 
@@ -71,6 +72,42 @@ TEST(PidController, AnUnstableTuningFailsTheControllerVerdict) {
   const validation::Result r = validation::run_scenario(s, pid);
   EXPECT_THAT(r, ::testing::Not(matchers::Passes()));
   EXPECT_EQ(r.controller_verdict, "fail");
+}
+
+// Registered as a controller type, the PID can be named by a scenario file
+// (controller: {type: example_pid, kp: ..., ki: ..., kd: ...}) and run
+// without code, as the built-in types are.
+TEST(PidController, RegisteredAsATypeAScenarioFileNamesIt) {
+  validation::ControllerType type;
+  type.name = "example_pid";
+  type.keys = {"kp", "ki", "kd"};
+  type.parse = [](const validation::ControllerParams& p, validation::ControllerSpec*) {
+    for (const char* k : {"kp", "ki", "kd"}) {
+      if (p.has(k)) p.nonnegative(k);
+    }
+  };
+  type.make = [](const validation::Scenario& s) -> std::unique_ptr<fivebar::controller::Controller> {
+    const nlohmann::json& c = s.controller.params;
+    const example::PidGains g{.kp = c.value("kp", 20.0), .ki = c.value("ki", 60.0), .kd = c.value("kd", 2.0)};
+    return std::make_unique<example::PidController>(s.target, g);
+  };
+  validation::register_controller_type(type);
+  const validation::Scenario s = validation::parse_scenario_text(R"(name: pid-from-file
+initial: {q_deg: [90, 100]}
+target: {q_deg: [150, 160]}
+controller: {type: example_pid, kp: 20, ki: 60, kd: 2}
+simulation: {t_end: 3.0}
+requirements: {settle_within: 2.5, final_error: 1.0e-4}
+)", "pid.yaml");
+  const validation::Result r = validation::run_scenario(s);
+  EXPECT_THAT(r, matchers::Passes());
+  EXPECT_EQ(r.scenario.controller.type, "example_pid");
+  // the same run as the object handed to run_scenario
+  const validation::Result direct = validation::run_scenario(pid_move(), example::PidController(s.target, {}));
+  EXPECT_EQ(r.dae.rows.back().q, direct.dae.rows.back().q);
+  EXPECT_THROW(validation::parse_scenario_text("name: x\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\n"
+                                               "controller: {type: example_pid, kp: -1}\n", "bad.yaml"),
+               validation::ScenarioError);
 }
 
 }  // namespace

@@ -444,7 +444,7 @@ TEST(Requirements, ThePapersPremisesAreNotJudgedOnAUsersController) {
   // paper-fig3.yaml asks for v2_nonincreasing; handed a user's PD controller, the
   // premise of the compensator's proof does not apply (it ran with default gains before)
   const Scenario s = shipped("paper-fig3.yaml");
-  ASSERT_TRUE(s.requirements.v2_nonincreasing);
+  ASSERT_TRUE(s.requirements.premises.count("v2_nonincreasing"));
   controller::PdGravityGains gains;
   gains.kp = Vec2(20, 20), gains.kd = Vec2(2, 2);
   const controller::PdGravity pd(s.robot, s.target, gains);

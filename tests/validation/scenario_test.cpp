@@ -320,8 +320,8 @@ TEST(Scenario, ReadsRequirements) {
   EXPECT_DOUBLE_EQ(*q.max_torque, 50.0);
   EXPECT_DOUBLE_EQ(*q.max_velocity, 100.0);
   EXPECT_DOUBLE_EQ(*q.min_singularity_margin, 0.05);
-  EXPECT_TRUE(q.assumption1);
-  EXPECT_TRUE(q.v2_nonincreasing);
+  EXPECT_TRUE(q.premises.count("assumption1"));
+  EXPECT_TRUE(q.premises.count("v2_nonincreasing"));
   EXPECT_FALSE(parse_scenario_text(kValid, "t.yaml").requirements.any());
 }
 
