@@ -33,6 +33,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 if(FIVEBAR_FUZZ)
   add_subdirectory(model)
   add_subdirectory(controller)
+  add_subdirectory(plant)
   add_subdirectory(dae)  # only its options library in a fuzz build
   add_subdirectory(ode)
   add_subdirectory(validation)

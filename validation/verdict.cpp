@@ -16,10 +16,6 @@ namespace {
 
 constexpr double kNever = std::numeric_limits<double>::infinity();
 
-Check make(std::string name, std::string kind, std::string label, double value, double limit, std::string unit, bool at_most = true) {
-  return make_check(std::move(name), std::move(kind), std::move(label), value, limit, std::move(unit), at_most);
-}
-
 Check not_checked(Check c, std::string why) {
   c.status = "not_checked";
   c.note = std::move(why);
@@ -57,28 +53,28 @@ void judge(Result* r, Plants plants) {
   std::vector<Check>& out = r->checks;
   const std::string sim = "simulation", ctl = "controller";
   {
-    Check k = make("model_self_check", sim, "model terms against independent routes (start, target)", m.model_self_check.value_or(0.0),
+    Check k = make_check("model_self_check", sim, "model terms against independent routes (start, target)", m.model_self_check.value_or(0.0),
                    model::kSelfCheckLimit, "");
     if (!m.model_self_check_term.empty()) k.note = "worst term: " + m.model_self_check_term;
     out.push_back(m.model_self_check ? k : not_checked(k, "the start cannot be assembled"));
   }
   if (plants != Plants::ode_only) {
-    Check k = make("dae_start_residual", sim, "DAE residual at its consistent start", m.dae_start_residual.value_or(0.0),
+    Check k = make_check("dae_start_residual", sim, "DAE residual at its consistent start", m.dae_start_residual.value_or(0.0),
                    kStartResidualLimit, "");
     out.push_back(m.dae_start_residual ? k : not_checked(k, "the start cannot be evaluated"));
-    out.push_back(make("max_constraint_drift_position", sim, "DAE position closure |phi|", m.max_constraint_drift_position,
+    out.push_back(make_check("max_constraint_drift_position", sim, "DAE position closure |phi|", m.max_constraint_drift_position,
                        l.max_constraint_drift, "m"));
-    out.push_back(make("max_constraint_drift_velocity", sim, "DAE velocity closure |Phi_q dq'|", m.max_constraint_drift_velocity,
+    out.push_back(make_check("max_constraint_drift_velocity", sim, "DAE velocity closure |Phi_q dq'|", m.max_constraint_drift_velocity,
                        l.max_velocity_drift, "m/s"));
-    out.push_back(make("energy_balance_dae", sim, "DAE energy balance per output interval", m.energy_balance_dae,
+    out.push_back(make_check("energy_balance_dae", sim, "DAE energy balance per output interval", m.energy_balance_dae,
                        l.max_energy_balance_dae, ""));
   }
   if (plants == Plants::both) {
-    out.push_back(make("max_model_disagreement_q", sim, "DAE vs ODE joint angles", m.max_model_disagreement_q,
+    out.push_back(make_check("max_model_disagreement_q", sim, "DAE vs ODE joint angles", m.max_model_disagreement_q,
                        l.max_model_disagreement, "rad"));
   }
   if (plants != Plants::dae_only) {
-    out.push_back(make("energy_balance_ode", sim, "ODE energy balance per output interval", m.energy_balance_ode,
+    out.push_back(make_check("energy_balance_ode", sim, "ODE energy balance per output interval", m.energy_balance_ode,
                        l.max_energy_balance_ode, ""));
   }
 
@@ -99,17 +95,17 @@ void judge(Result* r, Plants plants) {
   };
   if (q.settle_within) {
     const std::optional<double>& t = plants == Plants::ode_only ? m.settling_time_ode : m.settling_time_dae;
-    out.push_back(motion(make("settle_within", ctl, tolerance.str(), t.value_or(kNever), *q.settle_within, "s")));
+    out.push_back(motion(make_check("settle_within", ctl, tolerance.str(), t.value_or(kNever), *q.settle_within, "s")));
   }
   if (q.final_error) {
-    out.push_back(motion(make("final_error", ctl, "final error max |q_i - qd_i|", m.final_error.value_or(kNever), *q.final_error, "rad")));
+    out.push_back(motion(make_check("final_error", ctl, "final error max |q_i - qd_i|", m.final_error.value_or(kNever), *q.final_error, "rad")));
   }
-  if (q.max_torque) out.push_back(make("max_torque", ctl, "peak torque max |u_i|", m.peak_torque, *q.max_torque, "N m"));
+  if (q.max_torque) out.push_back(make_check("max_torque", ctl, "peak torque max |u_i|", m.peak_torque, *q.max_torque, "N m"));
   if (q.max_velocity) {
-    out.push_back(make("max_velocity", ctl, "peak velocity ||(dq1, dq2)||", m.peak_velocity, *q.max_velocity, "rad/s"));
+    out.push_back(make_check("max_velocity", ctl, "peak velocity ||(dq1, dq2)||", m.peak_velocity, *q.max_velocity, "rad/s"));
   }
   if (q.min_singularity_margin) {
-    out.push_back(make("min_singularity_margin", ctl, "smallest singularity margin", m.min_singularity_margin,
+    out.push_back(make_check("min_singularity_margin", ctl, "smallest singularity margin", m.min_singularity_margin,
                        *q.min_singularity_margin, "", false));
   }
   // premise checks belong to the controller type that defines them: judged
@@ -128,7 +124,7 @@ void judge(Result* r, Plants plants) {
     const std::string why = mine == owner ? "no rows"
                                           : "a premise of " + owner->premise_owner + "; the controller is " + s.controller.type +
                                                 (s.controller.name.empty() ? "" : " '" + s.controller.name + "'");
-    out.push_back(not_checked(make(key, ctl, premise.label, 0.0, 0.0, ""), why));
+    out.push_back(not_checked(make_check(key, ctl, premise.label, 0.0, 0.0, ""), why));
   }
 
   auto verdict_of = [&](const std::string& kind) {
