@@ -14,7 +14,6 @@
 #include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
-#include "controller/gain_design.hpp"
 #include "controller/saturation.hpp"
 #include "model/errors.hpp"
 #include "model/kinematics.hpp"
@@ -533,34 +532,32 @@ namespace {
 // one-step ODE methods at the same rtol.
 struct DefaultLimit {
   const char* name;
+  std::optional<double> Checks::*given;  // the scenario's value, if it gives one
   double per_rtol;
-  const char* plant;  // whose rtol: "DAE", "ODE" or "the larger"
-  bool capped;        // a relative energy measure: at most kEnergyBalanceCap
+  enum Rtol { dae, ode, larger } rtol;   // whose rtol
+  bool capped;                           // a relative energy measure: at most kEnergyBalanceCap
 };
-constexpr DefaultLimit kDefaults[] = {{"max_constraint_drift", 10.0, "DAE", false},
-                                      {"max_velocity_drift", 200.0, "DAE", false},
-                                      {"max_model_disagreement", 1e3, "the larger", false},
-                                      {"max_energy_balance_dae", 1e4, "DAE", true},
-                                      {"max_energy_balance_ode", 1e2, "ODE", true}};
+constexpr DefaultLimit kDefaults[] = {
+    {"max_constraint_drift", &Checks::max_constraint_drift, 10.0, DefaultLimit::dae, false},
+    {"max_velocity_drift", &Checks::max_velocity_drift, 200.0, DefaultLimit::dae, false},
+    {"max_model_disagreement", &Checks::max_model_disagreement, 1e3, DefaultLimit::larger, false},
+    {"max_energy_balance_dae", &Checks::max_energy_balance_dae, 1e4, DefaultLimit::dae, true},
+    {"max_energy_balance_ode", &Checks::max_energy_balance_ode, 1e2, DefaultLimit::ode, true}};
 
 /// The scenario's value of a limit and its default rule, by name.
 std::pair<std::optional<double>, const DefaultLimit*> limit_entry(const Scenario& s, const std::string& name) {
-  const Checks& c = s.checks;
-  const std::optional<double> given = name == "max_constraint_drift"     ? c.max_constraint_drift
-                                      : name == "max_velocity_drift"     ? c.max_velocity_drift
-                                      : name == "max_model_disagreement" ? c.max_model_disagreement
-                                      : name == "max_energy_balance_dae" ? c.max_energy_balance_dae
-                                      : name == "max_energy_balance_ode" ? c.max_energy_balance_ode
-                                                                         : std::nullopt;
   for (const DefaultLimit& d : kDefaults) {
-    if (name == d.name) return {given, &d};
+    if (name == d.name) return {s.checks.*d.given, &d};
   }
   throw std::invalid_argument("no limit named '" + name + "'");
 }
 
 double rtol_of(const Scenario& s, const DefaultLimit& d) {
-  const std::string plant = d.plant;
-  return plant == "DAE" ? s.dae.rtol : plant == "ODE" ? s.ode.rtol : std::max(s.dae.rtol, s.ode.rtol);
+  return d.rtol == DefaultLimit::dae ? s.dae.rtol : d.rtol == DefaultLimit::ode ? s.ode.rtol : std::max(s.dae.rtol, s.ode.rtol);
+}
+
+const char* rtol_name(const DefaultLimit& d) {
+  return d.rtol == DefaultLimit::dae ? "DAE" : d.rtol == DefaultLimit::ode ? "ODE" : "the larger";
 }
 
 double limit_value(const Scenario& s, const std::string& name) {
@@ -587,7 +584,7 @@ std::string limit_origin(const Scenario& s, const std::string& name) {
   if (given) return "scenario";
   const double rtol = rtol_of(s, *d);
   std::ostringstream os;
-  os << "default: " << d->per_rtol << " x " << d->plant << " rtol " << rtol;
+  os << "default: " << d->per_rtol << " x " << rtol_name(*d) << " rtol " << rtol;
   if (d->capped && d->per_rtol * rtol > kEnergyBalanceCap) os << ", capped at " << kEnergyBalanceCap;
   return os.str();
 }
