@@ -77,7 +77,7 @@ DaePlant::DaePlant(const model::Parameters& p, const DaeOptions& options,
     : controller_(std::move(c)),
       options_(options),
       system_(p, options, *(controller_ ? controller_ : throw std::invalid_argument("DaePlant: no controller"))),
-      ws_(system_.layout().size) {}
+      ws_(system_.layout().size, options.fivebar_kernels) {}
 
 DaePlant::~DaePlant() = default;
 

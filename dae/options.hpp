@@ -54,6 +54,12 @@ struct DaeOptions {
   double initial_step = 0.0;
   /// Use the analytic Jacobian (true) or IDA's internal difference quotients.
   bool analytic_jacobian = true;
+  /// Run IDA on fivebar's vector operations and dense LU (true), compiled
+  /// with fivebar's flags, or on SUNDIALS' serial vector and dense solver as
+  /// the installed library was built (false). Same algorithm either way;
+  /// Debian's SUNDIALS is built without optimisation, which makes the
+  /// second 2 to 3 times slower (dae/kernels.hpp, docs/benchmarks.md).
+  bool fivebar_kernels = true;
 
   /// Throws std::invalid_argument naming the field ("DaeOptions::rtol = -1: must be > 0").
   void validate() const;

@@ -1,5 +1,7 @@
 #include "dae/sundials.hpp"
 
+#include "dae/kernels.hpp"
+
 #include <string>
 
 #include <ida/ida_ls.h>
@@ -30,13 +32,14 @@ void LinearSolverDeleter::operator()(_generic_SUNLinearSolver* s) const { SUNLin
 void IdaDeleter::operator()(void* mem) const { IDAFree(&mem); }
 }  // namespace detail
 
-IdaWorkspace::IdaWorkspace(int size) {
+IdaWorkspace::IdaWorkspace(int size, bool fivebar_kernels) {
   SUNContext ctx = nullptr;
   if (SUNContext_Create(nullptr, &ctx) != 0) throw SundialsError("SUNContext_Create failed");
   context.reset(ctx);
   const auto n = static_cast<sunindextype>(size);
   y.reset(N_VNew_Serial(n, ctx));
   check_created(y.get(), "N_Vector y");
+  if (fivebar_kernels) use_fast_vector_ops(y.get());  // before the clones, which copy the operations
   yp.reset(N_VClone(y.get()));
   check_created(yp.get(), "N_Vector yp");
   id.reset(N_VClone(y.get()));
@@ -45,7 +48,8 @@ IdaWorkspace::IdaWorkspace(int size) {
   check_created(atol.get(), "N_Vector atol");
   jacobian.reset(SUNDenseMatrix(n, n, ctx));
   check_created(jacobian.get(), "dense SUNMatrix");
-  linear_solver.reset(SUNLinSol_Dense(y.get(), jacobian.get(), ctx));
+  linear_solver.reset(fivebar_kernels ? make_dense_lu_solver(jacobian.get(), ctx)
+                                      : SUNLinSol_Dense(y.get(), jacobian.get(), ctx));
   check_created(linear_solver.get(), "dense SUNLinearSolver");
   ida.reset(IDACreate(ctx));
   check_created(ida.get(), "IDA memory");

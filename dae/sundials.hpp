@@ -62,8 +62,11 @@ using LinearSolverPtr = std::unique_ptr<_generic_SUNLinearSolver, detail::Linear
 using IdaPtr = std::unique_ptr<void, detail::IdaDeleter>;
 
 /// Everything one dense-matrix IDA integration of `size` unknowns owns.
+/// With fivebar_kernels the vectors run fivebar's vector operations and the
+/// linear solver is fivebar's dense LU (dae/kernels.hpp); otherwise
+/// SUNDIALS' serial vector and dense solver as built.
 struct IdaWorkspace {
-  explicit IdaWorkspace(int size);
+  IdaWorkspace(int size, bool fivebar_kernels);
 
   ContextPtr context;          ///< declared first: destroyed last
   VectorPtr y;                 ///< unknowns

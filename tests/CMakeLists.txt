@@ -12,6 +12,7 @@ add_executable(fivebar_tests
   app/gains_command_test.cpp
   dae/system_test.cpp
   dae/dae_plant_test.cpp
+  dae/kernels_test.cpp
   ode/ode_plant_test.cpp
   controller/gain_design_test.cpp
   controller/output_feedback_test.cpp
