@@ -19,6 +19,9 @@ std::vector<Config> all_configs() {
       {"dae-index3", true, Formulation::index3, 0.0, {}},
       {"ode-rosenbrock4", false, {}, 0.0, ode::Stepper::rosenbrock4},
       {"ode-dopri5", false, {}, 0.0, ode::Stepper::dopri5},
+      {"ode-auto", false, {}, 0.0, ode::Stepper::automatic},
+      {"dae-ggl-sundials-kernels", true, Formulation::ggl, 0.0, {}, false},
+      {"ode-rosenbrock4-fd-jacobian", false, {}, 0.0, ode::Stepper::rosenbrock4, true, ode::Jacobian::finite_difference},
   };
 }
 
@@ -45,8 +48,10 @@ validation::Scenario configured(validation::Scenario s, const Config& c, double 
     s.dae.baumgarte_alpha = s.dae.baumgarte_beta = c.baumgarte;
     s.dae.rtol = rtol;
     s.dae.atol = rtol * 1e-2;
+    s.dae.fivebar_kernels = c.fivebar_kernels;
   } else {
     s.ode.stepper = c.stepper;
+    s.ode.jacobian = c.jacobian;
     s.ode.rtol = rtol;
     s.ode.atol = rtol * 1e-2;
   }

@@ -21,10 +21,16 @@ struct Config {
   dae::Formulation formulation = dae::Formulation::ggl;
   double baumgarte = 0.0;  ///< alpha = beta [1/s], index1 only
   ode::Stepper stepper = ode::Stepper::rosenbrock4;
+  /// the "before" configurations of docs/benchmarks.md: SUNDIALS' own
+  /// vector and dense solver, rosenbrock4's forward-difference Jacobian
+  bool fivebar_kernels = true;
+  ode::Jacobian jacobian = ode::Jacobian::analytic;
 };
 
 /// ggl, index1, index1 with Baumgarte (alpha = beta = 20 1/s), index3,
-/// rosenbrock4, dopri5.
+/// rosenbrock4, dopri5, the automatic stepper, and the two "before"
+/// configurations: ggl on SUNDIALS' kernels, rosenbrock4 with the
+/// forward-difference Jacobian.
 std::vector<Config> all_configs();
 
 /// The study's scenarios by name: free_fall, pd_move, paper_L20, paper_L800

@@ -20,9 +20,6 @@ using CMap2 = Eigen::Map<const Vec2>;
 
 Vec4 actuated(const Vec2& u) { return Vec4(u(0), u(1), 0.0, 0.0); }
 
-/// Number of controller inputs z = (q'1, q'2, v'1, v'2, xi).
-int input_count(const Layout& l) { return 4 + l.n_xi; }
-
 }  // namespace
 
 Layout::Layout(Formulation f, int controller_states) : formulation(f), n_xi(controller_states) {
@@ -41,11 +38,7 @@ DaeSystem::DaeSystem(const model::Parameters& p, const DaeOptions& options, cons
       options_(options),
       controller_(c),
       layout_(options.formulation, c.state_size()),
-      xi_scratch_(static_cast<std::size_t>(layout_.n_xi)),
-      f0_scratch_(static_cast<std::size_t>(layout_.n_xi)),
-      f1_scratch_(static_cast<std::size_t>(layout_.n_xi)),
-      du_dz_(2, input_count(layout_)),
-      df_dz_(layout_.n_xi, input_count(layout_)) {
+      sensitivities_(c.state_size()) {
   params_.validate();
   options_.validate();
 }
@@ -111,36 +104,6 @@ void DaeSystem::residual(double t, const double* y, const double* yp, double* r)
   if (fault::on(fault::Fault::dae_work_integrand)) r[l.work] = yp[l.work] - u(0) * v(0) - u(1) * v(0);
 }
 
-Vec2 DaeSystem::controller_sensitivities(double t, const double* y) const {
-  const Layout& l = layout_;
-  const auto n = static_cast<std::size_t>(l.n_xi);
-  std::copy(y + l.xi, y + l.xi + l.n_xi, xi_scratch_.begin());
-  Measurement m = measure(y);
-  const Vec2 u0 = controller_.torque(t, xi_scratch_, m);
-  if (n > 0) controller_.derivative(t, xi_scratch_, m, f0_scratch_);
-  const double sqrt_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-  for (int j = 0; j < input_count(l); ++j) {
-    if ((j == 2 || j == 3) && !controller_.reads_velocity()) {
-      du_dz_.col(j).setZero();
-      df_dz_.col(j).setZero();
-      continue;
-    }
-    double* input = j < 2 ? &m.q(j) : j < 4 ? &m.dq(j - 2) : &xi_scratch_[static_cast<std::size_t>(j - 4)];
-    const double saved = *input;
-    const double h = sqrt_eps * std::max(1.0, std::abs(saved));
-    *input = saved + h;
-    du_dz_.col(j) = (controller_.torque(t, xi_scratch_, m) - u0) / h;
-    if (n > 0) {
-      controller_.derivative(t, xi_scratch_, m, f1_scratch_);
-      for (std::size_t i = 0; i < n; ++i) {
-        df_dz_(static_cast<Eigen::Index>(i), j) = (f1_scratch_[i] - f0_scratch_[i]) / h;
-      }
-    }
-    *input = saved;
-  }
-  return u0;
-}
-
 void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp, MatMap jac) const {
   const Layout& l = layout_;
   const CMap4 q(y + l.q), v(y + l.v), vd(yp + l.v);
@@ -186,13 +149,15 @@ void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp,
   // controller and work rows
   for (int i = 0; i < l.n_xi; ++i) jac(l.xi + i, l.xi + i) = cj;
   jac(l.work, l.work) = cj;
-  const Vec2 u = controller_sensitivities(t, y);
+  const Vec2 u = sensitivities_.evaluate(controller_, t, {y + l.xi, static_cast<std::size_t>(l.n_xi)}, measure(y));
+  const Eigen::MatrixXd& du_dz = sensitivities_.du_dz();
+  const Eigen::MatrixXd& df_dz = sensitivities_.df_dz();
   const Vec2 v_a = v.head<2>();
-  for (int j = 0; j < input_count(l); ++j) {
+  for (int j = 0; j < sensitivities_.inputs(); ++j) {
     const int col = j < 2 ? l.q + j : j < 4 ? l.v + j - 2 : l.xi + j - 4;
-    jac.block<2, 1>(l.v, col) -= du_dz_.col(j);
-    if (l.n_xi > 0) jac.block(l.xi, col, l.n_xi, 1) -= df_dz_.col(j);
-    jac(l.work, col) -= du_dz_.col(j).dot(v_a);
+    jac.block<2, 1>(l.v, col) -= du_dz.col(j);
+    if (l.n_xi > 0) jac.block(l.xi, col, l.n_xi, 1) -= df_dz.col(j);
+    jac(l.work, col) -= du_dz.col(j).dot(v_a);
   }
   jac(l.work, l.v + 0) -= u(0);
   jac(l.work, l.v + 1) -= u(1);

@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "controller/controller.hpp"
+#include "controller/sensitivities.hpp"
 #include "dae/options.hpp"
 #include "model/parameters.hpp"
 #include "model/types.hpp"
@@ -94,21 +95,13 @@ class DaeSystem {
   double singularity_margin(const double* y) const;
 
  private:
-  /// Forward-difference Jacobian of (u, f) with respect to the controller's
-  /// inputs z = (q'1, q'2, [v'1, v'2], xi); returns u at y.
-  Vec2 controller_sensitivities(double t, const double* y) const;
-
   model::Parameters params_;
   DaeOptions options_;
   const controller::Controller& controller_;
   Layout layout_;
-  // Scratch for the controller's part of the Jacobian, sized once here so
-  // the Jacobian callback never allocates.
-  mutable std::vector<double> xi_scratch_;
-  mutable std::vector<double> f0_scratch_;
-  mutable std::vector<double> f1_scratch_;
-  mutable Eigen::MatrixXd du_dz_;  ///< 2 x (2 + 2 + n)
-  mutable Eigen::MatrixXd df_dz_;  ///< n x (2 + 2 + n)
+  /// the controller's part of the Jacobian, sized once here so that the
+  /// Jacobian callback never allocates
+  mutable controller::Sensitivities sensitivities_;
 };
 
 }  // namespace fivebar::dae

@@ -1,9 +1,11 @@
 #include "model/reduced_dynamics.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include "model/errors.hpp"
 #include "model/fault_injection.hpp"
+#include "model/constraint.hpp"
 #include "model/serial_dynamics.hpp"
 
 namespace fivebar::model {
@@ -56,6 +58,48 @@ Vec2 calc_reduced_acceleration(const Parameters& p, const Vec2& q, const Vec2& d
   ReducedTerms terms;
   calc_reduced_terms(p, q, dq, &terms, PassiveAngles::skipped);
   return calc_reduced_acceleration(terms, u);
+}
+
+void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u,
+                                        ReducedAccelerationJacobian* out) {
+  FIVEBAR_DEMAND(out != nullptr, "calc_reduced_acceleration_jacobian needs an output");
+  ReducedTerms terms;
+  calc_reduced_terms(p, q, dq, &terms, PassiveAngles::skipped);
+  const ChainState& c = terms.chain;
+  const JointTrig& tr = c.trig;
+  const Eigen::LLT<Mat2> mass(terms.mass);
+  out->acceleration = mass.solve(u - terms.coriolis_torque - terms.gravity);
+  out->d_u = mass.solve(Mat2::Identity());
+
+  // the full acceleration and the multipliers of the constrained model
+  const Vec4 a = c.rho * out->acceleration + c.rho_dot_dq;
+  const Mat4 d_serial = calc_serial_mass_matrix(p, tr);
+  const Vec4 actuated(u(0), u(1), 0.0, 0.0);
+  const Vec4 r = d_serial * a + calc_serial_coriolis_torque(p, tr, c.dq_full) + calc_serial_gravity(p, tr) - actuated;
+  const Mat2 phi_d_inv = c.jacobian.rightCols<2>().inverse();
+  const Vec2 lambda = phi_d_inv.transpose() * r.tail<2>();  // Phi_q^T lambda = r, read off its distal rows
+
+  // residual derivatives with respect to q' and v'
+  const Mat4 a_q = calc_serial_dynamics_jacobian_q(p, tr, c.dq_full, a) - calc_constraint_hessian(p, tr, lambda);
+  const Mat4 a_v = calc_serial_coriolis_jacobian_v(p, tr, c.dq_full);
+  const Mat24 jdot_v = calc_constraint_jacobian_dot(p, tr, c.dq_full);  // d(Phi_q v')/dq'
+  const Mat24 b_q = calc_constraint_jacobian_dot(p, tr, a) + calc_constraint_bias_jacobian_q(p, tr, c.dq_full);
+  const Mat24 b_v = 2.0 * jdot_v;  // gamma is quadratic in v'
+
+  // S r2 = (0, 0, -Phi_d^{-1} r2): the particular solution of Phi_q s = -r2
+  auto lift = [&](const Eigen::Matrix<double, 2, 2>& r2) {
+    Mat42 out_s = Mat42::Zero();
+    out_s.bottomRows<2>() = -phi_d_inv * r2;
+    return out_s;
+  };
+  const Mat42 dv_dq = lift(jdot_v * c.rho);  // d v' / dq at fixed dq
+  auto move = [&](const Mat42& dqf, const Mat42& dvf) -> Mat2 {
+    const Mat42 r1 = a_q * dqf + a_v * dvf;
+    const Mat42 s2 = lift(b_q * dqf + b_v * dvf);
+    return -mass.solve(c.rho.transpose() * (r1 + d_serial * s2));
+  };
+  out->d_q = move(c.rho, dv_dq);
+  out->d_dq = move(Mat42::Zero(), c.rho);
 }
 
 double calc_reduced_energy(const Parameters& p, const Vec2& q, const Vec2& dq) {

@@ -47,6 +47,32 @@ Vec2 calc_reduced_acceleration(const Parameters& p, const Vec2& q, const Vec2& d
 /// Same, from terms already computed at (q, dq) [rad/s^2]
 Vec2 calc_reduced_acceleration(const ReducedTerms& terms, const Vec2& u);
 
+/// The derivatives of the reduced acceleration ddq(q, dq, u) of (5).
+struct ReducedAccelerationJacobian {
+  /// ddq = D^{-1} (u - C dq - g) [rad/s^2]
+  Vec2 acceleration = Vec2::Zero();
+  /// d ddq / dq at fixed dq and u [1/s^2]
+  Mat2 d_q = Mat2::Zero();
+  /// d ddq / d dq at fixed q and u [1/s]
+  Mat2 d_dq = Mat2::Zero();
+  /// d ddq / du = D^{-1} [1/(kg m^2)]
+  Mat2 d_u = Mat2::Zero();
+};
+
+/// ddq and its derivatives at (q, dq, u), in closed form. Derived from the
+/// constrained model rather than from D, C and g: with q' = sigma(q),
+/// v' = rho dq and a = rho ddq + rho_dot dq, the pair (a, lambda) solves
+///   D'(q') a + C'(q', v') v' + g'(q') - (u, 0, 0) - Phi_q^T lambda = 0,
+///   Phi_q a + gamma(q', v') = 0,
+/// whose derivatives the DAE's Jacobian already has; a perturbation
+/// (r1, r2) of these residuals moves ddq by -D^{-1} rho^T (r1 + D' s) with
+/// s = (0, 0, -Phi_d^{-1} r2), Phi_d the 2x2 block d phi / d(q3, q4) (the
+/// null-space form of the KKT solve). A move of q_k moves q' by rho e_k and
+/// v' by (d rho / d q_k) dq = (0, 0, -Phi_d^{-1} (d(Phi_q v')/dq') rho e_k).
+/// Uses `p` as given (its singularity threshold included). docs/ode.md.
+void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u,
+                                        ReducedAccelerationJacobian* out);
+
 /// Total mechanical energy of the closed chain, T(sigma(q), rho dq) + V(sigma(q)) [J]
 double calc_reduced_energy(const Parameters& p, const Vec2& q, const Vec2& dq);
 

@@ -8,12 +8,13 @@
 
 #include "model/errors.hpp"
 #include "model/serial_dynamics.hpp"
+#include "ode/stepper_choice.hpp"
 
 namespace fivebar::ode {
 namespace {
 
 DenseStepperKind kind_of(Stepper s) {
-  return s == Stepper::rosenbrock4 ? DenseStepperKind::rosenbrock4 : DenseStepperKind::dopri5;
+  return s == Stepper::dopri5 ? DenseStepperKind::dopri5 : DenseStepperKind::rosenbrock4;
 }
 
 }  // namespace
@@ -21,9 +22,11 @@ DenseStepperKind kind_of(Stepper s) {
 OdePlant::OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c)
     : controller_(std::move(c)),
       options_(options),
-      system_(p, *(controller_ ? controller_ : throw std::invalid_argument("OdePlant: no controller"))),
+      system_(p, *(controller_ ? controller_ : throw std::invalid_argument("OdePlant: no controller")), kRhsSingularityThreshold,
+              options.jacobian),
       x_(static_cast<std::size_t>(system_.layout().size)),
-      scratch_(x_.size()) {
+      scratch_(x_.size()),
+      requested_stepper_(options.stepper) {
   options_.validate();
 }
 
@@ -35,6 +38,10 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   }
   system_.initial_state(q, dq, x_.data());
   system_.forget_last_rhs();
+  if (requested_stepper_ == Stepper::automatic) {
+    // the plant alone sees only the start (validation also linearises at the set point)
+    options_.stepper = choose_stepper({fastest_pole(system_, t0, x_.data())}).stepper;
+  }
   stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
   stepper_->initialize(x_.data(), t0, options_.initial_dt);
   system_.reset_counters();

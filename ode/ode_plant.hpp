@@ -84,6 +84,8 @@ class OdePlant {
   /// Current time [s].
   double time() const { return t_; }
   const OdeSystem& system() const { return system_; }
+  /// The options in force: after reset(), an automatic stepper is resolved
+  /// from the start state's linearisation (ode/stepper_choice.hpp).
   const OdeOptions& options() const { return options_; }
 
  private:
@@ -93,6 +95,8 @@ class OdePlant {
   std::unique_ptr<DenseStepper> stepper_;
   std::vector<double> x_;        ///< state at t_
   std::vector<double> scratch_;  ///< bisection state, sized once
+  /// as given; options_.stepper holds the one in force after reset()
+  Stepper requested_stepper_;
   double t_ = 0.0;
   bool initialised_ = false;
   /// ok while it runs; else how it stopped (advance_to then returns this)

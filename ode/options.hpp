@@ -7,11 +7,23 @@ namespace fivebar::ode {
 
 /// Which Boost.Odeint stepper integrates the reduced model (docs/ode.md).
 enum class Stepper {
+  automatic,    ///< chosen per run from the linearised loop's fastest pole (ode/stepper_choice.hpp)
   rosenbrock4,  ///< 4th-order L-stable Rosenbrock with dense output: for stiff loops (high-gain controllers)
   dopri5,       ///< Dormand-Prince 5(4) with dense output: explicit, for non-stiff runs
 };
 
-/// "rosenbrock4", "dopri5".
+/// How rosenbrock4's df/dx is computed (docs/ode.md).
+enum class Jacobian {
+  analytic,           ///< closed form of the model, the controller's part by differences of the controller alone (default)
+  finite_difference,  ///< forward differences of the whole right-hand side, one evaluation per state
+};
+
+/// "analytic", "finite_difference".
+std::string to_string(Jacobian j);
+/// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
+Jacobian parse_jacobian(const std::string& name);
+
+/// "auto", "rosenbrock4", "dopri5".
 std::string to_string(Stepper s);
 /// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
 Stepper parse_stepper(const std::string& name);
@@ -19,7 +31,12 @@ Stepper parse_stepper(const std::string& name);
 struct OdeOptions {
   /// rosenbrock4 by default: the paper's L = 800 loop is stiff, and on
   /// non-stiff runs it costs at most a few times dopri5 (docs/benchmarks.md).
+  /// `automatic` picks dopri5 on smooth loops, where it is the cheaper, and
+  /// rosenbrock4 on stiff ones (docs/ode.md, "Which stepper"); not yet the
+  /// default (docs/benchmarks.md says why).
   Stepper stepper = Stepper::rosenbrock4;
+  /// rosenbrock4's Jacobian; dopri5 needs none
+  Jacobian jacobian = Jacobian::analytic;
   /// relative tolerance of odeint's error checker [-]; same default as the DAE plant
   double rtol = 1e-8;
   /// absolute tolerance [rad, rad/s, J, controller units]; same default as the DAE plant

@@ -8,6 +8,7 @@
 #include "model/fault_injection.hpp"
 #include "model/kinematics.hpp"
 #include "model/reduced_dynamics.hpp"
+#include "model/types.hpp"
 
 namespace fivebar::ode {
 namespace {
@@ -17,11 +18,17 @@ using CMap2 = Eigen::Map<const Vec2>;
 Layout::Layout(int controller_states)
     : xi(4), work(4 + controller_states), n_xi(controller_states), size(5 + controller_states) {}
 
-OdeSystem::OdeSystem(const model::Parameters& p, const controller::Controller& c, double rhs_singularity_threshold)
+OdeSystem::OdeSystem(const model::Parameters& p, const controller::Controller& c, double rhs_singularity_threshold,
+                     Jacobian jacobian)
     : params_(p),
       rhs_params_(p),
       controller_(c),
       layout_(c.state_size()),
+      jacobian_kind_(jacobian),
+      sensitivities_(c.state_size()),
+      du_dz_scratch_(2, 4 + c.state_size()),
+      dacc_dz_scratch_(2, 4 + c.state_size()),
+      dw_dz_scratch_(1, 4 + c.state_size()),
       x_scratch_(static_cast<std::size_t>(layout_.size)),
       f0_scratch_(static_cast<std::size_t>(layout_.size)),
       f1_scratch_(static_cast<std::size_t>(layout_.size)) {
@@ -68,6 +75,69 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
 
 void OdeSystem::jacobian(double t, const double* x, double* jac, double* dfdt) const {
   ++jacobian_evals_;
+  if (jacobian_kind_ == Jacobian::analytic) {
+    analytic_jacobian(t, x, jac, dfdt);
+  } else {
+    difference_jacobian(t, x, jac, dfdt);
+  }
+}
+
+void OdeSystem::analytic_jacobian(double t, const double* x, double* jac, double* dfdt) const {
+  const Layout& l = layout_;
+  const auto size = static_cast<Eigen::Index>(l.size);
+  const auto n = static_cast<std::size_t>(l.n_xi);
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jac, size, size);
+  j.setZero();
+  const std::span<const double> xi(x + l.xi, n);
+  const controller::Measurement m = measure(x);
+  Vec2 u = sensitivities_.evaluate(controller_, t, xi, m);
+  Eigen::MatrixXd& du_dz = du_dz_scratch_;  // sized once: no allocation here
+  du_dz = sensitivities_.du_dz();
+  if (fault::on(fault::Fault::ode_torque_swapped)) {  // the Jacobian of the faulty rhs
+    u = Vec2(u(1), u(0));
+    du_dz.row(0).swap(du_dz.row(1));
+  }
+  const Vec2 dq = CMap2(x + l.dq);
+  model::ReducedAccelerationJacobian a;
+  model::calc_reduced_acceleration_jacobian(rhs_params_, CMap2(x + l.q), dq, u, &a);
+  const Eigen::Index nz = sensitivities_.inputs();  // z = (q, dq, xi)
+  // q' = dq
+  j(l.q, l.dq) = 1.0;
+  j(l.q + 1, l.dq + 1) = 1.0;
+  // dq' = ddq(q, dq, u(z))
+  Eigen::MatrixXd& dacc_dz = dacc_dz_scratch_;
+  dacc_dz.noalias() = a.d_u * du_dz;
+  j.block<2, 2>(l.dq, l.q) = a.d_q + dacc_dz.leftCols<2>();
+  j.block<2, 2>(l.dq, l.dq) = a.d_dq + dacc_dz.middleCols<2>(2);
+  // xi' = f(z)
+  if (n > 0) {
+    const Eigen::MatrixXd& df_dz = sensitivities_.df_dz();
+    j.block(l.xi, l.q, l.n_xi, 2) = df_dz.leftCols<2>();
+    j.block(l.xi, l.dq, l.n_xi, 2) = df_dz.middleCols<2>(2);
+    j.block(l.xi, l.xi, l.n_xi, l.n_xi) = df_dz.rightCols(nz - 4);
+    j.block(l.dq, l.xi, 2, l.n_xi) = dacc_dz.rightCols(nz - 4);
+  }
+  // W' = u . dq
+  Eigen::MatrixXd& dw_dz = dw_dz_scratch_;
+  dw_dz.noalias() = dq.transpose() * du_dz;
+  j.block<1, 2>(l.work, l.q) = dw_dz.leftCols<2>();
+  j.block<1, 2>(l.work, l.dq) = dw_dz.middleCols<2>(2) + u.transpose();
+  if (n > 0) j.block(l.work, l.xi, 1, l.n_xi) = dw_dz.rightCols(nz - 4);
+
+  if (controller_.time_invariant()) {  // the plant itself is autonomous
+    std::fill(dfdt, dfdt + l.size, 0.0);
+    return;
+  }
+  sensitivities_.evaluate_time(controller_, t, xi, m);
+  Vec2 du_dt = sensitivities_.du_dt();
+  if (fault::on(fault::Fault::ode_torque_swapped)) du_dt = Vec2(du_dt(1), du_dt(0));
+  dfdt[l.q] = dfdt[l.q + 1] = 0.0;
+  Eigen::Map<Vec2>(dfdt + l.dq) = a.d_u * du_dt;
+  for (std::size_t i = 0; i < n; ++i) dfdt[static_cast<std::size_t>(l.xi) + i] = sensitivities_.df_dt()[i];
+  dfdt[l.work] = dq.dot(du_dt);
+}
+
+void OdeSystem::difference_jacobian(double t, const double* x, double* jac, double* dfdt) const {
   const auto size = static_cast<std::size_t>(layout_.size);
   const auto work = static_cast<std::size_t>(layout_.work);
   std::copy(x, x + layout_.size, x_scratch_.begin());

@@ -6,16 +6,20 @@
 ///   xi' = controller derivative,  W' = u . dq
 ///
 /// Every evaluation recomputes sigma and rho from q (6)-(7). The Jacobian
-/// df/dx is a forward difference of f (documented in docs/ode.md).
+/// df/dx is analytic (the model's part in closed form, the controller's by
+/// differences of the controller alone) or a forward difference of f
+/// (OdeOptions::jacobian; docs/ode.md).
 
 #include <span>
 #include <vector>
 
 #include "controller/controller.hpp"
+#include "controller/sensitivities.hpp"
 #include "model/kinematics.hpp"
 #include "model/parameters.hpp"
 #include "model/types.hpp"
 #include "ode/dense_stepper.hpp"
+#include "ode/options.hpp"
 
 namespace fivebar::ode {
 
@@ -30,13 +34,18 @@ struct Layout {
   int size = 5;  ///< total
 };
 
+/// The singularity threshold the right-hand side evaluates the model with
+/// (below any scenario's, which the plant watches at every step).
+inline constexpr double kRhsSingularityThreshold = 1e-8;
+
 class OdeSystem final : public OdeFunctions {
  public:
   /// The controller is borrowed and must outlive the system. The right-hand
   /// side evaluates the model with `rhs_singularity_threshold` instead of
   /// p.singularity_threshold, so that trial stages just past the guard band
   /// do not throw; the plant watches the real threshold at every step.
-  OdeSystem(const model::Parameters& p, const controller::Controller& c, double rhs_singularity_threshold = 1e-8);
+  OdeSystem(const model::Parameters& p, const controller::Controller& c, double rhs_singularity_threshold = kRhsSingularityThreshold,
+            Jacobian jacobian = Jacobian::analytic);
 
   const Layout& layout() const { return layout_; }
   const model::Parameters& parameters() const { return params_; }
@@ -52,8 +61,15 @@ class OdeSystem final : public OdeFunctions {
   void rhs(double t, const double* x, double* dxdt) const override;
 
   /// df/dx (size x size, row-major into jac[i * size + j]) and df/dt, by
-  /// forward differences of rhs with step sqrt(eps) max(1, |x_j|).
+  /// the route chosen at construction.
   void jacobian(double t, const double* x, double* jac, double* dfdt) const override;
+  /// The analytic route: model::calc_reduced_acceleration_jacobian for the
+  /// plant, controller::Sensitivities for the controller.
+  void analytic_jacobian(double t, const double* x, double* jac, double* dfdt) const;
+  /// The forward-difference route: one rhs per state column (W's column is
+  /// zero without evaluation) with step sqrt(eps) max(1, |x_j|), reusing the
+  /// stepper's f at (t, x), and one more in t unless time_invariant().
+  void difference_jacobian(double t, const double* x, double* jac, double* dfdt) const;
 
   /// x(0) from actuated (q, dq) [rad, rad/s] and the controller's initial state.
   /// Throws AssemblyError / SingularityError for an impossible start.
@@ -82,6 +98,9 @@ class OdeSystem final : public OdeFunctions {
   model::Parameters rhs_params_;  ///< the same robot with the relaxed threshold
   const controller::Controller& controller_;
   Layout layout_;
+  Jacobian jacobian_kind_;
+  mutable controller::Sensitivities sensitivities_;
+  mutable Eigen::MatrixXd du_dz_scratch_, dacc_dz_scratch_, dw_dz_scratch_;  ///< analytic Jacobian's, 2 / 2 / 1 x (4 + n)
   mutable long rhs_evals_ = 0;
   mutable long jacobian_evals_ = 0;
   mutable std::vector<double> x_scratch_;

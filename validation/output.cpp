@@ -21,6 +21,7 @@ json optional_number(const std::optional<double>& v) { return v ? json(*v) : jso
 json stats_json(const PlantRun& p, bool dae) {
   json j;
   j["method"] = p.method;
+  if (!p.method_choice.empty()) j["method_choice"] = p.method_choice;
   j["status"] = p.status;
   j["reason"] = p.reason;
   j["t_reached"] = p.t_reached;
@@ -71,7 +72,7 @@ json scenario_echo(const Scenario& s) {
                               {"algebraic_atol", s.dae.algebraic_atol}, {"baumgarte_alpha", s.dae.baumgarte_alpha},
                               {"baumgarte_beta", s.dae.baumgarte_beta}, {"initial_step", s.dae.initial_step},
                               {"max_steps", s.dae.max_steps}}},
-                     {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol},
+                     {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"jacobian", ode::to_string(s.ode.jacobian)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol},
                               {"initial_dt", s.ode.initial_dt}, {"max_steps", s.ode.max_steps}}}};
   const Requirements& q = s.requirements;
   json req = json::object();

@@ -14,6 +14,7 @@
 #include "model/self_check.hpp"
 #include "model/serial_dynamics.hpp"
 #include "ode/ode_plant.hpp"
+#include "ode/stepper_choice.hpp"
 #include "validation/metrics.hpp"
 
 namespace fivebar::validation {
@@ -317,11 +318,37 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
 
 namespace {
 
-Result run_with(const Scenario& s, const controller::Controller& prototype, const RunOptions& options) {
+/// The ODE stepper of an `auto` scenario, from the loop linearised at the
+/// start and at the set point at rest (where a saturated start ends up
+/// unsaturated): docs/ode.md, "Which stepper".
+ode::StepperChoice choose_ode_stepper(const Scenario& s, const controller::Controller& prototype) {
+  const ode::OdeSystem system(s.robot, prototype);
+  std::vector<double> x(static_cast<std::size_t>(system.layout().size));
+  std::vector<double> poles;
+  for (const auto& [q, dq] : {std::pair{s.q0, s.dq0}, std::pair{s.target, Vec2(Vec2::Zero())}}) {
+    try {
+      system.initial_state(q, dq, x.data());
+    } catch (const model::AssemblyError&) {
+      continue;  // a set point the chain cannot take: the start alone decides
+    } catch (const model::SingularityError&) {
+      continue;
+    }
+    poles.push_back(ode::fastest_pole(system, 0.0, x.data()));
+  }
+  return ode::choose_stepper(poles);
+}
+
+Result run_with(const Scenario& given, const controller::Controller& prototype, const RunOptions& options) {
   const Plants plants = options.plants;
   const Progress& progress = options.progress;
   Result r;
-  r.scenario = s;
+  r.scenario = given;
+  if (given.ode.stepper == ode::Stepper::automatic && plants != Plants::dae_only) {
+    const ode::StepperChoice choice = choose_ode_stepper(given, prototype);
+    r.scenario.ode.stepper = choice.stepper;
+    r.ode.method_choice = "auto: " + choice.reason;
+  }
+  const Scenario& s = r.scenario;
   r.state_names = controller_state_names(prototype);
   r.dae.plant = "dae";
   r.dae.method = dae::to_string(s.dae.formulation);

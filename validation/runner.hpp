@@ -34,6 +34,9 @@ struct Row {
 struct PlantRun {
   std::string plant;            ///< "dae" or "ode"
   std::string method;           ///< formulation or stepper
+  /// why this method, when it was chosen automatically (the ODE's `auto`
+  /// stepper: the rule and the pole it read), else empty
+  std::string method_choice;
   /// complete | singular | diverged | interrupted | timeout | step_limit |
   /// solver_failure | model_error | not_run (docs/validation.md)
   std::string status = "complete";

@@ -349,12 +349,19 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     }
   }
   if (const YAML::Node o = n["ode"]) {
-    r.require_map(o, "simulation.ode", {"stepper", "rtol", "atol", "max_steps"});
+    r.require_map(o, "simulation.ode", {"stepper", "jacobian", "rtol", "atol", "max_steps"});
     if (o["stepper"]) {
       try {
         s->ode.stepper = ode::parse_stepper(r.text(o["stepper"], "simulation.ode.stepper"));
       } catch (const std::invalid_argument& e) {
         r.fail(o["stepper"], "simulation.ode.stepper", e.what());
+      }
+    }
+    if (o["jacobian"]) {
+      try {
+        s->ode.jacobian = ode::parse_jacobian(r.text(o["jacobian"], "simulation.ode.jacobian"));
+      } catch (const std::invalid_argument& e) {
+        r.fail(o["jacobian"], "simulation.ode.jacobian", e.what());
       }
     }
     if (o["rtol"]) s->ode.rtol = r.positive(o["rtol"], "simulation.ode.rtol");

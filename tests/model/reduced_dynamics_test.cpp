@@ -1,6 +1,7 @@
 #include "model/reduced_dynamics.hpp"
 
 #include <cmath>
+#include <random>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -207,6 +208,36 @@ TEST(ReducedDynamics, SkippingThePassiveAnglesChangesNothingTheDynamicsRead) {
   ReducedTerms terms;
   EXPECT_THROW(calc_reduced_terms(strict, fivebar::testing::paper_initial(), Vec2::Zero(), &terms, PassiveAngles::skipped),
                SingularityError);
+}
+
+TEST(ReducedDynamics, AccelerationJacobianMatchesCentralDifferences) {
+  // The closed form (through the constrained model's derivatives) against
+  // central differences of calc_reduced_acceleration itself, at random
+  // states and torques. Step h = 1e-5: truncation h^2 |f_xxx| / 6 ~ 2e-11
+  // times the third derivatives (O(10) at margin >= 0.1 with |dq| <= 3),
+  // round-off eps |ddq| / h ~ 2e-11 |ddq| with |ddq| <= ~1e3 here; the
+  // tolerance 1e-6 (relative to max(1, entry)) leaves a factor ~100 on the
+  // larger of the two.
+  const Parameters p;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> torque(-5.0, 5.0);
+  constexpr double h = 1e-5, tol = 1e-6;
+  for (const Sample& s : sample_states(40)) {
+    const Vec2 u(torque(rng), torque(rng));
+    ReducedAccelerationJacobian j;
+    calc_reduced_acceleration_jacobian(p, s.q, s.dq, u, &j);
+    EXPECT_TRUE(matrices_near(j.acceleration, calc_reduced_acceleration(p, s.q, s.dq, u), 1e-12));
+    const Mat2 fd_q = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& q) { return calc_reduced_acceleration(p, q, s.dq, u); }, s.q, h);
+    const Mat2 fd_dq = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& dq) { return calc_reduced_acceleration(p, s.q, dq, u); }, s.dq, h);
+    const Mat2 fd_u = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& uu) { return calc_reduced_acceleration(p, s.q, s.dq, uu); }, u, h);
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) {
+        EXPECT_NEAR(j.d_q(r, c), fd_q(r, c), tol * std::max(1.0, std::abs(fd_q(r, c)))) << "d_q(" << r << "," << c << ")";
+        EXPECT_NEAR(j.d_dq(r, c), fd_dq(r, c), tol * std::max(1.0, std::abs(fd_dq(r, c)))) << "d_dq(" << r << "," << c << ")";
+        EXPECT_NEAR(j.d_u(r, c), fd_u(r, c), tol * std::max(1.0, std::abs(fd_u(r, c)))) << "d_u(" << r << "," << c << ")";
+      }
+    }
+  }
 }
 
 }  // namespace

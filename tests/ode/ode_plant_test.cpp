@@ -2,12 +2,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
+#include <Eigen/Eigenvalues>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "controller/baselines.hpp"
+#include "controller/output_feedback.hpp"
 #include "dae/dae_plant.hpp"
+#include "ode/stepper_choice.hpp"
 #include "model/errors.hpp"
 #include "support/configurations.hpp"
 #include "support/eigen_compare.hpp"
@@ -180,29 +184,166 @@ TEST(OdePlant, RejectsBadOptionsByName) {
   EXPECT_THROW(parse_stepper("rk45"), std::invalid_argument);
 }
 
-TEST(OdeSystem, FiniteDifferenceJacobianMatchesCentralDifferences) {
-  // The stepper's Jacobian is a forward difference (error ~ sqrt(eps) |f''|);
-  // central differences at h = 1e-5 (error ~ h^2 |f'''|) are the reference.
-  const fivebar::testing::DynamicTestController c;
-  const OdeSystem system(model::Parameters{}, c);
+/// A time-varying law (a swept torque on top of PD), so that df/dt is not zero.
+class SweptTorque final : public controller::Controller {
+ public:
+  std::string name() const override { return "swept"; }
+  bool reads_velocity() const override { return true; }
+  Vec2 torque(double t, std::span<const double> /*xi*/, const controller::Measurement& y) const override {
+    return Vec2(0.4 * std::sin(7.0 * t) - 2.0 * (y.q(0) - 1.9) - 0.3 * y.dq(0), 0.2 * std::cos(5.0 * t) - 2.0 * (y.q(1) - 2.1));
+  }
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<SweptTorque>(*this); }
+};
+
+/// max over entries of |J - J_central| / max(1, |J_central row|), and the same for df/dt.
+std::pair<double, double> jacobian_error(const OdeSystem& system, const std::vector<double>& x, double t) {
   const int n = system.layout().size;
-  std::vector<double> x(static_cast<std::size_t>(n)), jac(static_cast<std::size_t>(n * n)), dfdt(x.size());
-  std::vector<double> fp(x.size()), fm(x.size());
-  system.initial_state(Vec2(100.0 * kDeg, 120.0 * kDeg), Vec2(0.8, -0.6), x.data());
-  system.jacobian(0.0, x.data(), jac.data(), dfdt.data());
-  double worst = 0.0;
-  for (int j = 0; j < n; ++j) {
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<double> jac(un * un), dfdt(un), fp(un), fm(un);
+  system.jacobian(t, x.data(), jac.data(), dfdt.data());
+  std::vector<double> central(un * un), central_t(un);
+  for (int j = 0; j <= n; ++j) {  // column n: the time derivative
+    const double h = 1e-6 * std::max(1.0, j < n ? std::abs(x[static_cast<std::size_t>(j)]) : std::abs(t));
     std::vector<double> xp = x, xm = x;
-    xp[static_cast<std::size_t>(j)] += 1e-5;
-    xm[static_cast<std::size_t>(j)] -= 1e-5;
-    system.rhs(0.0, xp.data(), fp.data());
-    system.rhs(0.0, xm.data(), fm.data());
-    for (int i = 0; i < n; ++i) {
-      const double central = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / 2e-5;
-      worst = std::max(worst, std::abs(central - jac[static_cast<std::size_t>(i * n + j)]) / std::max(1.0, std::abs(central)));
+    double tp = t, tm = t;
+    if (j < n) {
+      xp[static_cast<std::size_t>(j)] += h, xm[static_cast<std::size_t>(j)] -= h;
+    } else {
+      tp += h, tm -= h;
+    }
+    system.rhs(tp, xp.data(), fp.data());
+    system.rhs(tm, xm.data(), fm.data());
+    for (std::size_t i = 0; i < un; ++i) (j < n ? central[i * un + static_cast<std::size_t>(j)] : central_t[i]) = (fp[i] - fm[i]) / (2.0 * h);
+  }
+  double worst = 0.0, worst_t = 0.0;
+  for (std::size_t i = 0; i < un; ++i) {
+    double scale = 1.0;
+    for (std::size_t j = 0; j < un; ++j) scale = std::max(scale, std::abs(central[i * un + j]));
+    for (std::size_t j = 0; j < un; ++j) worst = std::max(worst, std::abs(jac[i * un + j] - central[i * un + j]) / scale);
+    worst_t = std::max(worst_t, std::abs(dfdt[i] - central_t[i]) / std::max(1.0, std::abs(central_t[i])));
+  }
+  return {worst, worst_t};
+}
+
+class OdeJacobians : public ::testing::TestWithParam<Jacobian> {};
+
+TEST_P(OdeJacobians, MatchCentralDifferencesOfTheRightHandSide) {
+  // Both routes against central differences of rhs at h = 1e-6 max(1, |x_j|)
+  // (truncation h^2 |f_xxx| / 6, round-off eps |f| / h ~ 2e-10 |f|), at
+  // random states. The finite-difference route's own error is
+  // ~sqrt(eps) |f_xx| / |f_x| ~ 1e-8 relative. The analytic route's is that
+  // of the controller's forward differences: for the compensator at L = 800
+  // with observer states of 0.5, u = D(q) v + g reaches 1e9 N m, and
+  // du/dq by a forward difference (step 4e-8) is off by h |u_qq| / 2 ~ 60
+  // N m, i.e. ~2e4 in ddq's q-columns after D^{-1}, whose true value (~300)
+  // is what is left of two 1e9 terms cancelling; against the row's largest
+  // entry (~1.6e9) that is 1.3e-5. The limits, 1e-4 for the analytic and
+  // 1e-6 for the finite-difference route, still catch a wrong term, which
+  // is off by order one.
+  const model::Parameters p;
+  controller::OutputFeedbackGains gains;
+  gains.L = 800.0;
+  const controller::OutputFeedback compensator(p, fivebar::testing::paper_final(), gains);
+  const fivebar::testing::DynamicTestController dynamic;
+  const SweptTorque swept;
+  const controller::Controller* laws[] = {&compensator, &dynamic, &swept};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> xi(-0.5, 0.5);
+  for (const controller::Controller* c : laws) {
+    const OdeSystem system(p, *c, kRhsSingularityThreshold, GetParam());
+    for (const fivebar::testing::Sample& s : fivebar::testing::sample_states(8)) {
+      std::vector<double> x(static_cast<std::size_t>(system.layout().size));
+      system.initial_state(s.q, s.dq, x.data());
+      for (int i = 0; i < system.layout().n_xi; ++i) x[static_cast<std::size_t>(system.layout().xi + i)] += xi(rng);
+      const auto [worst, worst_t] = jacobian_error(system, x, 0.3);
+      const double limit = GetParam() == Jacobian::analytic ? 1e-4 : 1e-6;
+      EXPECT_LT(worst, limit) << c->name();
+      EXPECT_LT(worst_t, limit) << c->name();
     }
   }
-  EXPECT_LT(worst, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Both, OdeJacobians, ::testing::Values(Jacobian::analytic, Jacobian::finite_difference),
+                         [](const ::testing::TestParamInfo<Jacobian>& i) { return to_string(i.param); });
+
+TEST(OdePlant, BothJacobiansGiveTheSameTrajectoryOnThePaperLoop) {
+  // rosenbrock4 with either Jacobian: the Jacobian enters only the linear
+  // solves, so the two runs are different integrations of the same ODE; at
+  // rtol 1e-8 they agree to the tolerance's reach (1e-6 rad on the stiff
+  // start, a hundred times rtol), and the analytic one needs no
+  // right-hand sides for its Jacobian.
+  const model::Parameters p;
+  controller::OutputFeedbackGains gains;
+  gains.L = 800.0;
+  OdeSample end[2];
+  SolverStats stats[2];
+  for (int k = 0; k < 2; ++k) {
+    OdeOptions o;
+    o.jacobian = k == 0 ? Jacobian::analytic : Jacobian::finite_difference;
+    OdePlant plant(p, o, std::make_unique<controller::OutputFeedback>(p, fivebar::testing::paper_final(), gains));
+    plant.reset(fivebar::testing::paper_initial(), Vec2::Zero());
+    ASSERT_EQ(plant.advance_to(0.05), PlantStatus::ok);
+    end[k] = plant.sample();
+    stats[k] = plant.stats();
+  }
+  EXPECT_TRUE(fivebar::testing::matrices_near(end[0].q, end[1].q, 1e-6));
+  EXPECT_LT(stats[0].rhs_evals, stats[1].rhs_evals - 4 * stats[1].jacobian_evals);  // >= 4 state columns saved per Jacobian
+  EXPECT_EQ(parse_jacobian("finite_difference"), Jacobian::finite_difference);
+  EXPECT_THROW(parse_jacobian("numeric"), std::invalid_argument);
+}
+
+/// The compensator's closed loop linearised at the set point at rest, by
+/// hand from (27), (30), (31): there u = D v + g cancels the robot to
+/// ddq = v, so each joint is the 4-state linear system (e, de, z1hat, z2hat),
+///   e' = de,  de' = v,  z1hat' = z2hat + L a (e - z1hat),
+///   z2hat' = v + L^2 b (e - z1hat),  v = L^2 d1^2 z1hat - k2 (z2hat + L d1 z1hat).
+double hand_fastest_pole(const controller::OutputFeedbackGains& g) {
+  const double l = g.L, d1 = g.d1(), k2 = l * l + l * g.d2() + g.c1;
+  const double v_z1 = l * l * d1 * d1 - k2 * l * d1, v_z2 = -k2;
+  Eigen::Matrix4d a;
+  a << 0, 1, 0, 0,  //
+      0, 0, v_z1, v_z2,  //
+      l * g.a, 0, -l * g.a, 1,  //
+      l * l * g.b, 0, v_z1 - l * l * g.b, v_z2;
+  return Eigen::EigenSolver<Eigen::Matrix4d>(a, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+TEST(OdeStepperChoice, ReadsTheCompensatorsFastestPoleAndPicksByIt) {
+  // fastest_pole (eigenvalues of the plant's analytic Jacobian) against the
+  // hand linearisation; the controller's forward differences leave ~1e-8
+  // relative, so 1e-6.
+  const model::Parameters p;
+  for (double l : {20.0, 800.0}) {
+    controller::OutputFeedbackGains g;
+    g.L = l;
+    const controller::OutputFeedback c(p, fivebar::testing::paper_final(), g);
+    const OdeSystem system(p, c);
+    std::vector<double> x(static_cast<std::size_t>(system.layout().size));
+    system.initial_state(fivebar::testing::paper_final(), Vec2::Zero(), x.data());
+    const double pole = fastest_pole(system, 0.0, x.data());
+    EXPECT_NEAR(pole, hand_fastest_pole(g), 1e-6 * hand_fastest_pole(g)) << "L = " << l;
+    // L = 20: dopri5 needs ~pole / 3.3 steps per second, fewer than
+    // rosenbrock4's; L = 800: it would need 2e5
+    EXPECT_EQ(choose_stepper({pole}).stepper, l < 100.0 ? Stepper::dopri5 : Stepper::rosenbrock4) << "L = " << l;
+  }
+  EXPECT_EQ(choose_stepper({1.0, kExplicitPoleLimit * 1.01}).stepper, Stepper::rosenbrock4);  // the fastest decides
+  EXPECT_EQ(choose_stepper({kExplicitPoleLimit}).stepper, Stepper::dopri5);
+  EXPECT_THAT(choose_stepper({5e5}).reason, HasSubstr("5e+05 1/s > 3e+03 1/s: rosenbrock4"));
+}
+
+TEST(OdeStepperChoice, ThePlantResolvesAutoAtResetFromItsStart) {
+  const model::Parameters p;
+  OdeOptions o;
+  o.stepper = Stepper::automatic;
+  OdePlant free(p, o, std::make_unique<controller::NoTorque>());
+  free.reset(fivebar::testing::paper_initial(), Vec2::Zero());
+  EXPECT_EQ(free.options().stepper, Stepper::dopri5);
+  controller::OutputFeedbackGains g;
+  g.L = 800.0;
+  OdePlant stiff(p, o, std::make_unique<controller::OutputFeedback>(p, fivebar::testing::paper_final(), g));
+  stiff.reset(fivebar::testing::paper_initial(), Vec2::Zero());
+  EXPECT_EQ(stiff.options().stepper, Stepper::rosenbrock4);
+  EXPECT_EQ(parse_stepper("auto"), Stepper::automatic);
 }
 
 }  // namespace

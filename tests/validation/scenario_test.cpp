@@ -93,7 +93,7 @@ simulation:
   t_end: 2
   output_dt: 0.01
   dae: {formulation: index1, rtol: 1e-6, atol: 1e-8, baumgarte_alpha: 5, baumgarte_beta: 5}
-  ode: {stepper: dopri5, rtol: 1e-7, atol: 1e-9}
+  ode: {stepper: dopri5, jacobian: finite_difference, rtol: 1e-7, atol: 1e-9}
 checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
 )", "full.yaml");
   EXPECT_DOUBLE_EQ(s.robot.links[2].mass, 0.25);
@@ -104,6 +104,7 @@ checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
   EXPECT_EQ(s.controller.seed, 9u);
   EXPECT_EQ(s.dae.formulation, dae::Formulation::index1);
   EXPECT_EQ(s.ode.stepper, ode::Stepper::dopri5);
+  EXPECT_EQ(s.ode.jacobian, ode::Jacobian::finite_difference);
   EXPECT_DOUBLE_EQ(limits_in_force(s).max_constraint_drift, 1e-5);
   EXPECT_DOUBLE_EQ(limits_in_force(s).max_model_disagreement, 1e3 * 1e-6);  // default from the larger rtol
 }
@@ -168,6 +169,7 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "simulation: {dae: {rtol: -1}}"), "simulation.dae.rtol: must be > 0"},
         Rejection{with("controller: {type: none}", "simulation: {dae: {formulation: index2}}"), "unknown DAE formulation 'index2'"},
         Rejection{with("controller: {type: none}", "simulation: {ode: {stepper: rk45}}"), "unknown ODE stepper 'rk45'"},
+        Rejection{with("controller: {type: none}", "simulation: {ode: {jacobian: exact}}"), "unknown ODE Jacobian 'exact'"},
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 1, com: 0.5, inertia: 1}]}"),
                   "robot.links: expected a list of 4 links"},
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 0.46, com: 0.9, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}, {mass: 1, length: 0.46, com: 0.3, inertia: 1}]}"),
