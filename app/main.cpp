@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
     sub->add_option("--out", run_args.out, "output directory (default: runs/<scenario name>/)");
     sub->add_flag("--force", run_args.force, "overwrite the outputs of an earlier run");
     formulation_options.push_back(sub->add_option("--formulation", formulation, "DAE formulation: ggl, index1 or index3"));
-    stepper_options.push_back(sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4 or dopri5"));
+    stepper_options.push_back(sub->add_option("--stepper", stepper, "ODE stepper: rosenbrock4, dopri5 or auto"));
     rtol_options.push_back(sub->add_option("--rtol", rtol, "relative tolerance of both plants (atol = rtol / 100)"));
     timeout_options.push_back(sub->add_option("--timeout", timeout_s,
                                               "wall-clock limit [s]: the run stops cleanly there, files written (exit 3)"));
