@@ -13,6 +13,9 @@
 namespace fivebar::ode {
 namespace {
 
+/// A step shorter than this, relative to max(1, |t|), makes no progress.
+constexpr double kStalledStep = 1e-12;
+
 DenseStepperKind kind_of(Stepper s) {
   return s == Stepper::dopri5 ? DenseStepperKind::dopri5 : DenseStepperKind::rosenbrock4;
 }
@@ -39,8 +42,11 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   system_.initial_state(q, dq, x_.data());
   system_.forget_last_rhs();
   if (requested_stepper_ == Stepper::automatic) {
-    // the plant alone sees only the start (validation also linearises at the set point)
-    options_.stepper = choose_stepper({fastest_pole(system_, t0, x_.data())}).stepper;
+    const StepperChoice c = choose_stepper({fastest_pole(system_, t0, x_.data())});
+    options_.stepper = c.stepper;
+    stepper_choice_ = "auto: at the start, " + c.reason;
+    window_steps_ = 0;
+    switch_pending_ = false;
   }
   stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
   stepper_->initialize(x_.data(), t0, options_.initial_dt);
@@ -90,6 +96,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     return PlantStatus::singular;
   };
   while (stepper_->current_time() < t) {
+    if (switch_pending_) switch_to_rosenbrock4();  // between steps: no dense output is still needed
     if (++steps_here > options_.max_steps) fail("ODE_TOO_MANY_STEPS", "more than OdeOptions::max_steps steps");
     const double t_before = stepper_->current_time();
     std::string failure;
@@ -119,7 +126,9 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
       stepper_->initialize(x.data(), t_before, 0.1 * stepper_->current_time_step());
       continue;
     }
-    retries = 0;
+    // a success at a collapsed step (at the threshold, where the controller's
+    // own model refuses the stages beyond) does not end the failure streak
+    if (stepper_->current_time() - t_before > kStalledStep * std::max(1.0, std::abs(t_before))) retries = 0;
     ++steps_;
     if (const int bad = plant::first_nonfinite(stepper_->current_state(), system_.layout().size); bad >= 0) {
       // the last output row given is the last finite one (x_ is untouched)
@@ -142,6 +151,7 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
     }
     if (system_.singularity_margin(stepper_->current_state()) >= threshold) {
       add_peak(stepper_->current_state());
+      if (requested_stepper_ == Stepper::automatic && options_.stepper == Stepper::dopri5) watch_stiffness();
       continue;
     }
     // The margin crossed the threshold inside [t_before, t_after]: bisect on
@@ -165,6 +175,39 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
   if (stop_exactly && stepper_->current_time() > t) stepper_->initialize(x_.data(), t, stepper_->current_time_step());
   wall_time_s_ += elapsed();
   return PlantStatus::ok;
+}
+
+void OdePlant::watch_stiffness() {
+  if (++window_steps_ < kStiffnessWindow) return;
+  const double now = stepper_->current_time();
+  const double step = stepper_->current_time_step();  // the step dopri5 proposes next
+  window_steps_ = 0;
+  double pole = 0.0;
+  try {
+    pole = fastest_pole(system_, now, stepper_->current_state());
+  } catch (const model::AssemblyError&) {
+    return;  // at the edge of the workspace the controller cannot be linearised: look again next window
+  } catch (const model::SingularityError&) {
+    return;
+  }
+  if (pole <= kExplicitPoleLimit || step * pole < kStabilityLimitedStep) return;
+  switch_pending_ = true;
+  std::ostringstream os;
+  os.precision(3);
+  os << "; switched to rosenbrock4 at t = " << now << " s (pole " << pole << " 1/s, dopri5's step " << step
+     << " s, h |pole| = " << step * pole << ": limited by stability, not accuracy)";
+  stepper_choice_ += os.str();
+}
+
+void OdePlant::switch_to_rosenbrock4() {
+  switch_pending_ = false;
+  options_.stepper = Stepper::rosenbrock4;
+  std::vector<double>& x = scratch_;
+  std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x.begin());
+  const double now = stepper_->current_time(), dt = stepper_->current_time_step();
+  system_.forget_last_rhs();
+  stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
+  stepper_->initialize(x.data(), now, dt);
 }
 
 void OdePlant::restart() {

@@ -84,9 +84,14 @@ class OdePlant {
   /// Current time [s].
   double time() const { return t_; }
   const OdeSystem& system() const { return system_; }
-  /// The options in force: after reset(), an automatic stepper is resolved
-  /// from the start state's linearisation (ode/stepper_choice.hpp).
+  /// The options in force: with stepper automatic, the stepper running now
+  /// (chosen at reset() from the start's linearisation, possibly switched
+  /// to rosenbrock4 since; ode/stepper_choice.hpp).
   const OdeOptions& options() const { return options_; }
+  /// How an automatic stepper was chosen, and when it switched ("auto: at
+  /// the start, fastest linearised pole ... : dopri5; switched to
+  /// rosenbrock4 at t = ..."); empty for a stepper given by name.
+  const std::string& stepper_choice() const { return stepper_choice_; }
 
  private:
   std::unique_ptr<controller::Controller> controller_;
@@ -97,6 +102,17 @@ class OdePlant {
   std::vector<double> scratch_;  ///< bisection state, sized once
   /// as given; options_.stepper holds the one in force after reset()
   Stepper requested_stepper_;
+  // the automatic stepper's stiffness watch while it runs dopri5: every
+  // kStiffnessWindow accepted steps, the fastest pole at the current state
+  // against the step dopri5 proposes
+  int window_steps_ = 0;
+  bool switch_pending_ = false;
+  std::string stepper_choice_;
+  /// counts a dopri5 step; at the window's end, asks for a switch when
+  /// the steps are limited by stability (ode/stepper_choice.hpp)
+  void watch_stiffness();
+  /// replaces dopri5 by rosenbrock4 at the current state and step size
+  void switch_to_rosenbrock4();
   double t_ = 0.0;
   bool initialised_ = false;
   /// ok while it runs; else how it stopped (advance_to then returns this)

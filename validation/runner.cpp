@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include "controller/gain_design.hpp"
 #include "controller/output_feedback.hpp"
@@ -14,7 +15,6 @@
 #include "model/self_check.hpp"
 #include "model/serial_dynamics.hpp"
 #include "ode/ode_plant.hpp"
-#include "ode/stepper_choice.hpp"
 #include "validation/metrics.hpp"
 
 namespace fivebar::validation {
@@ -172,6 +172,12 @@ class PlantLoop {
     }
     run_->stats = plant_->stats();
     run_->step_peaks = plant_->step_peaks();
+    if constexpr (std::is_same_v<Plant, ode::OdePlant>) {
+      if (!plant_->stepper_choice().empty()) {  // auto: the stepper running now, and why
+        run_->method = ode::to_string(plant_->options().stepper);
+        run_->method_choice = plant_->stepper_choice();
+      }
+    }
     return !stopped_;
   }
 
@@ -318,37 +324,11 @@ Result run_scenario(const Scenario& s, const controller::Controller& prototype, 
 
 namespace {
 
-/// The ODE stepper of an `auto` scenario, from the loop linearised at the
-/// start and at the set point at rest (where a saturated start ends up
-/// unsaturated): docs/ode.md, "Which stepper".
-ode::StepperChoice choose_ode_stepper(const Scenario& s, const controller::Controller& prototype) {
-  const ode::OdeSystem system(s.robot, prototype);
-  std::vector<double> x(static_cast<std::size_t>(system.layout().size));
-  std::vector<double> poles;
-  for (const auto& [q, dq] : {std::pair{s.q0, s.dq0}, std::pair{s.target, Vec2(Vec2::Zero())}}) {
-    try {
-      system.initial_state(q, dq, x.data());
-    } catch (const model::AssemblyError&) {
-      continue;  // a set point the chain cannot take: the start alone decides
-    } catch (const model::SingularityError&) {
-      continue;
-    }
-    poles.push_back(ode::fastest_pole(system, 0.0, x.data()));
-  }
-  return ode::choose_stepper(poles);
-}
-
-Result run_with(const Scenario& given, const controller::Controller& prototype, const RunOptions& options) {
+Result run_with(const Scenario& s, const controller::Controller& prototype, const RunOptions& options) {
   const Plants plants = options.plants;
   const Progress& progress = options.progress;
   Result r;
-  r.scenario = given;
-  if (given.ode.stepper == ode::Stepper::automatic && plants != Plants::dae_only) {
-    const ode::StepperChoice choice = choose_ode_stepper(given, prototype);
-    r.scenario.ode.stepper = choice.stepper;
-    r.ode.method_choice = "auto: " + choice.reason;
-  }
-  const Scenario& s = r.scenario;
+  r.scenario = s;
   r.state_names = controller_state_names(prototype);
   r.dae.plant = "dae";
   r.dae.method = dae::to_string(s.dae.formulation);
@@ -412,7 +392,12 @@ Result run_with(const Scenario& given, const controller::Controller& prototype, 
       ++replay_rows;
     };
     if (!replay_plant) {
-      replay_plant.emplace(options.ode_robot.value_or(s.robot), s.ode,
+      // The replay is an open-loop motion that amplifies integration error:
+      // with `auto` it runs rosenbrock4, whose error there is the smaller
+      // (sampled-1khz at rtol 1e-8: 2.8e-5 rad against dopri5's 9.3e-4)
+      ode::OdeOptions replay_ode = s.ode;
+      if (replay_ode.stepper == ode::Stepper::automatic) replay_ode.stepper = ode::Stepper::rosenbrock4;
+      replay_plant.emplace(options.ode_robot.value_or(s.robot), replay_ode,
                            std::make_unique<TorqueReplay>(&history, s.controller.period.has_value()));
       replay_plant->set_watch(&watch);
       replay_loop.emplace(&*replay_plant, &replay_run, keep, true);

@@ -166,7 +166,14 @@ struct Scenario {
   /// output interval
   long max_steps = kDefaultRunSteps;
   dae::DaeOptions dae;
-  ode::OdeOptions ode;
+  /// as ode::OdeOptions, except that a scenario's stepper is `auto` unless
+  /// it names one: a scenario run can linearise at the start and at the set
+  /// point, a plant alone only at its start (docs/ode.md, "Which stepper")
+  ode::OdeOptions ode = [] {
+    ode::OdeOptions o;
+    o.stepper = ode::Stepper::automatic;
+    return o;
+  }();
   Checks checks;
   Requirements requirements;
 };

@@ -346,5 +346,47 @@ TEST(OdeStepperChoice, ThePlantResolvesAutoAtResetFromItsStart) {
   EXPECT_EQ(parse_stepper("auto"), Stepper::automatic);
 }
 
+/// A PD law whose damping jumps from 2 to 2000 N m s at t = 0.2 s: not
+/// stiff at the start, stiff after (fastest pole ~ Kd / D ~ 1e5 1/s).
+class DampingStep final : public controller::Controller {
+ public:
+  std::string name() const override { return "damping_step"; }
+  bool reads_velocity() const override { return true; }
+  Vec2 torque(double t, std::span<const double> /*xi*/, const controller::Measurement& y) const override {
+    const double kd = t < 0.2 ? 2.0 : 2000.0;
+    return -20.0 * (y.q - fivebar::testing::paper_final()) - kd * y.dq;
+  }
+  std::unique_ptr<controller::Controller> clone() const override { return std::make_unique<DampingStep>(*this); }
+};
+
+TEST(OdeStepperChoice, AnAutomaticPlantSwitchesToRosenbrock4WhenTheLoopTurnsStiff) {
+  // dopri5 from the start; after the jump its steps are set by stability,
+  // and within one watch window (200 steps) the plant moves to rosenbrock4.
+  // Against a run on rosenbrock4 throughout: the same ODE, so agreement to
+  // the tolerance's reach (1e-6 rad at rtol 1e-8), in a small fraction of
+  // the ~1e5 steps dopri5 would need for the remaining 0.8 s.
+  const model::Parameters p;
+  OdeSample end[2];
+  SolverStats stats[2];
+  std::string choice;
+  for (int k = 0; k < 2; ++k) {
+    OdeOptions o;
+    o.stepper = k == 0 ? Stepper::automatic : Stepper::rosenbrock4;
+    OdePlant plant(p, o, std::make_unique<DampingStep>());
+    plant.reset(fivebar::testing::paper_initial(), Vec2::Zero());
+    for (int i = 1; i <= 1000; ++i) ASSERT_EQ(plant.advance_to(i * 1e-3), PlantStatus::ok);
+    end[k] = plant.sample();
+    stats[k] = plant.stats();
+    if (k == 0) {
+      choice = plant.stepper_choice();
+      EXPECT_EQ(plant.options().stepper, Stepper::rosenbrock4);
+    }
+  }
+  std::printf("%s; steps %ld (rosenbrock4 throughout: %ld)\n", choice.c_str(), stats[0].steps, stats[1].steps);
+  EXPECT_THAT(choice, HasSubstr(": dopri5; switched to rosenbrock4 at t = 0.2"));
+  EXPECT_TRUE(fivebar::testing::matrices_near(end[0].q, end[1].q, 1e-6));
+  EXPECT_LT(stats[0].steps, stats[1].steps + 2000);
+}
+
 }  // namespace
 }  // namespace fivebar::ode
