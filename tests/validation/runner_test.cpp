@@ -129,6 +129,25 @@ TEST(Runner, SampledScenarioPasses) {
   EXPECT_EQ(r.dae.rows.back().xi.size(), 4u);
 }
 
+TEST(Runner, AScenarioWithoutAStepperRunsAutoAndSaysWhatItChose) {
+  // pd-gravity names no ODE stepper: auto, whose rule picks dopri5 for the
+  // PD loop (pole ~46 1/s); the files say what was asked and what ran
+  const Result r = run_scenario(shipped("pd-gravity.yaml"));
+  EXPECT_EQ(r.scenario.ode.stepper, ode::Stepper::automatic);
+  EXPECT_EQ(r.ode.method, "dopri5");
+  EXPECT_THAT(r.ode.method_choice, ::testing::StartsWith("auto: at the start, fastest linearised pole"));
+  const nlohmann::json j = make_summary(r);
+  EXPECT_EQ(j["scenario"]["simulation"]["ode"]["stepper"], "auto");
+  EXPECT_EQ(j["scenario"]["simulation"]["ode"]["jacobian"], "analytic");
+  EXPECT_EQ(j["solver"]["ode"]["method"], "dopri5");
+  EXPECT_THAT(j["solver"]["ode"]["method_choice"].get<std::string>(), ::testing::HasSubstr(": dopri5"));
+  // a stepper named in the file runs as named, with no choice recorded
+  const Result named = run_scenario(shipped("paper-fig4.yaml"));
+  EXPECT_EQ(named.ode.method, "rosenbrock4");
+  EXPECT_TRUE(named.ode.method_choice.empty());
+  EXPECT_FALSE(make_summary(named)["solver"]["ode"].contains("method_choice"));
+}
+
 /// Zero torque until t_bad, then a NaN torque: a controller that breaks mid-run.
 class NanAfter final : public controller::Controller {
  public:
