@@ -36,9 +36,6 @@ class Sensitivities {
   int inputs() const { return static_cast<int>(du_dz_.cols()); }
   const Eigen::MatrixXd& du_dz() const { return du_dz_; }
   const Eigen::MatrixXd& df_dz() const { return df_dz_; }
-  /// u and xi' at the point of the last evaluate()
-  const Vec2& u() const { return u0_; }
-  const std::vector<double>& f() const { return f0_; }
   const Vec2& du_dt() const { return du_dt_; }
   const std::vector<double>& df_dt() const { return df_dt_; }
 
