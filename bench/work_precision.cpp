@@ -65,7 +65,14 @@ Measurement measure(const validation::Scenario& s, const Config& c, int repeats)
   Measurement m;
   std::vector<double> walls;
   for (int k = 0; k < std::max(1, repeats); ++k) {
-    const validation::Result r = validation::run_scenario(s, options);
+    validation::Result r;
+    try {
+      r = validation::run_scenario(s, options);
+    } catch (const std::invalid_argument&) {
+      // the plant refused the start before a step (index3 on the stiff start, docs/dae.md)
+      m.status = "refused";
+      return m;
+    }
     const validation::PlantRun& p = c.dae ? r.dae : r.ode;
     walls.push_back(p.stats.wall_time_s);
     if (k > 0) continue;

@@ -42,7 +42,7 @@ validation::Scenario study_scenario(const std::string& name, const std::filesyst
 validation::Scenario configured(validation::Scenario s, const Config& c, double rtol);
 
 struct Measurement {
-  std::string status;      ///< complete, singular, solver_failure, model_error
+  std::string status;      ///< complete, singular, solver_failure, model_error, refused (at reset)
   double t_reached = 0.0;
   double wall_s = 0.0;     ///< median over the repeats of the integration's wall time [s]
   int repeats = 0;

@@ -51,14 +51,14 @@ std::vector<report::FigureSpec> diagrams(const bench::Study& study) {
 }
 
 void print_table(const bench::Study& study, double rtol) {
-  std::printf("\nrtol %g (atol = rtol / 100)\n%-11s %-21s %14s %12s %9s %9s\n", rtol, "scenario", "config", "status", "error [rad]",
+  std::printf("\nrtol %g (atol = rtol / 100)\n%-11s %-27s %14s %12s %9s %9s\n", rtol, "scenario", "config", "status", "error [rad]",
               "ms/sim-s", "steps");
   for (const bench::StudyRow& r : study.rows) {
     if (r.rtol != rtol) continue;
     const double per = r.m.t_reached > 0 ? r.m.wall_s * 1e3 / r.m.t_reached : 0.0;
     char error[32] = "-";
     if (r.error) std::snprintf(error, sizeof error, "%.2e", *r.error);
-    std::printf("%-11s %-21s %14s %12s %9.3f %9ld\n", r.scenario.c_str(), r.config.name.c_str(), r.m.status.c_str(), error, per,
+    std::printf("%-11s %-27s %14s %12s %9.3f %9ld\n", r.scenario.c_str(), r.config.name.c_str(), r.m.status.c_str(), error, per,
                 r.m.steps);
   }
   for (const bench::ReferenceInfo& ref : study.references) {

@@ -105,6 +105,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
     // marking them 0 changes nothing else (docs/dae.md).
     for (int i = 0; i < 4; ++i) id[l.v + i] = 0.0;
   }
+  const double h0 = first_step(true);
 
   void* mem = ws_.ida.get();
   if (!initialised_) {
@@ -123,8 +124,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
   check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
-  check_ida(IDASetInitStep(mem, options_.initial_step > 0.0 ? options_.initial_step : estimate_initial_step()),
-            "IDASetInitStep");
+  check_ida(IDASetInitStep(mem, h0), "IDASetInitStep");
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   t_ = t0;
@@ -258,6 +258,15 @@ PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
     os << "DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ") failed at t = "
        << t_last << " s on the way to " << t << " s: " << flag_name;
     if (!last_message_.empty()) os << " (" << last_message_ << ")";
+    if (options_.formulation == Formulation::index3 && flag == IDA_CONV_FAIL) {
+      sunrealtype h_tried = 0.0;
+      IDAGetCurrentStep(mem, &h_tried);
+      if (const double floor = system_.index3_step_floor(y_last); h_tried < floor) {
+        os << "; index3: the step " << h_tried << " s is below the index-3 round-off floor h3 = " << floor
+           << " s, where the multipliers' Newton corrections exceed their tolerance (docs/dae.md); ggl has no such "
+              "floor";
+      }
+    }
     if (callback_error_) {
       try {
         std::rethrow_exception(callback_error_);
@@ -334,6 +343,22 @@ double DaePlant::estimate_initial_step() const {
   return std::max(h, 1e-14);
 }
 
+double DaePlant::first_step(bool refuse) const {
+  const double accurate = estimate_initial_step();
+  const double chosen = options_.initial_step > 0.0 ? options_.initial_step : accurate;
+  if (system_.layout().formulation != Formulation::index3) return chosen;
+  const double floor = system_.index3_step_floor(N_VGetArrayPointer(ws_.y.get()));
+  if (refuse && accurate < kIndex3RefuseRatio * floor) {
+    std::ostringstream os;
+    os << "index3 cannot start this run: the error test needs a first step of about " << accurate
+       << " s here, " << floor / accurate << " times below the index-3 round-off floor h3 = " << floor
+       << " s, under which the multipliers' Newton corrections (rounding amplified by 1/h^2) exceed their "
+          "tolerance and IDA fails to converge (docs/dae.md, index3); use ggl or index1";
+    throw std::invalid_argument(os.str());
+  }
+  return options_.initial_step > 0.0 ? chosen : std::max(chosen, kIndex3StartLift * floor);
+}
+
 void DaePlant::restart() {
   if (!initialised_) throw std::logic_error("DaePlant::restart before reset");
   double* y = N_VGetArrayPointer(ws_.y.get());
@@ -341,7 +366,7 @@ void DaePlant::restart() {
   system_.complete_consistent_values(t_, y, yp);
   check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();  // the integration from t_ is new
-  if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), estimate_initial_step()), "IDASetInitStep");
+  if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), first_step(false)), "IDASetInitStep");
 }
 
 DaeSample DaePlant::sample() const {

@@ -24,6 +24,17 @@ using plant::SolverError;
 using plant::SolverStats;
 using PlantStatus = plant::Status;
 
+/// index3's automatic first step is this many round-off floors
+/// (DaeSystem::index3_step_floor): at the floor itself Newton's multiplier
+/// corrections are at their tolerance. Measured on the paper's start
+/// (docs/dae.md): 10 lets every L <= 36 run; 1 failed from L = 36, 1000 at
+/// L = 36 as well.
+inline constexpr double kIndex3StartLift = 10.0;
+/// index3 refuses a start whose accurate first step is below this fraction
+/// of the floor: measured on the paper's start, 0.16 (L = 36) ran and 0.11
+/// (L = 42) and below failed at t = 0.
+inline constexpr double kIndex3RefuseRatio = 0.15;
+
 /// One output row of the DAE plant.
 struct DaeSample {
   double t = 0.0;                ///< time [s]
@@ -95,6 +106,13 @@ class DaePlant {
   friend struct IdaCallbacks;
   /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at t_.
   double estimate_initial_step() const;
+  /// The first step of an integration from t_: DaeOptions::initial_step or
+  /// the automatic one. For index3 the automatic step is lifted to
+  /// kIndex3StartLift times the round-off floor (DaeSystem::
+  /// index3_step_floor), and with `refuse` a start whose accurate first step
+  /// is below kIndex3RefuseRatio times the floor throws std::invalid_argument
+  /// with the numbers (docs/dae.md).
+  double first_step(bool refuse) const;
   /// The time in [a, b] where the margin of IDA's interpolant falls to the
   /// threshold (above it at a, not above at b). Leaves ws_.y scratched.
   double locate_crossing(double a, double b, double threshold);

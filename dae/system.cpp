@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include "model/fault_injection.hpp"
@@ -161,6 +163,22 @@ void DaeSystem::jacobian(double t, double cj, const double* y, const double* yp,
   }
   jac(l.work, l.v + 0) -= u(0);
   jac(l.work, l.v + 1) -= u(1);
+}
+
+double DaeSystem::index3_step_floor(const double* y) const {
+  const model::JointTrig tr = model::calc_joint_trig(CMap4(y + layout_.q));
+  const Mat24 phi_q = model::calc_constraint_jacobian(params_, tr);
+  const Mat4 d = model::calc_serial_mass_matrix(params_, tr);
+  const Mat2 s = phi_q * d.llt().solve(phi_q.transpose());
+  // ||S^-1||_2 = 1 / smallest eigenvalue of the symmetric positive S
+  const double s_inv = 1.0 / Eigen::SelfAdjointEigenSolver<Mat2>(s, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  double length = 0.0;
+  for (const model::Link& link : params_.links) length += link.length;
+  double tol = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 2; ++i) {
+    tol = std::min(tol, options_.rtol * std::abs(y[layout_.lambda + i]) + options_.algebraic_atol);
+  }
+  return std::sqrt(s_inv * std::numeric_limits<double>::epsilon() * length / tol);
 }
 
 void DaeSystem::consistent_initial_values(double t0, const Vec2& q, const Vec2& dq, double* y,

@@ -91,6 +91,15 @@ class DaeSystem {
   /// Used after an input jump (a new held torque).
   void complete_consistent_values(double t, double* y, double* yp) const;
 
+  /// index3 only: the smallest BDF step whose Newton iteration can converge
+  /// at y [s]. In index-3 Newton the multiplier correction is
+  ///   dlambda = S^-1 (-r_phi / h^2 + ...),  S = Phi_q D'^-1 Phi_q^T,
+  /// so the closure residual's rounding, eps * (a1 + a2 + a3 + a4), reaches
+  /// lambda amplified by 1/h^2. The floor is the h at which that equals
+  /// lambda's Newton tolerance rtol |lambda| + algebraic_atol:
+  ///   h3 = sqrt(||S^-1|| eps (a1 + .. + a4) / tol_lambda)   (docs/dae.md).
+  double index3_step_floor(const double* y) const;
+
   /// Singularity margin |sin(q1 + q3 - q2 - q4)| at y.
   double singularity_margin(const double* y) const;
 

@@ -91,6 +91,10 @@ fivebar_cli_rejects(validate_bad_formulation "unknown DAE formulation" validate 
 fivebar_cli_rejects(validate_option_clashing_with_the_file
   "baumgarte.yaml: with --formulation ggl: simulation.dae.baumgarte_alpha = 10: must be 0 unless formulation is index1"
   validate ${CMAKE_CURRENT_SOURCE_DIR}/cli/baumgarte.yaml --formulation ggl --out ${cli_runs}/clash --force)
+# index3 on the paper's L = 800 start: refused before a step, with the numbers (docs/dae.md)
+fivebar_cli_rejects(validate_refuses_index3_on_the_stiff_start
+  "paper-fig3.yaml: initial: the DAE plant cannot start: index3 cannot start this run: .* round-off floor h3 = .*use ggl"
+  validate ${shipped}/paper-fig3.yaml --formulation index3 --out ${cli_runs}/index3 --force)
 fivebar_cli_rejects(simulate_needs_model "model" simulate ${shipped}/free-fall.yaml)
 fivebar_cli_rejects(gains_rejects_non_compensator "gain design applies to output_feedback only" gains ${shipped}/pd-gravity.yaml)
 fivebar_cli_exits(gains_from_scenario 0 gains ${shipped}/paper-fig3.yaml)

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "controller/baselines.hpp"
+#include "controller/output_feedback.hpp"
 #include "model/constraint.hpp"
 #include "model/errors.hpp"
 #include "model/serial_dynamics.hpp"
@@ -19,6 +20,7 @@ namespace fivebar::dae {
 namespace {
 
 using fivebar::testing::kDeg;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 /// What a run measured, sampled every 1 ms.
@@ -250,6 +252,34 @@ TEST(DaePlant, TooManyStepsIsASolverErrorWithTimeAndState) {
     EXPECT_EQ(e.last_state().size(), static_cast<std::size_t>(plant.system().layout().size));
     EXPECT_THAT(e.what(), HasSubstr("failed at t = "));
   }
+}
+
+std::unique_ptr<DaePlant> index3_compensator(double L) {
+  const model::Parameters p;
+  controller::OutputFeedbackGains g;
+  g.L = L;
+  DaeOptions o;
+  o.formulation = Formulation::index3;
+  return std::make_unique<DaePlant>(p, o, std::make_unique<controller::OutputFeedback>(p, fivebar::testing::paper_final(), g));
+}
+
+TEST(DaePlantIndex3, ThePaperStartAtL20RunsFromAFirstStepAboveTheRoundOffFloor) {
+  // The accurate first step here (2.2e-10 s) is below the floor (3.4e-10 s):
+  // started there, IDA failed at t = 0 with IDA_CONV_FAIL. Lifted to 10
+  // floors it runs through the stiff start.
+  const auto plant = index3_compensator(20.0);
+  plant->reset(fivebar::testing::paper_initial(), Vec2::Zero());
+  EXPECT_EQ(plant->advance_to(0.02), PlantStatus::ok);
+  EXPECT_GT(plant->stats().steps, 50);
+}
+
+TEST(DaePlantIndex3, ThePaperStartAtL800IsRefusedWithTheNumbers) {
+  // Its accurate first step (1.1e-14 s) is 3e4 times below the floor: the
+  // refusal comes from reset, before a step, and says why.
+  const auto plant = index3_compensator(800.0);
+  EXPECT_THAT([&] { plant->reset(fivebar::testing::paper_initial(), Vec2::Zero()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("index3 cannot start"), HasSubstr("round-off floor h3 ="), HasSubstr("use ggl"))));
 }
 
 }  // namespace

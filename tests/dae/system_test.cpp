@@ -1,8 +1,12 @@
 #include "dae/system.hpp"
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "controller/baselines.hpp"
@@ -127,6 +131,45 @@ TEST(DaeOptions, RejectsBadFieldsByName) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
   EXPECT_THROW(parse_formulation("index2"), std::invalid_argument);
   EXPECT_EQ(parse_formulation("index3"), Formulation::index3);
+}
+
+TEST(DaeSystemIndex3, StepFloorIsWhereTheIterationMatrixAmplifiesClosureRoundingToLambdasTolerance) {
+  // Independent route: solve the index-3 Newton system J d = -r itself (the
+  // full iteration matrix at cj = 1 / h, LU) for a closure residual r_phi
+  // alone, in each of its two directions. The map r_phi -> d_lambda is
+  // -S^-1 / h^2 to leading order; at h = floor a rounding of the closure,
+  // eps * (a1 + .. + a4), must move lambda by its Newton tolerance
+  // rtol |lambda| + algebraic_atol. The next-order terms are O(h |C'| / |D'|)
+  // ~ 1e-9 relative here; 1e-6 leaves room for the LU of a matrix whose
+  // entries span 1 to 1e19.
+  const model::Parameters p;
+  DaeOptions o;
+  o.formulation = Formulation::index3;
+  const controller::NoTorque none;
+  const DaeSystem system(p, o, none);
+  const Layout& l = system.layout();
+  const auto n = static_cast<std::size_t>(l.size);
+  double length = 0.0;
+  for (const model::Link& link : p.links) length += link.length;
+  for (const auto& s : fivebar::testing::sample_states(5)) {
+    std::vector<double> y(n), yp(n);
+    system.consistent_initial_values(0.0, s.q, s.dq, y.data(), yp.data());
+    const double h = system.index3_step_floor(y.data());
+    ASSERT_TRUE(std::isfinite(h));
+    Eigen::MatrixXd jac(l.size, l.size);
+    system.jacobian(0.0, 1.0 / h, y.data(), yp.data(), MatMap(jac.data(), l.size, l.size));
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(jac);
+    Eigen::Matrix2d map;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::VectorXd r = Eigen::VectorXd::Zero(l.size);
+      r(l.lambda + k) = 1.0;
+      map.col(k) = lu.solve(-r).segment<2>(l.lambda);
+    }
+    const double gain = Eigen::JacobiSVD<Eigen::Matrix2d>(map).singularValues()(0);
+    double tol = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 2; ++i) tol = std::min(tol, o.rtol * std::abs(y[static_cast<std::size_t>(l.lambda + i)]) + o.algebraic_atol);
+    EXPECT_NEAR(gain * std::numeric_limits<double>::epsilon() * length / tol, 1.0, 1e-6);
+  }
 }
 
 }  // namespace
