@@ -47,7 +47,7 @@ class MetricsFold {
  public:
   explicit MetricsFold(const Scenario& s) : s_(s), e_ref_(energy_reference(s.robot)) {
     // the metrics only the controller's type defines (the compensator's premises)
-    if (const ControllerType* type = find_controller_type(s.controller.type); type && type->metrics) type_ = type->metrics(s);
+    if (const ControllerType* type = find_controller_type(s.controller.type); type && type->metrics) type_ = type->metrics(controller_scenario(s));
   }
 
   void add_dae(const Row& r) {

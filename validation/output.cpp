@@ -37,18 +37,22 @@ json stats_json(const PlantRun& p, bool dae) {
   return j;
 }
 
+json robot_echo(const model::Parameters& p) {
+  json links = json::array();
+  for (const model::Link& l : p.links) {
+    links.push_back({{"mass", l.mass}, {"length", l.length}, {"com", l.com}, {"inertia", l.inertia}});
+  }
+  return {{"links", links},
+          {"base_distance", p.base_distance},
+          {"gravity", p.gravity},
+          {"singularity_threshold", p.singularity_threshold}};
+}
+
 json scenario_echo(const Scenario& s) {
   json j;
   j["name"] = s.name;
   j["source"] = s.source;
-  json links = json::array();
-  for (const model::Link& l : s.robot.links) {
-    links.push_back({{"mass", l.mass}, {"length", l.length}, {"com", l.com}, {"inertia", l.inertia}});
-  }
-  j["robot"] = {{"links", links},
-                {"base_distance", s.robot.base_distance},
-                {"gravity", s.robot.gravity},
-                {"singularity_threshold", s.robot.singularity_threshold}};
+  j["robot"] = robot_echo(s.robot);
   j["initial"] = {{"q_deg", vec(s.q0 * kRadToDeg)}, {"dq", vec(s.dq0)}};
   j["target"] = {{"q_deg", vec(s.target * kRadToDeg)}};
   const ControllerSpec& c = s.controller;
@@ -61,6 +65,7 @@ json scenario_echo(const Scenario& s) {
   } else if (!c.params.empty()) {
     cj["parameters"] = c.params;
   }
+  if (c.model) cj["model"] = robot_echo(*c.model);
   if (c.torque_limit) cj["torque_limit"] = vec(*c.torque_limit);
   if (c.period) cj["period"] = *c.period, cj["noise_std"] = c.noise_std, cj["seed"] = c.seed;
   j["controller"] = cj;

@@ -194,13 +194,14 @@ class Reader {
   std::string source_;
 };
 
-void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p) {
-  r.require_map(n, "robot", {"links", "base_distance", "gravity", "singularity_threshold"});
+/// A robot section at `at` (robot, or controller.model).
+void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p, const std::string& at = "robot") {
+  r.require_map(n, at, {"links", "base_distance", "gravity", "singularity_threshold"});
   // Each link's fields override the defaults (Table I) one by one: either a
   // list of all four links, or a mapping from the link's index 0..3 (the
   // paper's links 1..4) to the fields that change.
   auto read_link = [&](const YAML::Node& l, std::size_t i) {
-    const std::string path = "robot.links[" + std::to_string(i) + "]";
+    const std::string path = at + ".links[" + std::to_string(i) + "]";
     if (l.IsNull()) return;  // `{}` written as an empty entry
     r.require_map(l, path, {"mass", "length", "com", "inertia"});
     model::Link& link = p->links[i];
@@ -211,24 +212,24 @@ void read_robot(const Reader& r, const YAML::Node& n, model::Parameters* p) {
   };
   if (const YAML::Node links = n["links"]) {
     if (links.IsSequence()) {
-      if (links.size() != 4) r.fail(links, "robot.links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
+      if (links.size() != 4) r.fail(links, at + ".links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
       for (std::size_t i = 0; i < 4; ++i) read_link(links[i], i);
     } else if (links.IsMap()) {
-      r.require_map(links, "robot.links", {"0", "1", "2", "3"});
+      r.require_map(links, at + ".links", {"0", "1", "2", "3"});
       for (std::size_t i = 0; i < 4; ++i) {
         if (const YAML::Node l = links[std::to_string(i)]) read_link(l, i);
       }
     } else {
-      r.fail(links, "robot.links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
+      r.fail(links, at + ".links", "expected a list of 4 links, or a mapping from a link's index (0..3) to its fields");
     }
   }
-  if (n["base_distance"]) p->base_distance = r.positive(n["base_distance"], "robot.base_distance");
-  if (n["gravity"]) p->gravity = r.nonnegative(n["gravity"], "robot.gravity");
-  if (n["singularity_threshold"]) p->singularity_threshold = r.positive(n["singularity_threshold"], "robot.singularity_threshold");
+  if (n["base_distance"]) p->base_distance = r.positive(n["base_distance"], at + ".base_distance");
+  if (n["gravity"]) p->gravity = r.nonnegative(n["gravity"], at + ".gravity");
+  if (n["singularity_threshold"]) p->singularity_threshold = r.positive(n["singularity_threshold"], at + ".singularity_threshold");
   try {
     p->validate();
   } catch (const std::invalid_argument& e) {
-    r.fail(n, "robot", e.what());
+    r.fail(n, at, e.what());
   }
 }
 
@@ -299,6 +300,11 @@ void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
   if (n["torque_limit"]) {
     c->torque_limit = r.pair(n["torque_limit"], "controller.torque_limit");
     if (c->torque_limit->minCoeff() <= 0.0) r.fail(n["torque_limit"], "controller.torque_limit", "limits must be > 0 [N m]");
+  }
+  if (n["model"]) {
+    model::Parameters m;
+    read_robot(r, n["model"], &m, "controller.model");
+    c->model = m;
   }
   if (n["period"]) c->period = r.positive(n["period"], "controller.period");
   if (n["noise_std"]) c->noise_std = r.nonnegative(n["noise_std"], "controller.noise_std");
@@ -611,11 +617,17 @@ Scenario builtin_paper_fig3() {
   return s;
 }
 
+Scenario controller_scenario(const Scenario& s) {
+  Scenario seen = s;
+  if (s.controller.model) seen.robot = *s.controller.model;
+  return seen;
+}
+
 std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
   const ControllerSpec& c = s.controller;
   const ControllerType* type = find_controller_type(c.type);
   if (!type) throw std::invalid_argument("unknown controller type '" + c.type + "' (expected " + one_of(controller_type_names()) + ")");
-  std::unique_ptr<controller::Controller> base = type->make(s);
+  std::unique_ptr<controller::Controller> base = type->make(c.model ? controller_scenario(s) : s);
   if (!base) throw std::invalid_argument("controller type '" + c.type + "' made no controller");
   if (c.torque_limit) base = std::make_unique<controller::SaturatedController>(std::move(base), *c.torque_limit);
   if (c.period) {

@@ -48,7 +48,7 @@ class ScenarioError : public std::invalid_argument {
 
 /// The keys of `controller:` every type has (validation/controller_types.hpp
 /// lists each type's own).
-inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed"};
+inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed", "model"};
 
 /// The controller section. The typed fields are those of the built-in
 /// types; every type's own keys are also in `params` as the file gave them.
@@ -78,6 +78,10 @@ struct ControllerSpec {
   /// sampled: measurement noise standard deviation [rad] and seed
   double noise_std = 0.0;
   unsigned seed = 1;
+  /// any: the robot the controller is designed for (`controller.model`,
+  /// the robot schema); empty: the scenario's robot. The plants always run
+  /// the scenario's robot, so a model error is the difference.
+  std::optional<model::Parameters> model;
   /// type "user" (run_scenario with a user's controller): its name()
   std::string name;
   /// the type's own keys as numbers, lists of numbers or strings
@@ -200,6 +204,10 @@ inline constexpr double kEnergyBalanceCap = 0.1;
 
 /// The paper's Fig. 3 run (q^i -> q^f, L = 800), the default of `fivebar validate`.
 Scenario builtin_paper_fig3();
+
+/// s as its controller sees it: the robot replaced by controller.model when
+/// the scenario gives one (the controller's makers and premises read it).
+Scenario controller_scenario(const Scenario& s);
 
 /// The scenario's controller, ready for a plant (saturated and, if sampled,
 /// wrapped in a SampledController). Throws std::invalid_argument.

@@ -41,6 +41,28 @@ TEST(Scenario, ReadsAMinimalFileWithDefaults) {
   EXPECT_DOUBLE_EQ(l.max_energy_balance_ode, 1e2 * s.ode.rtol);
 }
 
+TEST(Scenario, ControllerModelIsTheRobotTheControllerIsDesignedForNotThePlants) {
+  // Two routes to the same controller: a robot A with controller.model B,
+  // and the robot B itself. Their torques must be identical; robot A's own
+  // controller must differ (link 2's mass enters PD + gravity's g(q)).
+  const std::string head = "name: m\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [120, 110]}\n";
+  const std::string heavy = "{links: {1: {mass: 0.5}}}";
+  const Scenario with_model =
+      parse_scenario_text(head + "controller: {type: pd_gravity, model: " + heavy + "}\n", "a.yaml");
+  const Scenario model_as_robot = parse_scenario_text(head + "robot: " + heavy + "\ncontroller: {type: pd_gravity}\n", "b.yaml");
+  const Scenario nominal = parse_scenario_text(head + "controller: {type: pd_gravity}\n", "c.yaml");
+  ASSERT_TRUE(with_model.controller.model);
+  EXPECT_DOUBLE_EQ(with_model.controller.model->links[1].mass, 0.5);
+  EXPECT_DOUBLE_EQ(with_model.robot.links[1].mass, model::Parameters{}.links[1].mass);  // the plants' robot is untouched
+  controller::Measurement y;
+  y.q = with_model.q0;
+  auto torque = [&](const Scenario& s) { return make_controller(s)->torque(0.0, {}, y); };
+  EXPECT_EQ(torque(with_model), torque(model_as_robot));
+  EXPECT_GT((torque(with_model) - torque(nominal)).norm(), 1e-3);
+  EXPECT_THAT([&] { parse_scenario_text(head + "controller: {type: pd_gravity, model: {links: {1: {mass: -1}}}}\n", "d.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("d.yaml:4:58: controller.model.links[1].mass: must be > 0")));
+}
+
 TEST(Scenario, TheControllerSectionIsOptional) {
   const Scenario s = parse_scenario_text("name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\n", "t.yaml");
   EXPECT_EQ(s.controller.type, "none");
