@@ -20,6 +20,7 @@
 #include "app/exit_codes.hpp"
 #include "app/gains_command.hpp"
 #include "app/model_command.hpp"
+#include "app/sweep_command.hpp"
 #include "app/validate_command.hpp"
 #include "controller/gain_design.hpp"
 #include "model/errors.hpp"
@@ -126,10 +127,12 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes (docs/cli.md):\n"
       "  0  done; for validate, the verdict is pass\n"
-      "  1  validate: a check failed (simulation or controller verdict), also in a run that stopped early\n"
+      "  1  validate: a check failed (simulation or controller verdict), also in a run that stopped early;\n"
+      "     sweep: a sample's simulation verdict failed\n"
       "  2  bad input, found before anything runs: options, scenario file, --out\n"
       "  3  the run stopped early with no check failed (singularity, solver failure, divergence,\n"
-      "     SIGINT/SIGTERM, --timeout, simulation.max_steps), or its files could not be written\n"
+      "     SIGINT/SIGTERM, --timeout, simulation.max_steps), or its files could not be written;\n"
+      "     sweep: interrupted (the samples on disk are kept; --resume continues)\n"
       "  130, 143  a second SIGINT or SIGTERM ended the program at once");
 
   std::vector<double> q_deg{90.0, 100.0};
@@ -185,6 +188,28 @@ int main(int argc, char** argv) {
   CLI::App* report = app.add_subcommand("report", "Write report.html for a finished run from its files");
   report->add_option("dir", report_dir, "the run's directory (holds summary.json, dae.csv, ode.csv)")->required();
 
+  fivebar::app::SweepArgs sweep_args;
+  CLI::App* sweep = app.add_subcommand("sweep", "Run a sweep file: many samples of a scenario over grid and random axes (docs/sweeps.md)");
+  sweep->add_option("file", sweep_args.file, "sweep file (YAML, docs/sweeps.md)")->check(CLI::ExistingFile);
+  sweep->add_option("--out", sweep_args.out, "output directory (default: runs/<sweep name>/)");
+  sweep->add_option("--jobs", sweep_args.jobs, "worker threads (default: one per core)")->check(CLI::Range(1u, 4096u));
+  sweep->add_option("--shard", sweep_args.shard, "K/N: run only the samples i with i % N == K - 1 (merge the shards with `sweep merge`)");
+  sweep->add_flag("--resume", sweep_args.resume, "continue the same sweep in --out: the samples on disk are kept and skipped");
+  sweep->add_flag("--force", sweep_args.force, "replace a sweep in --out");
+  std::string extract_file, extract_out;
+  std::size_t extract_sample = 0;
+  CLI::App* extract = sweep->add_subcommand("extract", "Write one sample of a sweep as a standalone scenario file");
+  extract->add_option("file", extract_file, "sweep file")->required()->check(CLI::ExistingFile);
+  extract->add_option("--sample", extract_sample, "the sample's index (samples.csv column index)")->required();
+  extract->add_option("--out", extract_out, "scenario file to write (default: standard output)");
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  bool merge_force = false;
+  CLI::App* merge = sweep->add_subcommand("merge", "Combine the shard directories of one sweep into one");
+  merge->add_option("dirs", merge_dirs, "the shards' output directories")->required();
+  merge->add_option("--out", merge_out, "output directory")->required();
+  merge->add_flag("--force", merge_force, "replace a sweep in --out");
+
   // a first word that is no command: say so, not "a subcommand is required"
   if (argc > 1 && argv[1][0] != '-') {
     const std::string word = argv[1];
@@ -229,6 +254,12 @@ int main(int argc, char** argv) {
     if (validate->parsed()) return fivebar::app::run_validate(run_args);
     if (simulate->parsed()) return fivebar::app::run_simulate(run_args);
     if (report->parsed()) return fivebar::app::run_report(report_dir);
+    if (extract->parsed()) return fivebar::app::run_sweep_extract(extract_file, extract_sample, extract_out);
+    if (merge->parsed()) return fivebar::app::run_sweep_merge(merge_dirs, merge_out, merge_force);
+    if (sweep->parsed()) {
+      if (sweep_args.file.empty()) throw std::invalid_argument("sweep: give a sweep file (or extract / merge; see fivebar sweep --help)");
+      return fivebar::app::run_sweep(sweep_args);
+    }
   } catch (const fivebar::validation::WriteError& e) {
     // staged files removed, an earlier run in the directory untouched
     std::cerr << "fivebar: " << e.what() << "\n";

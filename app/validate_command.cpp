@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/exit_codes.hpp"
+#include "app/stop_signals.hpp"
 #include "report/report.hpp"
 #include "report/figures.hpp"
 #include "validation/output.hpp"
@@ -154,41 +155,6 @@ int exit_code(const validation::Result& r) {
 }
 
 
-/// SIGINT and SIGTERM: the first asks the run to stop at its next step
-/// (the files are written, marked incomplete) and ends a gnuplot child; a
-/// second one ends the program at once. Installed for the command's life.
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void on_stop_signal(int sig) {
-  if (g_interrupted.exchange(true)) {
-    ::signal(sig, SIG_DFL);
-    ::raise(sig);  // the second one: exit at once, by that signal
-    return;
-  }
-  if (const pid_t child = report::drawing_child().load(); child > 0) ::kill(child, SIGTERM);
-}
-
-class StopSignals {
- public:
-  StopSignals() {
-    g_interrupted = false;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
 
 /// Runs the scenario's plants with their rows streamed into the staging
 /// directory's CSV files, then writes summary.json there.

@@ -1,0 +1,71 @@
+#pragma once
+/// Running a sweep into a directory (docs/sweeps.md): samples on threads,
+/// one shard of them, appended to samples.csv in index order as they
+/// finish, resumable, and summarised; shards merged into one directory.
+///
+/// The directory holds sweep.json (what sweep this is: its description,
+/// fingerprint and shard), samples.csv and summary.json, and nothing else
+/// (.lock, the advisory lock that keeps a second run out).
+
+#include <atomic>
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "validation/sweep.hpp"
+
+namespace fivebar::validation {
+
+struct SweepProgress {
+  std::size_t done = 0;      ///< samples of this shard on disk (resumed ones included)
+  std::size_t total = 0;     ///< samples of this shard
+  std::size_t resumed = 0;   ///< found on disk at the start
+  double elapsed_s = 0.0;    ///< since this run started
+  std::map<Outcome, std::size_t> counts;
+};
+
+struct SweepRunOptions {
+  /// worker threads; 0: one per core
+  unsigned jobs = 0;
+  /// run the samples i with i % shards == shard - 1 (shard in 1..shards)
+  std::size_t shard = 1, shards = 1;
+  /// continue a run of the same sweep and shard in the directory
+  bool resume = false;
+  /// replace a sweep in the directory
+  bool force = false;
+  /// once true, no new sample starts; those running finish and are written
+  const std::atomic<bool>* interrupt = nullptr;
+  /// called on the calling thread after samples are written
+  std::function<void(const SweepProgress&)> progress;
+  /// rows buffered before samples.csv is written and synced (at least once
+  /// a second while samples finish)
+  std::size_t flush_rows = 64;
+};
+
+struct SweepRunResult {
+  SweepProgress progress;
+  bool complete = false;  ///< every sample of the shard is on disk
+  nlohmann::json summary;
+};
+
+/// Runs the shard of the sweep into dir. Throws SweepError / OutputDirError
+/// before anything runs (a directory holding something else, another sweep
+/// without --force, a different sweep or shard on --resume), WriteError
+/// when a file cannot be written (the samples already synced stay).
+SweepRunResult run_sweep(const SweepSpec& spec, const std::filesystem::path& dir, const SweepRunOptions& options);
+
+/// The summary of a directory's samples.csv under its sweep.json
+/// description (what summary.json holds).
+nlohmann::json summarize_sweep(const std::filesystem::path& dir);
+
+/// Combines the shard directories of one sweep into out (samples in index
+/// order, one summary). Throws SweepError when they are not shards of one
+/// sweep (fingerprints differ, a shard twice, a sample in two of them).
+nlohmann::json merge_sweeps(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out, bool force);
+
+}  // namespace fivebar::validation
