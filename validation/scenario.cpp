@@ -85,11 +85,11 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& what) const {
-    std::ostringstream os;
-    os << source_;
-    if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
-    os << ": " << (path.empty() ? "(top level)" : path) << ": " << what;
-    throw ScenarioError(os.str());
+    throw ScenarioError(message(at, path, what));
+  }
+
+  [[noreturn]] void fail_start(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    throw InfeasibleStartError(message(at, path, what));
   }
 
   /// A mapping whose keys must all be in `allowed`. A key of `elsewhere`
@@ -186,6 +186,13 @@ class Reader {
   static std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
  private:
+  std::string message(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    std::ostringstream os;
+    os << source_;
+    if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
+    os << ": " << (path.empty() ? "(top level)" : path) << ": " << what;
+    return os.str();
+  }
   static std::string join(const std::set<std::string>& s) {
     std::string out;
     for (const std::string& k : s) out += (out.empty() ? "" : ", ") + k;
@@ -437,9 +444,9 @@ void check_start(const Reader& r, const YAML::Node& at, const Scenario& s, const
   try {
     model::calc_rho(s.robot, model::calc_sigma(s.robot, q));
   } catch (const model::AssemblyError& e) {
-    r.fail(at, path, e.what());
+    r.fail_start(at, path, e.what());
   } catch (const model::SingularityError& e) {
-    r.fail(at, path, e.what());
+    r.fail_start(at, path, e.what());
   }
 }
 

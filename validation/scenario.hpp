@@ -46,6 +46,14 @@ class ScenarioError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// A start or target that cannot be assembled or lies at the singularity
+/// (the message as for ScenarioError). A sweep counts such a sample apart
+/// (infeasible_start) instead of refusing the sweep.
+class InfeasibleStartError : public ScenarioError {
+ public:
+  using ScenarioError::ScenarioError;
+};
+
 /// The keys of `controller:` every type has (validation/controller_types.hpp
 /// lists each type's own).
 inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed", "model"};

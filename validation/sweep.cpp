@@ -533,8 +533,15 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
     }
     try {
       (void)builder.scenario(a);
+    } catch (const InfeasibleStartError&) {
+      // a start that cannot be assembled is an outcome of the sample, not an error of the sweep
     } catch (const std::invalid_argument& e) {
-      fail(source, at, what, path + " = " + number_text(v) + " is refused by the scenario: " + e.what());
+      // the sample's own location (a line of the generated text) says nothing here: keep its key path and reason
+      std::string why = e.what();
+      if (const std::string own = spec.source + " sample "; why.rfind(own, 0) == 0) {
+        if (const std::size_t colon = why.find(": ", own.size()); colon != std::string::npos) why = why.substr(colon + 2);
+      }
+      fail(source, at, what, path + " = " + number_text(v) + " is refused by the scenario: " + why);
     }
   };
   for (std::size_t i = 0; i < spec.grid.size(); ++i) {

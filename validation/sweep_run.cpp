@@ -184,11 +184,17 @@ SampleRecord run_sample(const SweepSpec& spec, const SampleBuilder& builder, std
     r.wall_s = elapsed();
     return r;
   };
+  // a value the scenario refuses (past the checks of parse_sweep_text: a
+  // normal draw beyond 6 std) propagates and stops the sweep, naming the sample
   Scenario s;
   try {
     s = builder.scenario(axes);
+  } catch (const InfeasibleStartError&) {
+    return infeasible();
+  }
+  try {
     preflight(s);
-  } catch (const std::invalid_argument&) {  // ScenarioError included
+  } catch (const std::invalid_argument&) {  // ScenarioError: a plant cannot start
     return infeasible();
   } catch (const model::AssemblyError&) {
     return infeasible();
