@@ -136,6 +136,15 @@ foreach(case kill_keeps_previous_run second_run_is_locked_out out_is_checked_bef
   set_tests_properties(cli.lifecycle.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
+# fivebar sweep on the command line: signals and --resume, shards and merge,
+# extract, memory, bad input (tests/cli/sweep_lifecycle.sh)
+foreach(case signals_then_resume_give_the_fresh_file shards_merge_to_the_threaded_file extract_reproduces_the_row
+        memory_is_independent_of_the_sample_count bad_input_exits_2_before_anything_runs)
+  add_test(NAME cli.sweep.${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_lifecycle.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_lifecycle ${case})
+  set_tests_properties(cli.sweep.${case} PROPERTIES TIMEOUT 300)
+endforeach()
+
 # The installed package, used from a project of its own (examples/), and the
 # SUNDIALS version gate. The example links the installed static libraries
 # as they are: not in a sanitizer build, whose libraries need the sanitizer
