@@ -13,6 +13,10 @@ void SamplingOptions::validate() const {
   if (rk4_substeps < 1) {
     throw std::invalid_argument("SamplingOptions::rk4_substeps = " + std::to_string(rk4_substeps) + ": must be >= 1");
   }
+  if (delay < 0 || delay > kMaxDelaySamples) {
+    throw std::invalid_argument("SamplingOptions::delay = " + std::to_string(delay) + ": must be from 0 to " +
+                                std::to_string(kMaxDelaySamples) + " sample periods");
+  }
   if (!std::isfinite(noise_std) || noise_std < 0.0) {
     throw std::invalid_argument("SamplingOptions::noise_std = " + std::to_string(noise_std) + ": must be >= 0 [rad]");
   }
@@ -26,6 +30,7 @@ SampledController::SampledController(std::unique_ptr<Controller> inner, const Sa
   xi_.assign(n, 0.0);
   for (auto& k : k_) k.assign(n, 0.0);
   stage_.assign(n, 0.0);
+  line_.assign(static_cast<std::size_t>(options_.delay) + 1, Vec2::Zero());
 }
 
 SampledController::SampledController(const SampledController& other)
@@ -39,6 +44,8 @@ SampledController::SampledController(const SampledController& other)
       last_t_(other.last_t_),
       started_(other.started_),
       held_u_(other.held_u_),
+      line_(other.line_),
+      samples_(other.samples_),
       rng_(other.rng_) {}
 
 Vec2 SampledController::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& /*y*/) const {
@@ -76,7 +83,11 @@ void SampledController::sample(double t, const Measurement& y_true) {
   }
   last_y_ = y;
   last_t_ = t;
-  held_u_ = inner_->torque(t, xi_, y);
+  const auto slots = static_cast<long>(line_.size());
+  line_[static_cast<std::size_t>(samples_ % slots)] = inner_->torque(t, xi_, y);
+  const long due = samples_ - options_.delay;  // the sample whose torque acts now
+  held_u_ = line_[static_cast<std::size_t>(due < 0 ? 0 : due % slots)];
+  ++samples_;
 }
 
 }  // namespace fivebar::controller

@@ -15,6 +15,9 @@
 
 namespace fivebar::controller {
 
+/// Longest input delay a sampled controller takes [sample periods].
+inline constexpr int kMaxDelaySamples = 10000;
+
 struct SamplingOptions {
   /// Ts, the sample period [s]; > 0
   double period = 1e-3;
@@ -25,6 +28,10 @@ struct SamplingOptions {
   double noise_std = 0.0;
   /// seed of the noise generator (runs are reproducible for a seed)
   unsigned seed = 1;
+  /// input delay in whole sample periods (>= 0, <= kMaxDelaySamples): the
+  /// torque held over [t_k, t_k+1) is the one computed at t_(k - delay); before
+  /// the first of them arrives the torque computed at the first sample is held
+  int delay = 0;
   /// Throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -60,6 +67,10 @@ class SampledController final : public Controller {
   double last_t_ = 0.0;
   bool started_ = false;
   Vec2 held_u_ = Vec2::Zero();
+  /// the torques computed at the last delay + 1 samples, a ring indexed by
+  /// the sample count (sized once: sample() does not allocate)
+  std::vector<Vec2> line_;
+  long samples_ = 0;
   std::mt19937 rng_;
 };
 

@@ -67,7 +67,7 @@ json scenario_echo(const Scenario& s) {
   }
   if (c.model) cj["model"] = robot_echo(*c.model);
   if (c.torque_limit) cj["torque_limit"] = vec(*c.torque_limit);
-  if (c.period) cj["period"] = *c.period, cj["noise_std"] = c.noise_std, cj["seed"] = c.seed;
+  if (c.period) cj["period"] = *c.period, cj["noise_std"] = c.noise_std, cj["seed"] = c.seed, cj["delay"] = c.delay;
   j["controller"] = cj;
   j["simulation"] = {{"t_end", s.t_end},
                      {"output_dt", s.output_dt},

@@ -316,6 +316,14 @@ void read_controller(const Reader& r, const YAML::Node& n, ControllerSpec* c) {
   if (n["period"]) c->period = r.positive(n["period"], "controller.period");
   if (n["noise_std"]) c->noise_std = r.nonnegative(n["noise_std"], "controller.noise_std");
   if (c->noise_std > 0.0 && !c->period) r.fail(n["noise_std"], "controller.noise_std", "measurement noise needs a sampled controller ('period')");
+  if (n["delay"]) {
+    const double d = r.nonnegative(n["delay"], "controller.delay");
+    if (d != std::floor(d) || d > controller::kMaxDelaySamples) {
+      r.fail(n["delay"], "controller.delay", "must be a whole number of sample periods from 0 to " + std::to_string(controller::kMaxDelaySamples));
+    }
+    if (!c->period) r.fail(n["delay"], "controller.delay", "an input delay needs a sampled controller ('period')");
+    c->delay = static_cast<int>(d);
+  }
   if (n["seed"]) {
     const double s = r.nonnegative(n["seed"], "controller.seed");
     if (s != std::floor(s) || s > 4294967295.0) r.fail(n["seed"], "controller.seed", "must be a whole number below 2^32");
@@ -642,6 +650,7 @@ std::unique_ptr<controller::Controller> make_controller(const Scenario& s) {
     so.period = *c.period;
     so.noise_std = c.noise_std;
     so.seed = c.seed;
+    so.delay = c.delay;
     base = std::make_unique<controller::SampledController>(std::move(base), so);
   }
   return base;

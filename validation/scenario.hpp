@@ -56,7 +56,7 @@ class InfeasibleStartError : public ScenarioError {
 
 /// The keys of `controller:` every type has (validation/controller_types.hpp
 /// lists each type's own).
-inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed", "model"};
+inline const std::set<std::string> kCommonControllerKeys = {"type", "torque_limit", "period", "noise_std", "seed", "delay", "model"};
 
 /// The controller section. The typed fields are those of the built-in
 /// types; every type's own keys are also in `params` as the file gave them.
@@ -86,6 +86,8 @@ struct ControllerSpec {
   /// sampled: measurement noise standard deviation [rad] and seed
   double noise_std = 0.0;
   unsigned seed = 1;
+  /// sampled: input delay in whole sample periods
+  int delay = 0;
   /// any: the robot the controller is designed for (`controller.model`,
   /// the robot schema); empty: the scenario's robot. The plants always run
   /// the scenario's robot, so a model error is the difference.

@@ -233,5 +233,37 @@ TEST(SampledController, NoiseIsReproducibleForASeed) {
   EXPECT_NE(run(7), run(8));
 }
 
+/// A static law u = (q1, -q2): what it was fed shows in what it returns.
+class EchoAngles final : public Controller {
+ public:
+  std::string name() const override { return "echo"; }
+  Vec2 torque(double, std::span<const double>, const Measurement& y) const override { return {y.q(0), -y.q(1)}; }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<EchoAngles>(*this); }
+};
+
+TEST(SampledController, AnInputDelayHoldsTheTorqueOfDelaySamplesEarlier) {
+  // Hand-computed: measurements q_k = (k, 2k) at t_k = k Ts give u_k = (k, -2k).
+  // With a delay of 2 the held torques are u_0, u_0, u_0, u_1, u_2, u_3
+  // (the first computed torque is held until u_(k-2) exists); with 0 they
+  // are u_k themselves.
+  for (const int delay : {0, 2}) {
+    SamplingOptions s;
+    s.delay = delay;
+    SampledController c(std::make_unique<EchoAngles>(), s);
+    std::vector<double> held;
+    for (int k = 0; k < 6; ++k) {
+      Measurement y;
+      y.q = Vec2(k, 2 * k);
+      c.sample(k * 1e-3, y);
+      held.push_back(c.held_torque()(0));
+      EXPECT_EQ(c.held_torque()(1), -2.0 * c.held_torque()(0));
+    }
+    EXPECT_EQ(held, delay == 0 ? (std::vector<double>{0, 1, 2, 3, 4, 5}) : (std::vector<double>{0, 0, 0, 1, 2, 3}));
+  }
+  SamplingOptions bad;
+  bad.delay = -1;
+  EXPECT_THROW(SampledController(std::make_unique<EchoAngles>(), bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace fivebar::controller

@@ -63,6 +63,19 @@ TEST(Scenario, ControllerModelIsTheRobotTheControllerIsDesignedForNotThePlants) 
               ::testing::ThrowsMessage<ScenarioError>(HasSubstr("d.yaml:4:58: controller.model.links[1].mass: must be > 0")));
 }
 
+TEST(Scenario, AnInputDelayIsWholeSamplePeriodsOfASampledController) {
+  const std::string head = "name: d\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [120, 110]}\n";
+  const Scenario s = parse_scenario_text(head + "controller: {type: pd_gravity, period: 0.001, delay: 3}\n", "a.yaml");
+  EXPECT_EQ(s.controller.delay, 3);
+  const auto c = make_controller(s);
+  ASSERT_NE(dynamic_cast<const controller::SampledController*>(c.get()), nullptr);
+  EXPECT_EQ(dynamic_cast<const controller::SampledController*>(c.get())->options().delay, 3);
+  EXPECT_THAT([&] { parse_scenario_text(head + "controller: {type: pd_gravity, delay: 1}\n", "b.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("controller.delay: an input delay needs a sampled controller")));
+  EXPECT_THAT([&] { parse_scenario_text(head + "controller: {type: pd_gravity, period: 0.001, delay: 1.5}\n", "c.yaml"); },
+              ::testing::ThrowsMessage<ScenarioError>(HasSubstr("controller.delay: must be a whole number of sample periods")));
+}
+
 TEST(Scenario, TheControllerSectionIsOptional) {
   const Scenario s = parse_scenario_text("name: t\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\n", "t.yaml");
   EXPECT_EQ(s.controller.type, "none");
