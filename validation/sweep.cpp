@@ -455,7 +455,8 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   }
   if (spec.grid.empty() && randoms.empty()) fail(source, root, "", "no axes: give 'grid', 'random' or both");
   if (!randoms.empty() && !root["count"]) fail(source, root, "", "random axes need 'count', the draws per grid point");
-  if (randoms.empty() && root["count"] && spec.count != 1) fail(source, root["count"], "count", "draws per grid point need random axes");
+  // count without random axes: replicates, told apart only by their sample
+  // seed (a sampled controller's measurement noise)
   {
     std::set<std::string> seen;
     for (const auto& [segs, at] : all_paths) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -148,6 +149,28 @@ TEST(SweepFile, RefusesWithFileLineAndKeyPath) {
   EXPECT_THAT(refusal(""), HasSubstr("no axes"));
   EXPECT_THAT(refusal("count: 3\nrandom:\n  - {path: controller.a, relative_uniform: 0.1}\n"),
               HasSubstr("relative_uniform needs a base value: the base scenario does not give 'controller.a'"));
+}
+
+TEST(SweepFile, EveryShippedSweepParsesAndDefinesWhatItsCommentSays) {
+  const fs::path dir = fs::path(FIVEBAR_SCENARIO_DIR) / "sweeps";
+  std::map<std::string, std::size_t> samples;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const SweepSpec s = parse_sweep_file(e.path().string());
+    samples[s.name] = s.samples();
+  }
+  EXPECT_EQ(samples.at("basin-L"), 4u * 41u * 41u);
+  EXPECT_EQ(samples.at("robust-mass"), 1000u);
+  EXPECT_EQ(samples.at("robust-mass-pd"), 1000u);
+  EXPECT_EQ(samples.at("noise-delay"), 4u * 4u * 20u);
+}
+
+TEST(SweepFile, ReplicatesOfANoisyLoopDifferThroughTheirSeeds) {
+  const SweepSpec s = parse_sweep_file((fs::path(FIVEBAR_SCENARIO_DIR) / "sweeps" / "noise-delay.yaml").string());
+  const SampleBuilder b(s);
+  const Scenario a = b.scenario(sample_axes(s, 21)), c = b.scenario(sample_axes(s, 22));
+  EXPECT_EQ(a.controller.noise_std, c.controller.noise_std);
+  EXPECT_EQ(a.controller.delay, c.controller.delay);
+  EXPECT_NE(a.controller.seed, c.controller.seed);
 }
 
 TEST(SweepStatistics, WilsonBoundsSolveTheirDefiningQuadraticAndMatchTheZeroCase) {

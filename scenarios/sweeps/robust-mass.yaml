@@ -1,0 +1,18 @@
+# Monte Carlo robustness of the compensator at L = 20 to model error: the
+# plant's link masses and inertias drawn uniformly within +-20 % of Table I,
+# each link on its own, 1000 samples; the controller keeps the nominal
+# robot (controller.model). The same for PD + gravity: robust-mass-pd.yaml.
+name: robust-mass
+base: ../paper-fig3.yaml
+plants: both
+grid:
+  - path: controller.L
+    values: [20]
+random:
+  - path: robot.links[*].mass
+    relative_uniform: 0.2
+  - path: robot.links[*].inertia
+    relative_uniform: 0.2
+count: 1000
+seed: 1
+group_by: [controller.L]
