@@ -4,6 +4,11 @@
 name: robust-mass-pd
 base: ../pd-gravity.yaml
 plants: both
+grid:
+  # judged at 1e-3 rad (the scenario's) and at 1e-2 rad: a +-20 % gravity
+  # model error leaves a steady offset between the two
+  - path: requirements.settle_tolerance
+    values: [1.0e-3, 1.0e-2]
 random:
   - path: robot.links[*].mass
     relative_uniform: 0.2
@@ -11,3 +16,4 @@ random:
     relative_uniform: 0.2
 count: 1000
 seed: 1
+group_by: [requirements.settle_tolerance]

@@ -8,6 +8,10 @@ plants: both
 grid:
   - path: controller.L
     values: [20]
+  # the same runs judged at the paper's 1e-3 rad and at 1e-2 rad: a +-20 %
+  # gravity model error leaves a steady offset between the two
+  - path: requirements.settle_tolerance
+    values: [1.0e-3, 1.0e-2]
 random:
   - path: robot.links[*].mass
     relative_uniform: 0.2
@@ -15,4 +19,4 @@ random:
     relative_uniform: 0.2
 count: 1000
 seed: 1
-group_by: [controller.L]
+group_by: [requirements.settle_tolerance]

@@ -159,8 +159,8 @@ TEST(SweepFile, EveryShippedSweepParsesAndDefinesWhatItsCommentSays) {
     samples[s.name] = s.samples();
   }
   EXPECT_EQ(samples.at("basin-L"), 4u * 41u * 41u);
-  EXPECT_EQ(samples.at("robust-mass"), 1000u);
-  EXPECT_EQ(samples.at("robust-mass-pd"), 1000u);
+  EXPECT_EQ(samples.at("robust-mass"), 2000u);
+  EXPECT_EQ(samples.at("robust-mass-pd"), 2000u);
   EXPECT_EQ(samples.at("noise-delay"), 4u * 4u * 20u);
 }
 
