@@ -136,6 +136,11 @@ foreach(case kill_keeps_previous_run second_run_is_locked_out out_is_checked_bef
   set_tests_properties(cli.lifecycle.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
+add_test(NAME cli.sweep_progress_line_on_a_terminal
+  COMMAND script -qec "$<TARGET_FILE:fivebar> sweep ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep-tiny.yaml --out ${cli_runs}/sweep-progress --force --jobs 1" /dev/null)
+set_tests_properties(cli.sweep_progress_line_on_a_terminal PROPERTIES PASS_REGULAR_EXPRESSION "tiny: [1-6]/6 samples, [0-9.]+/s, ETA [0-9]+s, not_converged [1-6]")
+fivebar_cli_exits(sweep_complete 0 sweep ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep-tiny.yaml --out ${cli_runs}/sweep-tiny --force)
+fivebar_cli_rejects(sweep_needs_a_file "sweep: give a sweep file" sweep)
 # fivebar sweep on the command line: signals and --resume, shards and merge,
 # extract, memory, bad input (tests/cli/sweep_lifecycle.sh)
 foreach(case signals_then_resume_give_the_fresh_file shards_merge_to_the_threaded_file extract_reproduces_the_row

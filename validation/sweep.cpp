@@ -112,7 +112,9 @@ YAML::Node child_for(YAML::Node parent, const Segment& s, const std::string& pat
   if (!parent.IsMap() && !parent.IsNull()) throw std::invalid_argument(path + ": '" + s.key + "' is under a value that is not a mapping");
   YAML::Node c = parent[s.key];
   if (!s.index && !s.all) return c;
-  if (!c.IsSequence()) throw std::invalid_argument(path + ": '" + s.key + "' is not a list in the base scenario");
+  if (!c.IsSequence()) {
+    throw std::invalid_argument(path + ": '" + s.key + "' is not a list in the base scenario (an element axis needs the base to give the list)");
+  }
   return c;
 }
 
@@ -523,6 +525,16 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   }
   spec.prepared_base = emit(base);
 
+  // each path on its own first, so that a path the base cannot take is
+  // reported at its own axis
+  for (const auto& [segs, at] : all_paths) {
+    YAML::Node probe = YAML::Clone(base);
+    try {
+      set_at(probe, segs, 0, "0", at.Scalar());
+    } catch (const std::invalid_argument& e) {
+      fail(source, at, "path", e.what());
+    }
+  }
   // every grid value and each random axis's support through the scenario parser
   SampleBuilder builder(spec);
   auto check_value = [&](const YAML::Node& at, const std::string& what, const std::string& path, double v) {
