@@ -111,6 +111,17 @@ std::size_t column_of(const std::vector<std::string>& columns, const std::string
   return static_cast<std::size_t>(columns.rend() - it - 1);
 }
 
+/// What write_file_atomically leaves of summary.json or sweep.json when
+/// killed between writing and renaming.
+bool stale_temporary(const std::string& name) { return name.rfind("summary.json.tmp-", 0) == 0 || name.rfind("sweep.json.tmp-", 0) == 0; }
+
+void remove_stale_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    if (stale_temporary(e.path().filename().string())) fs::remove(e.path(), ec);
+  }
+}
+
 /// What the directory holds: nothing, a sweep (sweep.json), or other files.
 enum class DirState { empty, sweep, other };
 
@@ -125,7 +136,7 @@ DirState inspect(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     if (name == ".lock") continue;
     any = true;
-    ours = ours && std::find(std::begin(kSweepFiles), std::end(kSweepFiles), name) != std::end(kSweepFiles);
+    ours = ours && (std::find(std::begin(kSweepFiles), std::end(kSweepFiles), name) != std::end(kSweepFiles) || stale_temporary(name));
   }
   if (!any) return DirState::empty;
   if (ours && fs::exists(dir / "sweep.json")) return DirState::sweep;
@@ -226,6 +237,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const Sweep
   fs::create_directories(dir, ec);
   if (ec) throw OutputDirError(dir.string() + ": cannot create the directory: " + ec.message());
   const DirLock lock(dir);
+  remove_stale_temporaries(dir);
   const nlohmann::json description = sweep_json(spec, options.shard, options.shards);
   const std::string header = samples_csv_header(spec);
   const fs::path csv = dir / "samples.csv";
@@ -441,6 +453,7 @@ nlohmann::json merge_sweeps(const std::vector<fs::path>& dirs, const fs::path& o
   fs::create_directories(out, ec);
   if (ec) throw OutputDirError(out.string() + ": cannot create the directory: " + ec.message());
   const DirLock lock(out);
+  remove_stale_temporaries(out);
   for (const char* name : {"samples.csv", "summary.json", "sweep.json"}) fs::remove(out / name, ec);
   nlohmann::json merged = parts[0];
   merged["shard"] = {{"k", 1}, {"n", 1}};
