@@ -147,7 +147,7 @@ foreach(case signals_then_resume_give_the_fresh_file shards_merge_to_the_threade
         memory_is_independent_of_the_sample_count bad_input_exits_2_before_anything_runs)
   add_test(NAME cli.sweep.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_lifecycle.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_lifecycle ${case})
-  set_tests_properties(cli.sweep.${case} PROPERTIES TIMEOUT 300)
+  set_tests_properties(cli.sweep.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
 # The installed package, used from a project of its own (examples/), and the

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # fivebar sweep on the command line (docs/sweeps.md): one case per call,
 #   sweep_lifecycle.sh FIVEBAR WORKDIR CASE
-# Exits 0 when the case holds, 1 with a message when it does not.
+# Exits 0 when the case holds, 1 with a message when it does not, 77 when it
+# cannot run here (ctest reports it as skipped).
 set -uo pipefail
 fivebar=$1 work=$2 case=$3
 dir=$work/$case
 rm -rf "$dir" && mkdir -p "$dir" || exit 1
 cd "$dir" || exit 1
 fail() { echo "FAIL ($case): $*" >&2; exit 1; }
+skip() { echo "SKIPPED ($case): $*" >&2; exit 77; }
 
 # 205 samples of 0.2 s with PD + gravity: a few milliseconds each
 make_sweep() {  # make_sweep FILE COUNT: a sweep with COUNT random draws per grid point
@@ -90,6 +92,11 @@ PY
     ;;
   memory_is_independent_of_the_sample_count)
     # peak RSS at 2000 samples within 10 % of 200 (the rows of a sample are folded, never kept)
+    [ -x /usr/bin/time ] || skip "no /usr/bin/time (Debian package time)"
+    # under AddressSanitizer freed memory waits in a quarantine: the peak RSS
+    # follows what was ever allocated, not what is live (as in lifecycle.sh)
+    libs=$(ldd "$fivebar" 2>/dev/null || true)
+    case $libs in *libasan*) skip "an ASan build: its quarantine keeps freed memory resident" ;; esac
     make_sweep s200.yaml 1
     make_sweep s2000.yaml 10
     sed -i 's/from: 70/from: 70.5/' s200.yaml  # a different sweep, the same kind of samples
