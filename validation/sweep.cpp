@@ -533,6 +533,8 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       set_at(probe, segs, 0, "0", at.Scalar());
     } catch (const std::invalid_argument& e) {
       fail(source, at, "path", e.what());
+    } catch (const YAML::Exception&) {
+      fail(source, at, "path", "'" + at.Scalar() + "' goes below a value of the base scenario that is not a mapping");
     }
   }
   // every grid value and each random axis's support through the scenario parser

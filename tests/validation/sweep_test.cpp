@@ -147,6 +147,8 @@ TEST(SweepFile, RefusesWithFileLineAndKeyPath) {
               HasSubstr("s.yaml:10:5: random: controller.a = -0.10000000000000003 is refused by the scenario: controller.a: must be > 0"));
   EXPECT_THAT(refusal("grid:\n  - {path: controller.L, values: [5]}\ngroup_by: [controller.a]\n"), HasSubstr("'controller.a' is not a grid axis"));
   EXPECT_THAT(refusal(""), HasSubstr("no axes"));
+  EXPECT_THAT(refusal("grid:\n  - {path: controller.L.x, values: [5]}\n"),
+              HasSubstr("s.yaml:9:12: path: 'controller.L.x' goes below a value of the base scenario that is not a mapping"));
   EXPECT_THAT(refusal("count: 3\nrandom:\n  - {path: controller.a, relative_uniform: 0.1}\n"),
               HasSubstr("relative_uniform needs a base value: the base scenario does not give 'controller.a'"));
 }
