@@ -11,6 +11,7 @@
 
 #include "app/exit_codes.hpp"
 #include "app/stop_signals.hpp"
+#include "report/sweep_report.hpp"
 #include "validation/run_directory.hpp"
 #include "validation/sweep.hpp"
 #include "validation/sweep_run.hpp"
@@ -101,7 +102,8 @@ int run_sweep(const SweepArgs& args) {
   std::cout << spec.name << ": " << r.progress.done << " of " << r.progress.total << " samples";
   if (o.shards > 1) std::cout << " (shard " << o.shard << "/" << o.shards << " of " << spec.samples() << ")";
   if (r.progress.resumed > 0) std::cout << ", " << r.progress.resumed << " of them from the earlier run";
-  std::cout << " in " << out.string() << "/ (samples.csv, summary.json)\n";
+  report::write_sweep_report(out);
+  std::cout << " in " << out.string() << "/ (samples.csv, summary.json, report.html)\n";
   print_groups(r.summary);
   if (!r.complete) {
     std::cerr << "fivebar: sweep interrupted: " << r.progress.done << " of " << r.progress.total
@@ -132,6 +134,7 @@ int run_sweep_extract(const std::string& file, std::size_t index, const std::str
 int run_sweep_merge(const std::vector<std::string>& dirs, const std::string& out, bool force) {
   std::vector<fs::path> paths(dirs.begin(), dirs.end());
   const nlohmann::json summary = validation::merge_sweeps(paths, out, force);
+  report::write_sweep_report(out);
   std::cout << "merged " << dirs.size() << " directories into " << out << "/: " << summary.at("samples_done") << " of "
             << summary.at("samples_total") << " samples" << (summary.at("complete").get<bool>() ? "" : " (incomplete)") << "\n";
   print_groups(summary);

@@ -22,6 +22,7 @@
 #include "app/exit_codes.hpp"
 #include "app/stop_signals.hpp"
 #include "report/report.hpp"
+#include "report/sweep_report.hpp"
 #include "report/figures.hpp"
 #include "validation/output.hpp"
 #include "validation/run_directory.hpp"
@@ -251,7 +252,9 @@ int run_simulate(const ValidateArgs& args) {
 }
 
 int run_report(const std::string& dir) {
-  const std::filesystem::path page = report::write_report(dir);
+  // a sweep's directory has its own page
+  const std::filesystem::path page = std::filesystem::exists(std::filesystem::path(dir) / "sweep.json") ? report::write_sweep_report(dir)
+                                                                                                         : report::write_report(dir);
   std::cout << page.string() << "\n";
   return kExitOk;
 }

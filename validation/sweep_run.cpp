@@ -25,7 +25,7 @@ namespace fivebar::validation {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kSweepFiles[] = {"sweep.json", "samples.csv", "summary.json", ".lock"};
+constexpr const char* kSweepFiles[] = {"sweep.json", "samples.csv", "summary.json", "report.html", ".lock"};
 
 [[noreturn]] void write_failed(const fs::path& p, const std::string& what) {
   throw WriteError(p.string() + ": " + what + ": " + std::strerror(errno));
@@ -261,7 +261,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const Sweep
     todo.erase(std::remove_if(todo.begin(), todo.end(), [&](std::size_t i) { return done[i] != 0; }), todo.end());
     progress.resumed = progress.done = found;
   } else {
-    for (const char* name : {"samples.csv", "summary.json", "sweep.json"}) fs::remove(dir / name, ec);
+    for (const char* name : {"samples.csv", "summary.json", "report.html", "sweep.json"}) fs::remove(dir / name, ec);
     write_file_atomically(dir / "sweep.json", description.dump(2) + "\n");
   }
   AppendFile out(csv);
@@ -454,7 +454,7 @@ nlohmann::json merge_sweeps(const std::vector<fs::path>& dirs, const fs::path& o
   if (ec) throw OutputDirError(out.string() + ": cannot create the directory: " + ec.message());
   const DirLock lock(out);
   remove_stale_temporaries(out);
-  for (const char* name : {"samples.csv", "summary.json", "sweep.json"}) fs::remove(out / name, ec);
+  for (const char* name : {"samples.csv", "summary.json", "report.html", "sweep.json"}) fs::remove(out / name, ec);
   nlohmann::json merged = parts[0];
   merged["shard"] = {{"k", 1}, {"n", 1}};
   merged["merged_from"] = nlohmann::json::array();

@@ -4,8 +4,9 @@
 /// finish, resumable, and summarised; shards merged into one directory.
 ///
 /// The directory holds sweep.json (what sweep this is: its description,
-/// fingerprint and shard), samples.csv and summary.json, and nothing else
-/// (.lock, the advisory lock that keeps a second run out).
+/// fingerprint and shard), samples.csv, summary.json and the report.html
+/// the command line writes from them (report/sweep_report.hpp), and
+/// nothing else (.lock, the advisory lock that keeps a second run out).
 
 #include <atomic>
 #include <cstddef>

@@ -22,9 +22,12 @@
 #include "report/figures.hpp"
 #include "report/report.hpp"
 #include "report/run_files.hpp"
+#include "report/sweep_report.hpp"
 #include "validation/output.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
+#include "validation/sweep.hpp"
+#include "validation/sweep_run.hpp"
 
 namespace fivebar::report {
 namespace {
@@ -532,6 +535,53 @@ TEST(ReportInBrowser, LoadsFromDiskWithoutConsoleMessagesAndRendersAPage) {
   }
   EXPECT_GT(static_cast<double>(non_white) / (img.width * img.height), 0.03);
   EXPECT_GT(colours.size(), 50U);
+}
+
+TEST(SweepPage, MapsEverySampleInItsOutcomesColourAndTabulatesTheSummary) {
+  // 3 x 4 starts for two L, one of them unassemblable (q1 = 180 deg), plus
+  // a random axis: the page's map cells, read back from the page, must count
+  // each outcome as summary.json does (one sample per cell), and the table,
+  // the fraction figure and the histogram must be there.
+  const fs::path dir = fresh_dir("sweep");
+  const validation::SweepSpec spec = validation::parse_sweep_text(R"(name: page
+base:
+  name: b
+  initial: {q_deg: [90, 100]}
+  target: {q_deg: [150, 160]}
+  controller: {type: output_feedback, L: 20}
+  simulation: {t_end: 0.05, output_dt: 0.005}
+grid:
+  - {path: controller.L, values: [5, 40]}
+  - {path: "initial.q_deg[0]", values: [180, 80, 90]}
+  - {path: "initial.q_deg[1]", values: [90, 100, 110, 120]}
+random:
+  - {path: controller.a, uniform: {low: 1.5, high: 2.5}}
+count: 1
+group_by: [controller.L]
+)",
+                                                                  "page.yaml", ".");
+  validation::SweepRunOptions o;
+  o.jobs = 2;
+  const validation::SweepRunResult r = validation::run_sweep(spec, dir / "s", o);
+  ASSERT_TRUE(r.complete);
+  const fs::path page = write_sweep_report(dir / "s");
+  const Xml xml(slurp(page));
+  ASSERT_TRUE(xml.ok()) << page << " is not well-formed XML";
+  EXPECT_EQ(xml.count("//h:table[@id='group-table']/h:tr"), 3);  // header and two groups
+  for (const validation::Outcome oc : validation::kOutcomes) {
+    const std::string name = validation::to_string(oc);
+    const int want = r.summary.at("overall").at("counts").at(name).get<int>();
+    EXPECT_EQ(xml.count("//s:rect[@class='outcome " + name + "']"), want) << name;
+    if (want > 0) {
+      EXPECT_EQ(xml.count("//s:rect[@class='outcome " + name + "' and @fill='" + outcome_colour(name) + "']"), want) << name;
+    }
+  }
+  const int infeasible = r.summary.at("overall").at("counts").at("infeasible_start").get<int>();
+  EXPECT_GE(infeasible, 2);  // q1 = 180 deg cannot be assembled with q2 = 90 or 100 deg
+  EXPECT_EQ(r.summary.at("overall").at("n").get<int>(), 24 - infeasible);
+  EXPECT_EQ(xml.count("//h:figure[@id='fraction']//s:circle"), 2);
+  EXPECT_EQ(xml.count("//h:figure[@id='histogram-0']//s:rect"), 40);
+  EXPECT_EQ(xml.count("//h:table[@id='worst-table']/h:tr"), 1 + std::min(20, 24 - infeasible));  // the judged samples, at most 20
 }
 
 }  // namespace
