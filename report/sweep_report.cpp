@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "report/text.hpp"
-#include "validation/input_file.hpp"
 #include "validation/run_directory.hpp"
 #include "validation/sweep.hpp"
+#include "validation/sweep_run.hpp"
 
 namespace fivebar::report {
 namespace {
@@ -32,14 +32,6 @@ struct Sample {
 std::optional<double> cell(const std::string& s) {
   if (s.empty()) return std::nullopt;
   return std::stod(s);
-}
-
-json read_json(const fs::path& p) {
-  try {
-    return json::parse(validation::read_bounded_file(p.string(), std::size_t{1} << 24, "sweep file"));
-  } catch (const std::exception& e) {
-    throw validation::SweepError(p.string() + ": cannot read it for the report: " + e.what());
-  }
 }
 
 std::string num(double v, const char* f = "%.3g") { return format_number(v, f); }
@@ -62,8 +54,8 @@ std::string ramp(double u) {
 class Page {
  public:
   explicit Page(const fs::path& dir) : dir_(dir) {
-    description_ = read_json(dir / "sweep.json");
-    summary_ = read_json(dir / "summary.json");
+    description_ = validation::read_sweep_json(dir / "sweep.json");
+    summary_ = validation::read_sweep_json(dir / "summary.json");
     const json& sweep = description_.at("sweep");
     for (const json& g : sweep.at("grid")) {
       grid_.push_back(g.at("path").get<std::string>());
@@ -105,11 +97,7 @@ class Page {
     std::string line;
     std::getline(in, line);
     const std::vector<std::string> columns = validation::split_csv_row(line);
-    auto col = [&](const std::string& n) {
-      const auto it = std::find(columns.rbegin(), columns.rend(), n);
-      if (it == columns.rend()) throw validation::SweepError((dir_ / "samples.csv").string() + ": no column " + n);
-      return static_cast<std::size_t>(columns.rend() - it - 1);
-    };
+    auto col = [&](const std::string& n) { return validation::csv_column(columns, n); };
     const std::size_t outcome = col("outcome"), settle = col("settling_time"), fe = col("final_error"), torque = col("peak_torque"),
                       margin = col("min_margin");
     const std::size_t first_axis = 4, n_axes = grid_.size() + random_.size();

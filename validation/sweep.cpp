@@ -707,6 +707,13 @@ std::vector<std::string> split_csv_row(const std::string& line) {
   return cells;
 }
 
+std::size_t csv_column(const std::vector<std::string>& columns, const std::string& name) {
+  // searched from the end: the fixed columns follow the axes
+  const auto it = std::find(columns.rbegin(), columns.rend(), name);
+  if (it == columns.rend()) throw SweepError("samples.csv: no column '" + name + "'");
+  return static_cast<std::size_t>(columns.rend() - it - 1);
+}
+
 void finish_stats(GroupStats* g) {
   g->n = 0;
   for (const auto& [o, c] : g->counts) {

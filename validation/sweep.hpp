@@ -165,6 +165,9 @@ std::string samples_csv_row(const SampleRecord& r);
 /// The index and the cells of a row as written (for resume and merge).
 /// Throws std::invalid_argument naming what is wrong.
 std::vector<std::string> split_csv_row(const std::string& line);
+/// The position of a fixed column (outcome, settling_time ...) in a header
+/// split by split_csv_row. Throws SweepError when it is missing.
+std::size_t csv_column(const std::vector<std::string>& columns, const std::string& name);
 
 /// Statistics of one group of samples (docs/sweeps.md, "Statistics").
 struct GroupStats {

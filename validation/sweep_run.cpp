@@ -86,7 +86,9 @@ class AppendFile {
   std::string buffer_;
 };
 
-nlohmann::json read_json(const fs::path& p) {
+}  // namespace
+
+nlohmann::json read_sweep_json(const fs::path& p) {
   try {
     return nlohmann::json::parse(read_bounded_file(p.string(), std::size_t{1} << 24, "sweep description"));
   } catch (const InputFileError& e) {
@@ -96,19 +98,14 @@ nlohmann::json read_json(const fs::path& p) {
   }
 }
 
+namespace {
+
 nlohmann::json sweep_json(const SweepSpec& spec, std::size_t shard, std::size_t shards) {
   return {{"fivebar_sweep", 1},
           {"fingerprint", spec.fingerprint},
           {"sweep", spec.describe()},
           {"shard", {{"k", shard}, {"n", shards}}},
           {"header", samples_csv_header(spec)}};
-}
-
-std::size_t column_of(const std::vector<std::string>& columns, const std::string& name) {
-  // the fixed columns come after the axes, whose paths never equal them
-  const auto it = std::find(columns.rbegin(), columns.rend(), name);
-  if (it == columns.rend()) throw SweepError("samples.csv: no column '" + name + "'");
-  return static_cast<std::size_t>(columns.rend() - it - 1);
 }
 
 /// What write_file_atomically leaves of summary.json or sweep.json when
@@ -151,7 +148,7 @@ std::vector<char> finished_rows(const fs::path& csv, const std::string& header, 
   *found = 0;
   std::ifstream in(csv, std::ios::binary);
   if (!in) return done;
-  const std::size_t outcome_col = column_of(split_csv_row(header), "outcome");
+  const std::size_t outcome_col = csv_column(split_csv_row(header), "outcome");
   std::uintmax_t whole = 0;  // bytes up to the end of the last complete row
   std::string line;
   bool first = true;
@@ -247,7 +244,7 @@ SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const Sweep
   SweepProgress progress;
   progress.total = todo.size();
   if (state == DirState::sweep && options.resume && !options.force) {
-    const nlohmann::json there = read_json(dir / "sweep.json");
+    const nlohmann::json there = read_sweep_json(dir / "sweep.json");
     if (there.value("fingerprint", "") != spec.fingerprint) {
       throw SweepError(dir.string() + ": holds a different sweep (fingerprint " + there.value("fingerprint", "?") + ", this one " +
                        spec.fingerprint + "); --resume continues only the same sweep");
@@ -364,11 +361,11 @@ SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const Sweep
 }
 
 nlohmann::json summarize_sweep(const fs::path& dir) {
-  const nlohmann::json description = read_json(dir / "sweep.json");
+  const nlohmann::json description = read_sweep_json(dir / "sweep.json");
   const nlohmann::json& sweep = description.at("sweep");
   const std::string header = description.at("header").get<std::string>();
   const std::vector<std::string> columns = split_csv_row(header);
-  const std::size_t outcome_col = column_of(columns, "outcome"), settle_col = column_of(columns, "settling_time");
+  const std::size_t outcome_col = csv_column(columns, "outcome"), settle_col = csv_column(columns, "settling_time");
   std::vector<std::size_t> group_cols;
   for (const nlohmann::json& g : sweep.at("group_by")) {
     group_cols.push_back(static_cast<std::size_t>(std::find(columns.begin(), columns.end(), g.get<std::string>()) - columns.begin()));
@@ -433,7 +430,7 @@ nlohmann::json merge_sweeps(const std::vector<fs::path>& dirs, const fs::path& o
   std::vector<nlohmann::json> parts;
   for (const fs::path& d : dirs) {
     if (!fs::exists(d / "sweep.json")) throw SweepError(d.string() + ": holds no sweep (no sweep.json)");
-    parts.push_back(read_json(d / "sweep.json"));
+    parts.push_back(read_sweep_json(d / "sweep.json"));
   }
   std::set<std::size_t> shards_seen;
   for (std::size_t k = 0; k < parts.size(); ++k) {

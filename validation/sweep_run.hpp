@@ -60,6 +60,10 @@ struct SweepRunResult {
 /// when a file cannot be written (the samples already synced stay).
 SweepRunResult run_sweep(const SweepSpec& spec, const std::filesystem::path& dir, const SweepRunOptions& options);
 
+/// A sweep directory's JSON file (sweep.json, summary.json), read within
+/// 16 MiB. Throws SweepError naming the file.
+nlohmann::json read_sweep_json(const std::filesystem::path& p);
+
 /// The summary of a directory's samples.csv under its sweep.json
 /// description (what summary.json holds).
 nlohmann::json summarize_sweep(const std::filesystem::path& dir);
