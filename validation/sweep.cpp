@@ -576,8 +576,13 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
     for (const double v : {lo, hi}) check_value(random_at[j], "random", r.path, v);
   }
 
+  // of the content, not of where the files are: shards started from
+  // other directories, or with another path to the same file, agree
+  nlohmann::json content = spec.describe();
+  content.erase("source");
+  content.erase("base");
   Fnv1a64 h;
-  h.add(spec.describe().dump());
+  h.add(content.dump());
   h.add(spec.prepared_base);
   spec.fingerprint = h.hex();
   return spec;

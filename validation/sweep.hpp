@@ -88,7 +88,9 @@ struct SweepSpec {
   std::string prepared_base;
   /// the base scenario as parsed (its name, t_end, checks)
   Scenario base;
-  /// FNV-1a 64 of the canonical description: runs of the same sweep agree
+  /// FNV-1a 64 of the description (axes, seed, count, plants, group_by) and
+  /// the prepared base, not of the files' paths: runs of the same sweep agree
+  /// wherever they were started
   std::string fingerprint;
 
   std::size_t grid_points() const;

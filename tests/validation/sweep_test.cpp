@@ -58,6 +58,11 @@ TEST(SweepFile, GridAxesFromValuesOrARangeInFullFactorial) {
   EXPECT_NEAR(sc.q0(0), 90.0 * std::numbers::pi / 180.0, 1e-15);
   EXPECT_DOUBLE_EQ(sc.controller.gains.L, 20.0);
   EXPECT_THROW(sample_axes(s, 6), std::invalid_argument);
+  // the fingerprint is of the content: the same text under another name agrees, another value does not
+  const std::string body = "name: s\n" + std::string(kBase) + "grid:\n  - {path: controller.L, values: [5, 20]}\n";
+  EXPECT_EQ(parse_sweep_text(body, "a/s.yaml", ".").fingerprint, parse_sweep_text(body, "/elsewhere/s.yaml", ".").fingerprint);
+  EXPECT_NE(parse_sweep_text(body, "s.yaml", ".").fingerprint,
+            parse_sweep_text("name: s\n" + std::string(kBase) + "grid:\n  - {path: controller.L, values: [5, 21]}\n", "s.yaml", ".").fingerprint);
 }
 
 TEST(SweepFile, AnAxisInDegreesOverABaseInRadiansIsConverted) {
