@@ -134,6 +134,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   stopped_ = PlantStatus::ok;
   stop_cause_ = plant::StopCause::none;
   steps_ = 0;
+  before_restart_ = {};
   stop_reason_.clear();
   callback_error_ = nullptr;
   last_message_.clear();
@@ -364,6 +365,12 @@ void DaePlant::restart() {
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.complete_consistent_values(t_, y, yp);
+  const SolverStats ended = ida_counters();
+  before_restart_.steps += ended.steps;
+  before_restart_.rhs_evals += ended.rhs_evals;
+  before_restart_.jacobian_evals += ended.jacobian_evals;
+  before_restart_.error_test_failures += ended.error_test_failures;
+  before_restart_.nonlinear_failures += ended.nonlinear_failures;
   check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();  // the integration from t_ is new
   if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), first_step(false)), "IDASetInitStep");
@@ -391,6 +398,18 @@ DaeSample DaePlant::sample() const {
 SolverStats DaePlant::stats() const {
   SolverStats s;
   if (!initialised_) return s;
+  s = ida_counters();
+  s.steps += before_restart_.steps;
+  s.rhs_evals += before_restart_.rhs_evals;
+  s.jacobian_evals += before_restart_.jacobian_evals;
+  s.error_test_failures += before_restart_.error_test_failures;
+  s.nonlinear_failures += before_restart_.nonlinear_failures;
+  s.wall_time_s = wall_time_s_;
+  return s;
+}
+
+SolverStats DaePlant::ida_counters() const {
+  SolverStats s;
   void* mem = ws_.ida.get();
   long res = 0, lin_res = 0;
   check_ida(IDAGetNumSteps(mem, &s.steps), "IDAGetNumSteps");
@@ -400,7 +419,6 @@ SolverStats DaePlant::stats() const {
   check_ida(IDAGetNumErrTestFails(mem, &s.error_test_failures), "IDAGetNumErrTestFails");
   check_ida(IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures), "IDAGetNumNonlinSolvConvFails");
   s.rhs_evals = res + lin_res;
-  s.wall_time_s = wall_time_s_;
   return s;
 }
 

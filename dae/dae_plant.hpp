@@ -106,6 +106,8 @@ class DaePlant {
   friend struct IdaCallbacks;
   /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at t_.
   double estimate_initial_step() const;
+  /// IDA's counters of the integration since the last IDAInit / IDAReInit.
+  SolverStats ida_counters() const;
   /// The first step of an integration from t_: DaeOptions::initial_step or
   /// the automatic one. For index3 the automatic step is lifted to
   /// kIndex3StartLift times the round-off floor (DaeSystem::
@@ -137,6 +139,9 @@ class DaePlant {
   /// folds the state in ws_.y into peaks_
   void add_peak();
   double wall_time_s_ = 0.0;
+  /// IDA's counters of the integrations restart() ended since reset(): IDA
+  /// starts its own from zero at every IDAReInit
+  SolverStats before_restart_;
   std::exception_ptr callback_error_;
   std::string last_message_;
   std::string stop_reason_;

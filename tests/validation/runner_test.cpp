@@ -127,6 +127,12 @@ TEST(Runner, SampledScenarioPasses) {
   EXPECT_EQ(r.verdict, "pass") << ::testing::PrintToString(r.failed_checks);
   EXPECT_EQ(r.state_names.size(), 4u);  // the observer, through the sampler
   EXPECT_EQ(r.dae.rows.back().xi.size(), 4u);
+  // the plants restart at each of the 1000 samples: their counters cover the
+  // whole run (IDA's own start from zero at each restart), so at least one
+  // step per sample period
+  EXPECT_GE(r.dae.stats.steps, 1000);
+  EXPECT_GE(r.ode.stats.steps, 1000);
+  EXPECT_GT(r.dae.stats.rhs_evals, r.dae.stats.steps);
 }
 
 TEST(Runner, AScenarioWithoutAStepperRunsAutoAndSaysWhatItChose) {
