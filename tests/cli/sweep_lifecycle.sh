@@ -11,8 +11,8 @@ cd "$dir" || exit 1
 fail() { echo "FAIL ($case): $*" >&2; exit 1; }
 skip() { echo "SKIPPED ($case): $*" >&2; exit 77; }
 
-# 205 samples of 0.2 s with PD + gravity: a few milliseconds each
-make_sweep() {  # make_sweep FILE COUNT: a sweep with COUNT random draws per grid point
+# 205 samples of T_END (default 0.05 s) with PD + gravity: milliseconds each
+make_sweep() {  # make_sweep FILE COUNT [T_END]: a sweep with COUNT random draws per grid point
   cat >"$1" <<YAML
 name: lifecycle
 base:
@@ -20,7 +20,7 @@ base:
   initial: {q_deg: [90, 100]}
   target: {q_deg: [120, 110]}
   controller: {type: pd_gravity, kp: [20, 20], kd: [2, 2]}
-  simulation: {t_end: 0.2, output_dt: 0.01}
+  simulation: {t_end: ${3:-0.05}, output_dt: 0.01}
 grid:
   - path: initial.q_deg[0]
     from: 70
@@ -44,6 +44,7 @@ wait_rows() {  # wait_rows DIR N: until N samples are on disk
 make_sweep sweep.yaml 1
 case $case in
   signals_then_resume_give_the_fresh_file)
+    make_sweep sweep.yaml 1 0.2  # long enough samples to stop it half-way
     "$fivebar" sweep sweep.yaml --out fresh --jobs 2 >/dev/null || fail "fresh run"
     for sig in INT KILL; do
       "$fivebar" sweep sweep.yaml --out "cut-$sig" --jobs 1 >"log-$sig" 2>&1 &
@@ -100,6 +101,8 @@ PY
     make_sweep s200.yaml 1
     make_sweep s2000.yaml 10
     sed -i 's/from: 70/from: 70.5/' s200.yaml  # a different sweep, the same kind of samples
+    # one malloc arena: per-thread arenas add up to a megabyte of noise at random
+    export MALLOC_ARENA_MAX=1
     /usr/bin/time -f %M -o rss200 "$fivebar" sweep s200.yaml --out m200 --jobs 2 >/dev/null || fail "200"
     /usr/bin/time -f %M -o rss2000 "$fivebar" sweep s2000.yaml --out m2000 --jobs 2 >/dev/null || fail "2000"
     [ "$(rows m2000)" -eq 2050 ] || fail "$(rows m2000) samples, expected 2050"
