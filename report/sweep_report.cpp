@@ -63,7 +63,6 @@ class Page {
     }
     for (const json& r : sweep.at("random")) random_.push_back(r.at("path").get<std::string>());
     for (const json& g : sweep.at("group_by")) group_by_.push_back(g.get<std::string>());
-    read_samples();
   }
 
   std::string render() {
@@ -91,7 +90,10 @@ class Page {
   }
 
  private:
-  void read_samples() {
+  /// Calls f with every sample of samples.csv, read as a stream: the page
+  /// keeps aggregates (cells, bins, the 20 worst), never all the samples.
+  template <typename F>
+  void each_sample(F&& f) const {
     std::ifstream in(dir_ / "samples.csv");
     if (!in) throw validation::SweepError((dir_ / "samples.csv").string() + ": cannot open it for the report");
     std::string line;
@@ -101,15 +103,16 @@ class Page {
     const std::size_t outcome = col("outcome"), settle = col("settling_time"), fe = col("final_error"), torque = col("peak_torque"),
                       margin = col("min_margin");
     const std::size_t first_axis = 4, n_axes = grid_.size() + random_.size();
+    Sample s;
     while (std::getline(in, line)) {
       const std::vector<std::string> c = validation::split_csv_row(line);
       if (c.size() != columns.size()) throw validation::SweepError((dir_ / "samples.csv").string() + ": a row of the wrong width");
-      Sample s;
       s.index = static_cast<std::size_t>(std::stoull(c[0]));
+      s.axes.clear();
       for (std::size_t k = 0; k < n_axes; ++k) s.axes.push_back(std::stod(c[first_axis + k]));
       s.outcome = c[outcome];
       s.settling = cell(c[settle]), s.final_error = cell(c[fe]), s.peak_torque = cell(c[torque]), s.min_margin = cell(c[margin]);
-      samples_.push_back(std::move(s));
+      f(s);
     }
   }
 
@@ -198,8 +201,8 @@ class Page {
     std::map<std::pair<std::size_t, std::size_t>, std::map<std::string, std::size_t>> counts;
     std::map<std::pair<std::size_t, std::size_t>, std::pair<double, std::size_t>> settle;
     double t_max = 0.0;
-    for (const Sample& s : samples_) {
-      if (!in_group(s, g.at("key"))) continue;
+    each_sample([&](const Sample& s) {
+      if (!in_group(s, g.at("key"))) return;
       const std::size_t i = static_cast<std::size_t>(std::find(xs.begin(), xs.end(), s.axes[ax]) - xs.begin());
       const std::size_t j = static_cast<std::size_t>(std::find(ys.begin(), ys.end(), s.axes[ay]) - ys.begin());
       counts[{i, j}][s.outcome]++;
@@ -208,7 +211,7 @@ class Page {
         sum += *s.settling, ++n;
         t_max = std::max(t_max, *s.settling);
       }
-    }
+    });
     const std::string id = "group-" + std::to_string(group_id_++);
     const double cw = std::max(4.0, std::min(24.0, 420.0 / static_cast<double>(xs.size())));
     const double ch = std::max(4.0, std::min(24.0, 420.0 / static_cast<double>(ys.size())));
@@ -293,15 +296,15 @@ class Page {
     for (std::size_t r = 0; r < random_.size(); ++r) {
       const std::size_t k = grid_.size() + r;
       double lo = INFINITY, hi = -INFINITY;
-      for (const Sample& s : samples_) lo = std::min(lo, s.axes[k]), hi = std::max(hi, s.axes[k]);
+      each_sample([&](const Sample& s) { lo = std::min(lo, s.axes[k]), hi = std::max(hi, s.axes[k]); });
       if (!(hi > lo)) continue;
       constexpr int kBins = 20;
       std::vector<std::size_t> good(kBins, 0), bad(kBins, 0);
-      for (const Sample& s : samples_) {
-        if (s.outcome == "infeasible_start") continue;
+      each_sample([&](const Sample& s) {
+        if (s.outcome == "infeasible_start") return;
         const int b = std::min(kBins - 1, static_cast<int>((s.axes[k] - lo) / (hi - lo) * kBins));
         (s.outcome == "converged" ? good : bad)[static_cast<std::size_t>(b)]++;
-      }
+      });
       const std::size_t peak = std::max(*std::max_element(good.begin(), good.end()), *std::max_element(bad.begin(), bad.end()));
       const double left = 50, top = 10, w = 400, h = 120, bw = w / kBins;
       o_ << "<figure id=\"histogram-" << r << "\">\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(left + w + 20, "%.0f")
@@ -326,27 +329,29 @@ class Page {
   void worst_table() {
     // the judged samples that did not converge first (largest final error
     // first), then the slowest converged ones
-    std::vector<const Sample*> order;
-    for (const Sample& s : samples_) {
-      if (s.outcome != "infeasible_start") order.push_back(&s);
-    }
-    std::sort(order.begin(), order.end(), [](const Sample* a, const Sample* b) {
-      const bool fa = a->outcome != "converged", fb = b->outcome != "converged";
+    auto worse = [](const Sample& a, const Sample& b) {
+      const bool fa = a.outcome != "converged", fb = b.outcome != "converged";
       if (fa != fb) return fa;
-      if (fa) return a->final_error.value_or(INFINITY) > b->final_error.value_or(INFINITY);
-      return a->settling.value_or(0) > b->settling.value_or(0);
+      if (fa) return a.final_error.value_or(INFINITY) > b.final_error.value_or(INFINITY);
+      return a.settling.value_or(0) > b.settling.value_or(0);
+    };
+    std::vector<Sample> order;  // the 20 worst so far, worst first
+    each_sample([&](const Sample& s) {
+      if (s.outcome == "infeasible_start") return;
+      if (order.size() == 20 && !worse(s, order.back())) return;
+      order.insert(std::upper_bound(order.begin(), order.end(), s, worse), s);
+      if (order.size() > 20) order.pop_back();
     });
-    if (order.size() > 20) order.resize(20);
     o_ << "<h2>The worst samples</h2>\n<table id=\"worst-table\">\n<tr><th>index</th>";
     for (const std::string& a : grid_) o_ << "<th>" << escape_xml(a) << "</th>";
     for (const std::string& a : random_) o_ << "<th>" << escape_xml(a) << "</th>";
     o_ << "<th>outcome</th><th>final error [rad]</th><th>settling [s]</th><th>peak torque [N m]</th><th>least margin</th></tr>\n";
     auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("-"); };
-    for (const Sample* s : order) {
-      o_ << "<tr><td class=\"num\">" << s->index << "</td>";
-      for (const double v : s->axes) o_ << "<td class=\"num\">" << num(v, "%.6g") << "</td>";
-      o_ << "<td>" << escape_xml(s->outcome) << "</td><td class=\"num\">" << opt(s->final_error) << "</td><td class=\"num\">" << opt(s->settling)
-         << "</td><td class=\"num\">" << opt(s->peak_torque) << "</td><td class=\"num\">" << opt(s->min_margin) << "</td></tr>\n";
+    for (const Sample& s : order) {
+      o_ << "<tr><td class=\"num\">" << s.index << "</td>";
+      for (const double v : s.axes) o_ << "<td class=\"num\">" << num(v, "%.6g") << "</td>";
+      o_ << "<td>" << escape_xml(s.outcome) << "</td><td class=\"num\">" << opt(s.final_error) << "</td><td class=\"num\">" << opt(s.settling)
+         << "</td><td class=\"num\">" << opt(s.peak_torque) << "</td><td class=\"num\">" << opt(s.min_margin) << "</td></tr>\n";
     }
     o_ << "</table>\n<p>Any of them as a scenario of its own: <code>fivebar sweep extract "
        << escape_xml(description_.at("sweep").at("source").get<std::string>()) << " --sample INDEX</code>, then "
@@ -357,7 +362,6 @@ class Page {
   json description_, summary_;
   std::vector<std::string> grid_, random_, group_by_;
   std::vector<std::vector<double>> grid_values_;
-  std::vector<Sample> samples_;
   std::ostringstream o_;
   int group_id_ = 0;
 };

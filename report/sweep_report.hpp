@@ -4,7 +4,9 @@
 /// settling time over two grid axes, the converged fraction against the
 /// group axis with its Wilson interval, histograms of the random axes for
 /// converged and failed samples, and the worst samples. Self-contained
-/// XHTML with inline SVG drawn here (no gnuplot needed).
+/// XHTML with inline SVG drawn here (no gnuplot needed). samples.csv is
+/// read as a stream, a pass per part: memory follows the grid, not the
+/// sample count.
 
 #include <filesystem>
 #include <string>
