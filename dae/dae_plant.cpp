@@ -365,12 +365,7 @@ void DaePlant::restart() {
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.complete_consistent_values(t_, y, yp);
-  const SolverStats ended = ida_counters();
-  before_restart_.steps += ended.steps;
-  before_restart_.rhs_evals += ended.rhs_evals;
-  before_restart_.jacobian_evals += ended.jacobian_evals;
-  before_restart_.error_test_failures += ended.error_test_failures;
-  before_restart_.nonlinear_failures += ended.nonlinear_failures;
+  before_restart_.add_counters(ida_counters());
   check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
   pending_crossing_ = std::numeric_limits<double>::quiet_NaN();  // the integration from t_ is new
   if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), first_step(false)), "IDASetInitStep");
@@ -399,11 +394,7 @@ SolverStats DaePlant::stats() const {
   SolverStats s;
   if (!initialised_) return s;
   s = ida_counters();
-  s.steps += before_restart_.steps;
-  s.rhs_evals += before_restart_.rhs_evals;
-  s.jacobian_evals += before_restart_.jacobian_evals;
-  s.error_test_failures += before_restart_.error_test_failures;
-  s.nonlinear_failures += before_restart_.nonlinear_failures;
+  s.add_counters(before_restart_);
   s.wall_time_s = wall_time_s_;
   return s;
 }

@@ -137,6 +137,15 @@ struct SolverStats {
   long error_test_failures = 0;  ///< rejected steps
   long nonlinear_failures = 0;   ///< Newton convergence failures (DAE only)
   double wall_time_s = 0.0;      ///< wall time inside the integrator [s]
+
+  /// Adds the counters of another integration (not the wall time).
+  void add_counters(const SolverStats& o) {
+    steps += o.steps;
+    rhs_evals += o.rhs_evals;
+    jacobian_evals += o.jacobian_evals;
+    error_test_failures += o.error_test_failures;
+    nonlinear_failures += o.nonlinear_failures;
+  }
 };
 
 /// Largest values at the plant's own accepted steps, not only at the output

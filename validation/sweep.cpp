@@ -607,17 +607,24 @@ SampleAxes sample_axes(const SweepSpec& spec, std::size_t index) {
   return a;
 }
 
-SampleBuilder::SampleBuilder(const SweepSpec& spec) : spec_(spec), base_(std::make_unique<YAML::Node>(YAML::Load(spec.prepared_base))) {}
+struct SampleBuilder::Paths {
+  std::vector<std::pair<std::string, std::vector<Segment>>> axes;
+};
+
+SampleBuilder::SampleBuilder(const SweepSpec& spec)
+    : spec_(spec), base_(std::make_unique<YAML::Node>(YAML::Load(spec.prepared_base))), paths_(std::make_unique<Paths>()) {
+  for (const std::string& p : spec.axis_columns()) paths_->axes.emplace_back(p, parse_path(p));
+}
 SampleBuilder::~SampleBuilder() = default;
 
 std::string SampleBuilder::yaml(const SampleAxes& a) const {
   YAML::Node n = YAML::Clone(*base_);
   n["name"] = spec_.name + "-" + std::to_string(a.index);
-  const std::vector<std::string> paths = spec_.axis_columns();
+  const auto& paths = paths_->axes;
   bool seed_axis = false;
   for (std::size_t k = 0; k < paths.size() && k < a.values.size(); ++k) {
-    set_at(n, parse_path(paths[k]), 0, number_text(a.values[k]), paths[k]);
-    seed_axis = seed_axis || paths[k] == "controller.seed";
+    set_at(n, paths[k].second, 0, number_text(a.values[k]), paths[k].first);
+    seed_axis = seed_axis || paths[k].first == "controller.seed";
   }
   // a sampled controller's measurement noise differs from sample to sample
   if (is_sampled(n) && !seed_axis) n["controller"]["seed"] = std::to_string(a.seed);

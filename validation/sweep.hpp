@@ -138,6 +138,9 @@ class SampleBuilder {
  private:
   const SweepSpec& spec_;
   std::unique_ptr<YAML::Node> base_;
+  /// the axis columns' paths, split once (not per sample)
+  struct Paths;
+  std::unique_ptr<Paths> paths_;
 };
 
 /// One finished sample: a row of samples.csv.
