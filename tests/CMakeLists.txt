@@ -39,7 +39,13 @@ target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_CHROMIUM="${FIVEBAR_CHR
 target_link_libraries(fivebar_tests PRIVATE fivebar_report fivebar_work_precision PkgConfig::LIBXML2 PkgConfig::LIBPNG)
 target_link_libraries(fivebar_tests PRIVATE fivebar_model fivebar_controller fivebar_dae fivebar_ode fivebar_validation fivebar_app GTest::gmock GTest::gtest_main fivebar_flags)
 gtest_discover_tests(fivebar_tests DISCOVERY_TIMEOUT 60)
-add_subdirectory(faults)
+# The fault-injection suite checks that the verdicts catch faults: behaviour,
+# not memory. Its libraries are a second copy of the same sources the main
+# suite already runs under the sanitizers, so the sanitizer preset skips it
+# (it would double that build's compile time and add its longest test).
+if(NOT FIVEBAR_SANITIZE)
+  add_subdirectory(faults)
+endif()
 
 # The command line is tested end to end through its exit codes and output.
 add_test(NAME cli.model_default_prints_table COMMAND fivebar model)
