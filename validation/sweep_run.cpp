@@ -179,9 +179,83 @@ std::vector<char> finished_rows(const fs::path& csv, const std::string& header, 
   return done;
 }
 
-/// One sample, start to record. Refused values and impossible starts are
-/// infeasible_start; other failures propagate and stop the sweep.
-SampleRecord run_sample(const SweepSpec& spec, const SampleBuilder& builder, std::size_t index) {
+
+/// The in-order writer of samples.csv: rows arrive from any thread in any
+/// order and leave in the order of the todo list.
+class OrderedWriter final : public SampleSink {
+ public:
+  OrderedWriter(AppendFile& out, SweepProgress& progress, const SweepRunOptions& options)
+      : out_(out), progress_(progress), options_(options), t0_(std::chrono::steady_clock::now()), last_sync_(t0_) {}
+
+  void deliver(std::size_t p, std::string row, Outcome outcome) override {
+    const std::lock_guard<std::mutex> g(mutex_);
+    ready_.emplace(p, Ready{std::move(row), outcome});
+    cv_.notify_one();
+  }
+
+  void pump(std::chrono::milliseconds wait) override {
+    bool wrote = false;
+    {
+      std::unique_lock<std::mutex> lk(mutex_);
+      if (wait.count() > 0) cv_.wait_for(lk, wait, [&] { return ready_.count(written_) > 0; });
+      while (true) {
+        auto it = ready_.find(written_);
+        if (it == ready_.end()) break;
+        Ready r = std::move(it->second);
+        ready_.erase(it);
+        ++written_;
+        lk.unlock();
+        out_.add(r.row);
+        ++buffered_;
+        progress_.counts[r.outcome]++;
+        ++progress_.done;
+        wrote = true;
+        lk.lock();
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (buffered_ > 0 && (buffered_ >= options_.flush_rows || now - last_sync_ > std::chrono::seconds(1))) sync();
+    if (wrote && options_.progress) {
+      progress_.elapsed_s = std::chrono::duration<double>(now - t0_).count();
+      options_.progress(progress_);
+    }
+  }
+
+  bool stop_requested() const override { return options_.interrupt != nullptr && options_.interrupt->load(); }
+
+  /// Writes and syncs what is next in order; what is left after a gap (a
+  /// sample that never came: the run was stopped) is dropped.
+  void finish() {
+    pump(std::chrono::milliseconds(0));
+    if (buffered_ > 0) sync();
+  }
+
+  double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+ private:
+  struct Ready {
+    std::string row;
+    Outcome outcome;
+  };
+  void sync() {
+    out_.sync();
+    buffered_ = 0;
+    last_sync_ = std::chrono::steady_clock::now();
+  }
+
+  AppendFile& out_;
+  SweepProgress& progress_;
+  const SweepRunOptions& options_;
+  std::chrono::steady_clock::time_point t0_, last_sync_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::map<std::size_t, Ready> ready_;
+  std::size_t written_ = 0, buffered_ = 0;
+};
+
+}  // namespace
+
+SampleRecord run_sweep_sample(const SweepSpec& spec, const SampleBuilder& builder, std::size_t index) {
   const auto t0 = std::chrono::steady_clock::now();
   const SampleAxes axes = sample_axes(spec, index);
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -217,7 +291,42 @@ SampleRecord run_sample(const SweepSpec& spec, const SampleBuilder& builder, std
   return make_record(axes, r, spec.plants, elapsed());
 }
 
-}  // namespace
+void run_samples_on_threads(const SweepSpec& spec, const std::vector<std::size_t>& indices, unsigned jobs,
+                            const std::function<bool()>& stop, const std::function<void(std::size_t, SampleRecord)>& done,
+                            const std::function<void()>& idle) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> abort{false};
+  std::atomic<unsigned> running{jobs};
+  std::mutex mutex;
+  std::exception_ptr failure;
+  auto fail = [&] {
+    const std::lock_guard<std::mutex> g(mutex);
+    if (!failure) failure = std::current_exception();
+    abort = true;
+  };
+  auto work = [&] {
+    try {
+      const SampleBuilder builder(spec);
+      while (!abort && !stop()) {
+        const std::size_t k = next.fetch_add(1);
+        if (k >= indices.size()) break;
+        done(k, run_sweep_sample(spec, builder, indices[k]));
+      }
+    } catch (...) {
+      fail();
+    }
+    --running;
+  };
+  std::vector<std::thread> threads;
+  for (unsigned k = 0; k < jobs; ++k) threads.emplace_back(work);
+  try {
+    while (running > 0) idle();
+  } catch (...) {
+    fail();
+  }
+  for (std::thread& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
 
 SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const SweepRunOptions& options) {
   if (options.shards < 1 || options.shard < 1 || options.shard > options.shards) {
@@ -267,94 +376,38 @@ SweepRunResult run_sweep(const SweepSpec& spec, const fs::path& dir, const Sweep
     out.sync();
   }
 
-  // workers take positions of `todo` in order; the writer writes them in
-  // the same order, so samples.csv is in index order for any job count
+  // the engine delivers the samples by their position in `todo`; the
+  // writer writes them in that order, so samples.csv is in index order for
+  // any engine and job count
   const unsigned jobs = options.jobs > 0 ? options.jobs : std::max(1u, std::thread::hardware_concurrency());
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::map<std::size_t, SampleRecord> ready;
-  std::exception_ptr failure;
-  unsigned running = jobs;
-  auto work = [&] {
-    try {
-      const SampleBuilder builder(spec);
-      while (!(options.interrupt && options.interrupt->load())) {
-        const std::size_t p = next.fetch_add(1);
-        if (p >= todo.size()) break;
-        SampleRecord r = run_sample(spec, builder, todo[p]);
-        const std::lock_guard<std::mutex> g(mutex);
-        ready.emplace(p, std::move(r));
-        cv.notify_one();
-        if (failure) break;
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> g(mutex);
-      if (!failure) failure = std::current_exception();
-    }
-    const std::lock_guard<std::mutex> g(mutex);
-    --running;
-    cv.notify_one();
+  OrderedWriter writer(out, progress, options);
+  const SampleEngine threads = [jobs](const SweepSpec& sp, const std::vector<std::size_t>& indices, SampleSink& sink) {
+    run_samples_on_threads(
+        sp, indices, jobs, [&] { return sink.stop_requested(); },
+        [&](std::size_t k, SampleRecord r) { sink.deliver(k, samples_csv_row(r), r.outcome); },
+        [&] { sink.pump(std::chrono::milliseconds(200)); });
   };
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> threads;
-  for (unsigned k = 0; k < jobs; ++k) threads.emplace_back(work);
-  std::size_t written = 0, buffered = 0;
-  auto last_sync = std::chrono::steady_clock::now();
-  std::exception_ptr write_error;
-  {
-    std::unique_lock<std::mutex> lk(mutex);
-    while (true) {
-      cv.wait_for(lk, std::chrono::milliseconds(200), [&] { return ready.count(written) > 0 || running == 0; });
-      bool wrote = false;
-      while (ready.count(written)) {
-        SampleRecord r = std::move(ready.at(written));
-        ready.erase(written);
-        ++written;
-        lk.unlock();
-        try {
-          out.add(samples_csv_row(r));
-        } catch (...) {
-          write_error = std::current_exception();
-        }
-        ++buffered;
-        progress.counts[r.outcome]++;
-        ++progress.done;
-        wrote = true;
-        lk.lock();
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (buffered > 0 && (buffered >= options.flush_rows || now - last_sync > std::chrono::seconds(1) || running == 0)) {
-        lk.unlock();
-        try {
-          out.sync();
-        } catch (...) {
-          if (!write_error) write_error = std::current_exception();
-        }
-        buffered = 0;
-        last_sync = now;
-        lk.lock();
-      }
-      if (wrote && options.progress) {
-        progress.elapsed_s = std::chrono::duration<double>(now - t0).count();
-        lk.unlock();
-        options.progress(progress);
-        lk.lock();
-      }
-      if (write_error && !failure) failure = write_error;
-      if (running == 0 && !ready.count(written)) break;
+  try {
+    (options.engine ? options.engine : threads)(spec, todo, writer);
+  } catch (...) {
+    try {
+      writer.finish();  // keep what came before the failure
+    } catch (...) {
     }
+    throw;
   }
-  for (std::thread& t : threads) t.join();
-  if (buffered > 0) out.sync();
-  if (failure) std::rethrow_exception(failure);
+  writer.finish();
 
   SweepRunResult result;
-  progress.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.elapsed_s = writer.elapsed_s();
   result.progress = progress;
   result.complete = progress.done == progress.total;
   result.summary = summarize_sweep(dir);
-  result.summary["jobs"] = jobs;
+  if (options.engine) {
+    result.summary["engine"] = options.engine_description;
+  } else {
+    result.summary["engine"] = {{"kind", "threads"}, {"jobs", jobs}};
+  }
   result.summary["wall_time_s"] = progress.elapsed_s;
   write_file_atomically(dir / "summary.json", result.summary.dump(2) + "\n");
   return result;

@@ -9,6 +9,7 @@
 /// nothing else (.lock, the advisory lock that keeps a second run out).
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -30,6 +31,30 @@ struct SweepProgress {
   std::map<Outcome, std::size_t> counts;
 };
 
+/// Where the samples of a run go: rows delivered from any thread in any
+/// order, written to samples.csv in the order of the run's todo list.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  /// Any thread: the sample at position p of the todo list, as its
+  /// samples.csv row (samples_csv_row) and outcome.
+  virtual void deliver(std::size_t p, std::string row, Outcome outcome) = 0;
+  /// run_sweep's thread only: waits up to `wait` for a delivery, writes the
+  /// rows that are next in order (synced per the flush policy) and reports
+  /// progress.
+  virtual void pump(std::chrono::milliseconds wait) = 0;
+  /// true once the run is asked to stop (SweepRunOptions::interrupt)
+  virtual bool stop_requested() const = 0;
+};
+
+/// Computes the samples todo[p] (sweep indices, ascending), delivering each
+/// to the sink and pumping it on the calling thread. Returns when every one
+/// is delivered, or early once stop_requested(). Throws what stops the
+/// sweep (a sample's unexpected failure). The default engine runs threads
+/// (SweepRunOptions::jobs); the MPI engine (sweep_mpi.hpp) deals chunks of
+/// them to other processes.
+using SampleEngine = std::function<void(const SweepSpec& spec, const std::vector<std::size_t>& todo, SampleSink& sink)>;
+
 struct SweepRunOptions {
   /// worker threads; 0: one per core
   unsigned jobs = 0;
@@ -46,6 +71,11 @@ struct SweepRunOptions {
   /// rows buffered before samples.csv is written and synced (at least once
   /// a second while samples finish)
   std::size_t flush_rows = 64;
+  /// computes the samples; empty: `jobs` threads in this process
+  SampleEngine engine;
+  /// what summary.json's "engine" says ran them (by default
+  /// {"kind": "threads", "jobs": N})
+  nlohmann::json engine_description;
 };
 
 struct SweepRunResult {
@@ -53,6 +83,20 @@ struct SweepRunResult {
   bool complete = false;  ///< every sample of the shard is on disk
   nlohmann::json summary;
 };
+
+/// One sample, start to record: its scenario built and run. A start that
+/// cannot be assembled, is singular or that a plant refuses is an
+/// infeasible_start record; other failures throw (they stop the sweep).
+SampleRecord run_sweep_sample(const SweepSpec& spec, const SampleBuilder& builder, std::size_t index);
+
+/// Runs the samples indices[k] on `jobs` threads (each with its own
+/// SampleBuilder); done(k, record) is called on those threads. No sample
+/// starts once stop() is true. The calling thread calls idle() until every
+/// thread has ended (idle must block briefly). Rethrows the first exception
+/// of a sample or of idle() after every thread has ended.
+void run_samples_on_threads(const SweepSpec& spec, const std::vector<std::size_t>& indices, unsigned jobs,
+                            const std::function<bool()>& stop, const std::function<void(std::size_t, SampleRecord)>& done,
+                            const std::function<void()>& idle);
 
 /// Runs the shard of the sweep into dir. Throws SweepError / OutputDirError
 /// before anything runs (a directory holding something else, another sweep

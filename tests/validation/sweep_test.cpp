@@ -1,6 +1,7 @@
 #include "validation/sweep.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -278,6 +279,58 @@ class SweepRun : public ::testing::Test {
   }
   fs::path root_;
 };
+
+// An engine is free to deliver in any order (the MPI engine's ranks do):
+// the writer puts samples.csv in index order all the same, and an engine
+// that stops early leaves the run incomplete with the rows before the gap.
+TEST_F(SweepRun, TheWriterOrdersWhatAnEngineDeliversAndKeepsWhatPrecedesAGap) {
+  const SweepSpec s = spec();
+  SweepRunOptions threads;
+  threads.jobs = 1;
+  run_sweep(s, root_ / "threads", threads);
+  const std::string reference = without_wall_times(root_ / "threads" / "samples.csv");
+
+  SweepRunOptions backwards;
+  backwards.engine = [](const SweepSpec& sp, const std::vector<std::size_t>& todo, SampleSink& sink) {
+    const SampleBuilder builder(sp);
+    for (std::size_t p = todo.size(); p-- > 0;) {
+      const SampleRecord r = run_sweep_sample(sp, builder, todo[p]);
+      sink.deliver(p, samples_csv_row(r), r.outcome);
+      sink.pump(std::chrono::milliseconds(0));
+    }
+  };
+  backwards.engine_description = {{"kind", "backwards"}};
+  const SweepRunResult b = run_sweep(s, root_ / "backwards", backwards);
+  EXPECT_TRUE(b.complete);
+  EXPECT_EQ(without_wall_times(root_ / "backwards" / "samples.csv"), reference);
+  EXPECT_EQ(b.summary.at("engine").at("kind"), "backwards");
+
+  // samples 0..4 and 6..7 delivered, 5 never: only 0..4 can be written
+  SweepRunOptions gap;
+  gap.engine = [](const SweepSpec& sp, const std::vector<std::size_t>& todo, SampleSink& sink) {
+    const SampleBuilder builder(sp);
+    for (std::size_t p = 0; p < 8; ++p) {
+      if (p == 5) continue;
+      const SampleRecord r = run_sweep_sample(sp, builder, todo[p]);
+      sink.deliver(p, samples_csv_row(r), r.outcome);
+    }
+  };
+  const SweepRunResult g = run_sweep(s, root_ / "gap", gap);
+  EXPECT_FALSE(g.complete);
+  EXPECT_EQ(g.progress.done, 5u);
+  const std::string kept = without_wall_times(root_ / "gap" / "samples.csv");
+  std::size_t lines = 0, at = 0;
+  for (; lines < 6; ++lines) at = reference.find('\n', at) + 1;  // the header and rows 0..4
+  EXPECT_EQ(kept, reference.substr(0, at));
+  // --resume runs the rest with threads, to the same file
+  SweepRunOptions resume;
+  resume.jobs = 2;
+  resume.resume = true;
+  const SweepRunResult r = run_sweep(s, root_ / "gap", resume);
+  EXPECT_TRUE(r.complete);
+  EXPECT_EQ(r.progress.resumed, 5u);
+  EXPECT_EQ(without_wall_times(root_ / "gap" / "samples.csv"), reference);
+}
 
 TEST_F(SweepRun, SamplesCsvIsTheSameForAnyJobCountAndForMergedShards) {
   const SweepSpec s = spec();
