@@ -16,6 +16,7 @@ option(FIVEBAR_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_
 option(FIVEBAR_BUILD_TOOLS "Build the study and paper-page tools (bench/, report/)" ${PROJECT_IS_TOP_LEVEL})
 option(FIVEBAR_FUZZ "Build only the scenario-parser fuzz target (clang, libFuzzer)" OFF)
 option(FIVEBAR_BUILD_PYTHON "Build the Python module (pybind11, numpy; docs/python.md)" ${PROJECT_IS_TOP_LEVEL})
+option(FIVEBAR_MPI "Build the MPI sweep engine: mpirun -n P fivebar sweep (Open MPI; docs/sweeps.md)" OFF)
 option(FIVEBAR_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 # Static libraries by default, position independent so that a shared

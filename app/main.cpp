@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
   CLI::App* sweep = app.add_subcommand("sweep", "Run a sweep file: many samples of a scenario over grid and random axes (docs/sweeps.md)");
   sweep->add_option("file", sweep_args.file, "sweep file (YAML, docs/sweeps.md)")->check(CLI::ExistingFile);
   sweep->add_option("--out", sweep_args.out, "output directory (default: runs/<sweep name>/)");
-  sweep->add_option("--jobs", sweep_args.jobs, "worker threads (default: one per core)")->check(CLI::Range(1u, 4096u));
+  sweep->add_option("--jobs", sweep_args.jobs, "worker threads (default: one per core; under mpirun, per computing rank, default 1)")->check(CLI::Range(1u, 4096u));
   sweep->add_option("--shard", sweep_args.shard, "K/N: run only the samples i with i % N == K - 1 (merge the shards with `sweep merge`)");
   sweep->add_flag("--resume", sweep_args.resume, "continue the same sweep in --out: the samples on disk are kept and skipped");
   sweep->add_flag("--force", sweep_args.force, "replace a sweep in --out");

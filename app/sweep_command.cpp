@@ -1,10 +1,15 @@
 #include "app/sweep_command.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
+#include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
@@ -15,6 +20,9 @@
 #include "validation/run_directory.hpp"
 #include "validation/sweep.hpp"
 #include "validation/sweep_run.hpp"
+#ifdef FIVEBAR_HAVE_MPI
+#include "validation/sweep_mpi.hpp"
+#endif
 
 namespace fivebar::app {
 namespace {
@@ -74,16 +82,39 @@ void print_groups(const nlohmann::json& summary) {
 
 }  // namespace
 
-int run_sweep(const SweepArgs& args) {
-  const validation::SweepSpec spec = validation::parse_sweep_file(args.file);
+namespace {
+
+/// How many processes an MPI launcher started this one among, read before
+/// MPI_Init: Open MPI's OMPI_COMM_WORLD_SIZE, else PMI_SIZE (MPICH's
+/// Hydra, Slurm's PMI); 1 when started alone.
+int launched_world_size() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    if (const char* v = std::getenv(name); v != nullptr && *v != '\0') {
+      char* end = nullptr;
+      const long n = std::strtol(v, &end, 10);
+      if (end != nullptr && *end == '\0' && n >= 1 && n <= 1 << 20) return static_cast<int>(n);
+    }
+  }
+  return 1;
+}
+
+validation::SweepRunOptions run_options(const SweepArgs& args) {
   validation::SweepRunOptions o;
   o.jobs = args.jobs;
   if (!args.shard.empty()) std::tie(o.shard, o.shards) = parse_shard(args.shard);
   o.resume = args.resume;
   o.force = args.force;
-  const fs::path out = args.out.empty() ? fs::path("runs") / spec.name : fs::path(args.out);
-  const StopSignals signals;
   o.interrupt = &g_interrupted;
+  return o;
+}
+
+fs::path out_dir(const SweepArgs& args, const validation::SweepSpec& spec) {
+  return args.out.empty() ? fs::path("runs") / spec.name : fs::path(args.out);
+}
+
+/// Runs the sweep into out with o (its engine), writes the report and
+/// prints the summary; the exit code.
+int run_and_report(const validation::SweepSpec& spec, validation::SweepRunOptions o, const fs::path& out, bool distributed) {
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   if (tty) {
     o.progress = [&](const validation::SweepProgress& p) {
@@ -106,7 +137,8 @@ int run_sweep(const SweepArgs& args) {
   std::cout << " in " << out.string() << "/ (samples.csv, summary.json, report.html)\n";
   print_groups(r.summary);
   if (!r.complete) {
-    std::cerr << "fivebar: sweep interrupted: " << r.progress.done << " of " << r.progress.total
+    std::cerr << "fivebar: sweep interrupted" << (distributed ? " (a signal, or a rank that stopped: see the launcher's message)" : "")
+              << ": " << r.progress.done << " of " << r.progress.total
               << " samples on disk, summary.json marked incomplete; the same command with --resume continues\n";
     return kExitAborted;
   }
@@ -116,6 +148,83 @@ int run_sweep(const SweepArgs& args) {
     return kExitVerificationFailed;
   }
   return kExitOk;
+}
+
+#ifdef FIVEBAR_HAVE_MPI
+/// Under an MPI launcher: every rank reads the sweep file; rank 0 runs the
+/// directory and deals the samples (validation/sweep_mpi.hpp); every rank
+/// computes them with --jobs threads (default 1).
+int run_sweep_mpi(const SweepArgs& args) {
+  namespace mpi = validation::mpi;
+  const mpi::Session session;
+  std::optional<validation::SweepSpec> spec;
+  std::exception_ptr error;
+  try {
+    spec = validation::parse_sweep_file(args.file);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  // rank 0 reports a bad file; another rank only what rank 0 did not see
+  const bool root_read = session.broadcast(error ? "failed" : "read") == "read";
+  if (!session.all(error == nullptr)) {
+    if (session.rank() == 0 && error) std::rethrow_exception(error);
+    if (session.rank() == 0) throw validation::SweepError(args.file + ": another rank could not read the sweep file (see its message)");
+    if (error && root_read) {
+      try {
+        std::rethrow_exception(error);
+      } catch (const std::exception& e) {
+        std::cerr << "fivebar (rank " << session.rank() << "): " << e.what() << "\n";
+      }
+    }
+    return kExitBadInput;
+  }
+  const std::string root_fingerprint = session.broadcast(spec->fingerprint);
+  if (!session.all(root_fingerprint == spec->fingerprint)) {
+    if (session.rank() != 0) return kExitBadInput;
+    throw validation::SweepError(args.file + ": the ranks read different sweeps (their fingerprints differ): is the file the same on every node?");
+  }
+  const unsigned jobs = args.jobs > 0 ? args.jobs : 1;
+  const StopSignals signals;
+  if (session.rank() != 0) {
+    mpi::serve(session, *spec, jobs, &g_interrupted);
+    return kExitOk;
+  }
+  mpi::Dealer dealer(session, jobs);
+  validation::SweepRunOptions o = run_options(args);
+  o.engine = std::ref(dealer);
+  o.engine_description = {{"kind", "mpi"}, {"ranks", session.size()}, {"jobs_per_rank", jobs}};
+  o.flush_rows = 1;  // sync after every chunk: a rank that dies takes at most its chunk
+  constexpr std::chrono::seconds patience{10};
+  int code = kExitOk;
+  try {
+    code = run_and_report(*spec, o, out_dir(args, *spec), true);
+  } catch (...) {
+    if (!dealer.release(patience)) session.abort(kExitBadInput);
+    throw;
+  }
+  if (!dealer.release(patience)) {
+    std::cerr << "fivebar: some ranks did not answer within " << patience.count() << " s; ending the job\n";
+    session.abort(code == kExitOk ? kExitAborted : code);
+  }
+  return code;
+}
+#endif
+
+}  // namespace
+
+int run_sweep(const SweepArgs& args) {
+  if (const int world = launched_world_size(); world > 1) {
+#ifdef FIVEBAR_HAVE_MPI
+    return run_sweep_mpi(args);
+#else
+    throw std::invalid_argument("sweep: started by an MPI launcher as one of " + std::to_string(world) +
+                                " processes, but this fivebar is built without FIVEBAR_MPI; build it with -DFIVEBAR_MPI=ON "
+                                "(docs/sweeps.md) or run it alone (--jobs N)");
+#endif
+  }
+  const validation::SweepSpec spec = validation::parse_sweep_file(args.file);
+  const StopSignals signals;
+  return run_and_report(spec, run_options(args), out_dir(args, spec), false);
 }
 
 int run_sweep_extract(const std::string& file, std::size_t index, const std::string& out) {

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Sweep throughput and parallel efficiency (docs/benchmarks.md, "Sweeps"):
-# runs one shard of a sweep REPEATS times with --jobs 1 and --jobs 2, taken
-# in turn, and prints each wall time, the medians, samples per second and
-# the efficiency T1 / (2 T2). Needs a Release build (build/fivebar).
+# runs one shard of a sweep REPEATS times with --jobs 1, --jobs 2 and, in a
+# build with FIVEBAR_MPI, `mpirun -n 3` (rank 0 deals and writes, two ranks
+# compute: the same two cores' work as --jobs 2), taken in turn, and prints
+# each wall time, the medians, samples per second, the efficiency
+# T1 / (2 T2) and MPI's time over the threads'. Needs a Release build
+# (build/fivebar).
 #   bench/sweep_efficiency.sh [SWEEP] [SHARD] [REPEATS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,13 +13,20 @@ sweep=${1:-scenarios/sweeps/basin-L.yaml} shard=${2:-1/16} repeats=${3:-4}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+configs="1 2"
+if grep -q '^FIVEBAR_MPI:BOOL=ON' build/CMakeCache.txt 2>/dev/null && command -v mpirun >/dev/null; then
+  configs="1 2 mpi"
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+fi
 for _ in $(seq 1 "$repeats"); do
-  for jobs in 1 2; do
+  for c in $configs; do
+    if [ "$c" = mpi ]; then cmd=(mpirun -n 3 --oversubscribe build/fivebar); else cmd=(build/fivebar); fi
+    jobs=(); [ "$c" = mpi ] || jobs=(--jobs "$c")
     start=$(date +%s.%N)
-    build/fivebar sweep "$sweep" --shard "$shard" --jobs "$jobs" --out "$work/j$jobs" --force >/dev/null || [ $? -eq 1 ]
+    "${cmd[@]}" sweep "$sweep" --shard "$shard" "${jobs[@]}" --out "$work/j$c" --force >/dev/null || [ $? -eq 1 ]
     end=$(date +%s.%N)
-    awk -v a="$start" -v b="$end" 'BEGIN {printf "%.2f\n", b - a}' >>"$work/t$jobs"
-    echo "jobs $jobs: $(tail -1 "$work/t$jobs") s"
+    awk -v a="$start" -v b="$end" 'BEGIN {printf "%.2f\n", b - a}' >>"$work/t$c"
+    echo "$c: $(tail -1 "$work/t$c") s"
   done
 done
 samples=$(($(wc -l <"$work/j1/samples.csv") - 1))
@@ -25,3 +35,8 @@ echo "$samples samples; median wall: $t1 s with 1 job, $t2 s with 2"
 awk -v n="$samples" -v a="$t1" -v b="$t2" 'BEGIN {
   printf "samples per second: %.1f (1 job), %.1f (2 jobs, %.1f per core)\n", n / a, n / b, n / b / 2
   printf "parallel efficiency at 2 jobs: %.2f\n", a / (2 * b) }'
+if [ -f "$work/tmpi" ]; then
+  tm=$(median <"$work/tmpi")
+  awk -v n="$samples" -v m="$tm" -v b="$t2" 'BEGIN {
+    printf "mpirun -n 3 (2 computing ranks): median %.2f s, %.1f samples per second, %.3f x the time of --jobs 2\n", m, n / m, m / b }'
+fi

@@ -155,6 +155,21 @@ foreach(case signals_then_resume_give_the_fresh_file shards_merge_to_the_threade
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_lifecycle.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_lifecycle ${case})
   set_tests_properties(cli.sweep.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# mpirun -n 2 and 3 (tests/cli/sweep_mpi.sh): the same samples.csv as
+# threads, a rank killed half-way, bad input; without FIVEBAR_MPI a run
+# under a launcher is refused
+if(FIVEBAR_MPI)
+  find_program(FIVEBAR_MPIRUN mpirun REQUIRED)
+  foreach(case same_samples_as_threads a_dead_rank_fails_clearly_and_keeps_the_samples bad_input_exits_2_once)
+    add_test(NAME cli.sweep_mpi.${case}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_mpi ${case})
+    set_tests_properties(cli.sweep_mpi.${case} PROPERTIES TIMEOUT 300 PROCESSORS 2)
+  endforeach()
+else()
+  add_test(NAME cli.sweep_under_a_launcher_needs_FIVEBAR_MPI
+    COMMAND ${CMAKE_COMMAND} -E env OMPI_COMM_WORLD_SIZE=2
+            ${expect_exit} 2 "built without FIVEBAR_MPI" -- $<TARGET_FILE:fivebar> sweep ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep-tiny.yaml --out ${cli_runs}/no-mpi)
+endif()
 
 # The installed package, used from a project of its own (examples/), and the
 # SUNDIALS version gate. The example links the installed static libraries

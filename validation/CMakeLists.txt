@@ -17,3 +17,12 @@ add_library(fivebar::validation ALIAS fivebar_validation)
 target_link_libraries(fivebar_validation
   PUBLIC fivebar_scenario fivebar_model fivebar_controller fivebar_plant fivebar_dae fivebar_ode nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp $<BUILD_INTERFACE:fivebar_flags>)
+
+# The distributed sweep engine (sweep_mpi.hpp): its own library, built only
+# with FIVEBAR_MPI, so that nothing else links MPI.
+if(FIVEBAR_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only: no MPI C++ bindings
+  find_package(MPI 3.0 REQUIRED COMPONENTS CXX)
+  add_library(fivebar_sweep_mpi sweep_mpi.cpp)
+  target_link_libraries(fivebar_sweep_mpi PUBLIC fivebar_validation PRIVATE MPI::MPI_CXX $<BUILD_INTERFACE:fivebar_flags>)
+endif()

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# `mpirun -n P fivebar sweep` (docs/sweeps.md, "MPI"): one case per call,
+#   sweep_mpi.sh FIVEBAR WORKDIR CASE
+# Exits 0 when the case holds, 1 with a message when it does not.
+# Open MPI refuses to run as root unless told; on a 2-core machine three
+# ranks need --oversubscribe.
+set -uo pipefail
+fivebar=$1 work=$2 case=$3
+dir=$work/$case
+rm -rf "$dir" && mkdir -p "$dir" || exit 1
+cd "$dir" || exit 1
+fail() { echo "FAIL ($case): $*" >&2; exit 1; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Open MPI's TCP transport on loopback only: no probing of other networks
+export OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_tcp_if_include=lo OMPI_MCA_oob_tcp_if_include=lo
+mpi() { local n=$1; shift; mpirun -n "$n" --oversubscribe "$fivebar" "$@"; }
+
+cat >sweep.yaml <<YAML
+name: mpi
+base:
+  name: pd
+  initial: {q_deg: [90, 100]}
+  target: {q_deg: [120, 110]}
+  controller: {type: pd_gravity, kp: [20, 20], kd: [2, 2]}
+  simulation: {t_end: ${T_END:-0.05}, output_dt: 0.01}
+grid:
+  - path: initial.q_deg[0]
+    from: 70
+    to: 110
+    count: 41
+  - {path: "controller.kp[0]", values: [5, 10, 20, 40, 80]}
+random:
+  - {path: "controller.kd[0]", uniform: {low: 1, high: 3}}
+count: 1
+seed: 3
+group_by: ["controller.kp[0]"]
+YAML
+strip_wall() { sed 's/,[^,]*$//' "$1"; }
+rows() { [ -f "$1/samples.csv" ] && echo $(($(wc -l <"$1/samples.csv") - 1)) || echo 0; }
+
+case $case in
+  same_samples_as_threads)
+    "$fivebar" sweep sweep.yaml --out threads --jobs 2 >/dev/null || fail "threaded run"
+    for n in 2 3; do
+      out=$(mpi $n sweep sweep.yaml --out "mpi$n" 2>&1) || fail "mpirun -n $n: $out"
+      grep -q "205 of 205 samples" <<<"$out" || fail "mpirun -n $n said: $out"
+      [ "$(grep -c 'samples in' <<<"$out")" -eq 1 ] || fail "mpirun -n $n: more than rank 0 printed: $out"
+      diff <(strip_wall threads/samples.csv) <(strip_wall "mpi$n/samples.csv") >/dev/null || fail "mpirun -n $n: samples.csv differs from the threaded one"
+      grep -q '"kind": "mpi"' "mpi$n/summary.json" || fail "mpirun -n $n: summary.json does not say mpi"
+      grep -q "\"ranks\": $n" "mpi$n/summary.json" || fail "mpirun -n $n: summary.json does not give the ranks"
+    done ;;
+  a_dead_rank_fails_clearly_and_keeps_the_samples)
+    sed -i 's/t_end: 0.05/t_end: 1.0/' sweep.yaml  # samples long enough to kill a rank half-way
+    "$fivebar" sweep sweep.yaml --out fresh --jobs 2 >/dev/null || fail "threaded run"
+    mpi 3 sweep sweep.yaml --out cut >log 2>&1 &
+    launcher=$!
+    for _ in $(seq 1 300); do [ "$(rows cut)" -ge 20 ] && break; sleep 0.05; done
+    [ "$(rows cut)" -ge 20 ] || fail "fewer than 20 samples after 15 s: $(cat log)"
+    victim=
+    for p in $(pgrep -f "sweep sweep.yaml --out cut"); do
+      tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1' && victim=$p
+    done
+    [ -n "$victim" ] || fail "no rank 1 to stop"
+    kill -KILL "$victim"
+    wait $launcher; rc=$?
+    [ $rc -ne 0 ] || fail "the job exited 0 with a dead rank"
+    grep -q "rank 1 .*exited on signal 9" log || fail "the launcher did not name the dead rank: $(cat log)"
+    grep -q "sweep interrupted .*samples on disk.*--resume continues" log || fail "rank 0 did not say what is kept: $(cat log)"
+    grep -q '"complete": false' cut/summary.json || fail "summary.json not marked incomplete"
+    kept=$(rows cut)
+    [ "$kept" -ge 20 ] && [ "$kept" -lt 205 ] || fail "$kept samples kept"
+    diff <(strip_wall cut/samples.csv) <(strip_wall fresh/samples.csv | head -n $((kept + 1))) >/dev/null ||
+      fail "the kept rows are not the fresh file's first $kept"
+    out=$(mpi 2 sweep sweep.yaml --out cut --resume 2>&1) || fail "resume under mpirun: $out"
+    grep -q "205 of 205 samples, $kept of them from the earlier run" <<<"$out" || fail "resume said: $out"
+    diff <(strip_wall fresh/samples.csv) <(strip_wall cut/samples.csv) >/dev/null || fail "resumed samples.csv differs from the fresh one" ;;
+  bad_input_exits_2_once)
+    sed 's/path: initial.q_deg\[0\]/path: controller.nope/' sweep.yaml >bad.yaml
+    mpi 2 sweep bad.yaml --out b >out 2>err; rc=$?
+    [ $rc -eq 2 ] || fail "exit $rc, expected 2: $(cat err)"
+    [ "$(grep -c 'controller.nope' err)" -eq 1 ] || fail "the error is not printed once: $(cat err)"
+    [ ! -e b ] || fail "a directory was made for a refused sweep" ;;
+  *) fail "unknown case" ;;
+esac
+echo "ok ($case)"
