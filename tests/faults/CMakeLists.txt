@@ -14,6 +14,9 @@ foreach(room fivebar_model fivebar_controller fivebar_dae_options fivebar_dae fi
     if(src MATCHES "^\\$<")  # generator expressions (the odeint backend's objects): built again below
       continue()
     endif()
+    if(src MATCHES "^sweep")  # sweeps have no fault site and the suite runs none: not built twice
+      continue()
+    endif()
     list(APPEND faulty_sources ${dir}/${src})
   endforeach()
 endforeach()
