@@ -15,28 +15,8 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_tcp_if_include=lo OMPI_MCA_oob_tcp_if_include=lo
 mpi() { local n=$1; shift; mpirun -n "$n" --oversubscribe "$fivebar" "$@"; }
 
-cat >sweep.yaml <<YAML
-name: mpi
-base:
-  name: pd
-  initial: {q_deg: [90, 100]}
-  target: {q_deg: [120, 110]}
-  controller: {type: pd_gravity, kp: [20, 20], kd: [2, 2]}
-  simulation: {t_end: ${T_END:-0.05}, output_dt: 0.01}
-grid:
-  - path: initial.q_deg[0]
-    from: 70
-    to: 110
-    count: 41
-  - {path: "controller.kp[0]", values: [5, 10, 20, 40, 80]}
-random:
-  - {path: "controller.kd[0]", uniform: {low: 1, high: 3}}
-count: 1
-seed: 3
-group_by: ["controller.kp[0]"]
-YAML
-strip_wall() { sed 's/,[^,]*$//' "$1"; }
-rows() { [ -f "$1/samples.csv" ] && echo $(($(wc -l <"$1/samples.csv") - 1)) || echo 0; }
+source "$(dirname "${BASH_SOURCE[0]}")/sweep_helpers.sh"
+make_sweep sweep.yaml 1
 
 case $case in
   same_samples_as_threads)
@@ -50,12 +30,11 @@ case $case in
       grep -q "\"ranks\": $n" "mpi$n/summary.json" || fail "mpirun -n $n: summary.json does not give the ranks"
     done ;;
   a_dead_rank_fails_clearly_and_keeps_the_samples)
-    sed -i 's/t_end: 0.05/t_end: 1.0/' sweep.yaml  # samples long enough to kill a rank half-way
+    make_sweep sweep.yaml 1 1.0  # samples long enough to kill a rank half-way
     "$fivebar" sweep sweep.yaml --out fresh --jobs 2 >/dev/null || fail "threaded run"
     mpi 3 sweep sweep.yaml --out cut >log 2>&1 &
     launcher=$!
-    for _ in $(seq 1 300); do [ "$(rows cut)" -ge 20 ] && break; sleep 0.05; done
-    [ "$(rows cut)" -ge 20 ] || fail "fewer than 20 samples after 15 s: $(cat log)"
+    wait_rows cut 20
     victim=
     for p in $(pgrep -f "sweep sweep.yaml --out cut"); do
       tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1' && victim=$p
