@@ -2,12 +2,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <iostream>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <optional>
 #include <sstream>

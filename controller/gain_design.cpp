@@ -1,6 +1,11 @@
 #include "controller/gain_design.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <deque>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,8 +59,14 @@ Mat4 solve_lyapunov(const Mat4& a) {
   return 0.5 * (p + p.transpose());  // symmetric by construction; remove round-off asymmetry
 }
 
-double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* samples, int* skipped) {
-  box.validate();
+namespace {
+
+struct KPhi {
+  double worst = 0.0;
+  int samples = 0, skipped = 0;
+};
+
+KPhi compute_k_phi(const model::Parameters& p, const WorkspaceBox& box) {
   double worst = 0.0;
   int n_samples = 0;
   int n_skipped = 0;
@@ -90,9 +101,51 @@ double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* 
       }
     }
   }
-  if (samples) *samples = n_samples;
-  if (skipped) *skipped = n_skipped;
-  return worst;
+  return {worst, n_samples, n_skipped};
+}
+
+/// Everything compute_k_phi reads, compared exactly.
+using KPhiKey = std::array<double, 4 * 4 + 3 + 6>;
+
+KPhiKey k_phi_key(const model::Parameters& p, const WorkspaceBox& box) {
+  KPhiKey k{};
+  std::size_t n = 0;
+  for (const model::Link& l : p.links) {
+    for (const double v : {l.mass, l.length, l.com, l.inertia}) k[n++] = v;
+  }
+  for (const double v : {p.base_distance, p.gravity, p.singularity_threshold, box.q_min(0), box.q_min(1), box.q_max(0), box.q_max(1),
+                         static_cast<double>(box.grid), static_cast<double>(box.directions)}) {
+    k[n++] = v;
+  }
+  return k;
+}
+
+}  // namespace
+
+double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* samples, int* skipped) {
+  box.validate();
+  // A sweep designs the same robot's gains for every sample (the
+  // compensator's type metrics): the estimate, a few million flops, is kept
+  // for the last 64 (robot, box) pairs. The value is the one computed.
+  static std::mutex mutex;
+  static std::deque<std::pair<KPhiKey, KPhi>> memo;
+  const KPhiKey key = k_phi_key(p, box);
+  KPhi k;
+  bool found = false;
+  {
+    const std::lock_guard<std::mutex> g(mutex);
+    const auto it = std::find_if(memo.begin(), memo.end(), [&](const auto& e) { return e.first == key; });
+    if (it != memo.end()) k = it->second, found = true;
+  }
+  if (!found) {
+    k = compute_k_phi(p, box);
+    const std::lock_guard<std::mutex> g(mutex);
+    memo.emplace_back(key, k);
+    if (memo.size() > 64) memo.pop_front();
+  }
+  if (samples) *samples = k.samples;
+  if (skipped) *skipped = k.skipped;
+  return k.worst;
 }
 
 GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& gains, const WorkspaceBox& box,

@@ -117,6 +117,30 @@ TEST(GainDesign, KphiBoundsTheVelocityTermComputedByTheMultiplierRoute) {
   EXPECT_NEAR(k_phi, worst, 1e-9 * worst);
 }
 
+// estimate_k_phi keeps its last results per (robot, box): a repeated call
+// returns the same value, and a robot that differs is estimated afresh. D
+// and C are linear in the masses and inertias, so D^{-1} C (and k_phi) is
+// the same for a robot with every one of them doubled: a second route to
+// the value that a stale memo entry could not give for the changed robot.
+TEST(GainDesign, KphiIsRememberedPerRobotAndBoxAndRecomputedForAnother) {
+  WorkspaceBox box;
+  box.grid = 7;
+  box.directions = 12;
+  const model::Parameters a;
+  model::Parameters heavier = a, changed = a;
+  for (model::Link& l : heavier.links) l.mass *= 2.0, l.inertia *= 2.0;
+  changed.links[2].inertia *= 3.0;
+  const double k_a = estimate_k_phi(a, box, nullptr, nullptr);
+  const double k_changed = estimate_k_phi(changed, box, nullptr, nullptr);
+  const double k_heavier = estimate_k_phi(heavier, box, nullptr, nullptr);
+  EXPECT_EQ(estimate_k_phi(a, box, nullptr, nullptr), k_a);
+  EXPECT_GT(std::abs(k_changed - k_a), 1e-3 * k_a);
+  EXPECT_NEAR(k_heavier, k_a, 1e-12 * k_a);  // round-off of the LLT solves only
+  WorkspaceBox finer = box;
+  finer.directions = 13;  // other directions: another maximum over them
+  EXPECT_NE(estimate_k_phi(a, finer, nullptr, nullptr), k_a);
+}
+
 TEST(GainDesign, LyapunovFunctionIsZeroOnlyAtTheOrigin) {
   const GainDesign d = design_gains(model::Parameters{}, OutputFeedbackGains{}, WorkspaceBox{Vec2(1.5, 1.7), Vec2(1.6, 1.8), 2, 4});
   EXPECT_DOUBLE_EQ(calc_lyapunov_v2(d.gains, d.p_matrix, Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()), 0.0);
