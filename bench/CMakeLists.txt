@@ -1,10 +1,12 @@
 # The work-precision study: a library (the smoke test in tests/ links it)
-# and its command, built always.
+# and, with the tools, its command.
 add_library(fivebar_work_precision work_precision.cpp)
 target_link_libraries(fivebar_work_precision PUBLIC fivebar_validation PRIVATE fivebar_model fivebar_flags)
-add_executable(fivebar-work-precision work_precision_main.cpp)
-target_link_libraries(fivebar-work-precision PRIVATE fivebar_work_precision fivebar_report fivebar_validation CLI11::CLI11 fivebar_flags)
-set_target_properties(fivebar-work-precision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+if(FIVEBAR_BUILD_TOOLS)
+  add_executable(fivebar-work-precision work_precision_main.cpp)
+  target_link_libraries(fivebar-work-precision PRIVATE fivebar_work_precision fivebar_report fivebar_validation CLI11::CLI11 fivebar_flags)
+  set_target_properties(fivebar-work-precision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
 
 # The Google Benchmark micro-benchmarks.
 if(FIVEBAR_BUILD_BENCHMARKS)
