@@ -9,6 +9,12 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
+# No link-time optimisation: pybind11 adds it by default, but the module's
+# one file only calls into the static libraries, which are not LTO objects;
+# it only made the link recompile the binding code (about a minute).
+if(NOT DEFINED CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+endif()
 pybind11_add_module(fivebar_python_core MODULE fivebar_module.cpp)
 set_target_properties(fivebar_python_core PROPERTIES
   OUTPUT_NAME _core
