@@ -30,7 +30,10 @@ for _ in $(seq 1 "$repeats"); do
     "${cmd[@]}" sweep "$sweep" --shard "$shard" "${jobs[@]}" --out "$work/j$c" --force >/dev/null || [ $? -eq 1 ]
     end=$(date +%s.%N)
     awk -v a="$start" -v b="$end" 'BEGIN {printf "%.2f\n", b - a}' >>"$work/t$c"
-    echo "$c: $(tail -1 "$work/t$c") s"
+    # the sweep's own time (summary.json), without process start-up and
+    # the report: mpirun takes 2 s more to end a job whose exit code is not 0
+    sed -n 's/.*"wall_time_s": \([0-9.e+-]*\).*/\1/p' "$work/j$c/summary.json" | tail -1 >>"$work/w$c"
+    echo "$c: $(tail -1 "$work/t$c") s (the sweep itself $(tail -1 "$work/w$c") s)"
   done
 done
 samples=$(($(wc -l <"$work/j1/samples.csv") - 1))
@@ -40,9 +43,10 @@ awk -v n="$samples" -v a="$t1" -v b="$t2" 'BEGIN {
   printf "samples per second: %.1f (1 job), %.1f (2 jobs, %.1f per core)\n", n / a, n / b, n / b / 2
   printf "parallel efficiency at 2 jobs: %.2f\n", a / (2 * b) }'
 if [ -f "$work/tmpi" ]; then
-  tm=$(median <"$work/tmpi")
-  awk -v n="$samples" -v m="$tm" -v b="$t2" 'BEGIN {
-    printf "mpirun -n 2: median %.2f s, %.1f samples per second, %.3f x the time of --jobs 2\n", m, n / m, m / b }'
+  tm=$(median <"$work/tmpi") wm=$(median <"$work/wmpi") w2=$(median <"$work/w2")
+  awk -v n="$samples" -v m="$tm" -v b="$t2" -v wm="$wm" -v w2="$w2" 'BEGIN {
+    printf "mpirun -n 2: median %.2f s, %.1f samples per second, %.3f x the time of --jobs 2\n", m, n / m, m / b
+    printf "the sweep itself (summary.json wall_time_s): %.2f s with mpirun -n 2, %.2f s with --jobs 2: %.3f x\n", wm, w2, wm / w2 }'
 fi
 for plants in dae ode; do
   if grep -q '^plants:' "$sweep"; then sed "s/^plants:.*/plants: $plants/" "$sweep" >"$single"; else { cat "$sweep"; echo "plants: $plants"; } >"$single"; fi

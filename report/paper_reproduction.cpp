@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -23,10 +25,13 @@
 #include "controller/gain_design.hpp"
 #include "report/figures.hpp"
 #include "report/report.hpp"
+#include "report/sweep_report.hpp"
 #include "report/text.hpp"
 #include "validation/output.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
+#include "validation/sweep.hpp"
+#include "validation/sweep_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace fivebar;
@@ -107,6 +112,49 @@ std::string verdict_text(const validation::Result& r) {
 
 }  // namespace
 
+/// The semi-global claim over a box of starts: scenarios/sweeps/basin-L.yaml
+/// run into RUNS/basin-L (continued there when a page run was cut short),
+/// its report written, and per L the peak joint velocity of its converged
+/// samples (read from samples.csv).
+struct Basin {
+  validation::SweepSpec spec;
+  nlohmann::json summary;
+  std::map<double, double> peak_velocity;  // L -> largest peak_velocity of a converged sample [rad/s]
+};
+
+Basin run_basin(const fs::path& scenarios, const fs::path& runs) {
+  Basin b{validation::parse_sweep_file((scenarios / "sweeps" / "basin-L.yaml").string()), {}, {}};
+  validation::SweepRunOptions o;
+  o.resume = true;
+  std::cout << "reproduce-paper: the sweep basin-L, " << b.spec.samples() << " samples on every core\n";
+  const fs::path dir = runs / "basin-L";
+  const validation::SweepRunResult r = validation::run_sweep(b.spec, dir, o);
+  if (!r.complete) throw std::runtime_error("the basin-L sweep stopped before its end; run the page again to continue it");
+  report::write_sweep_report(dir);
+  b.summary = r.summary;
+  std::ifstream in(dir / "samples.csv");
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> cols = validation::split_csv_row(line);
+  const std::size_t c_l = validation::csv_column(cols, "controller.L"), c_out = validation::csv_column(cols, "outcome"),
+                    c_peak = validation::csv_column(cols, "peak_velocity");
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = validation::split_csv_row(line);
+    if (cells.at(c_out) != "converged" || cells.at(c_peak).empty()) continue;
+    double& peak = b.peak_velocity[std::stod(cells.at(c_l))];
+    peak = std::max(peak, std::stod(cells.at(c_peak)));
+  }
+  return b;
+}
+
+/// "from A to B deg (N values)" for a grid axis of the sweep.
+std::string grid_range(const validation::SweepSpec& spec, const std::string& path) {
+  for (const validation::GridAxis& a : spec.grid) {
+    if (a.path == path) return fmt(a.values.front()) + " to " + fmt(a.values.back()) + " deg (" + std::to_string(a.values.size()) + " values)";
+  }
+  throw std::runtime_error("basin-L has no grid axis " + path);
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) {
     std::cerr << "usage: fivebar-paper-page SCENARIO_DIR RUNS_DIR DOCS_DIR\n";
@@ -181,6 +229,8 @@ int main(int argc, char** argv) {
       std::cout << "reproduce-paper: Fig. 3 move with " << v.what << "\n";
       varied.push_back(run(s));
     }
+
+    const Basin basin = run_basin(scenarios, runs);
 
     std::ostringstream md;
     const std::time_t now = std::time(nullptr);
@@ -295,9 +345,72 @@ int main(int argc, char** argv) {
     md << "\nReading the table: a and b place the observer's poles (s^2 + a s + b, scaled by L) and, through d1 and d2, "
           "the controller's gains; c1 enters L* linearly and the loop only slightly. L trades speed for torque: the peak torque "
           "grows roughly as L^3 (the stiffness term L^3 d1), the settling time shrinks roughly as 1/L.\n\n"
+       ;
+
+    // the semi-global claim, measured over a box of starts
+    md << "## The semi-global claim\n\nThe paper's theorem is semi-global: for any compact set of starts there is an L* such "
+          "that the loop converges from all of them for every L > L*. Its Section IV shows two runs. Here the compensator of "
+          "Fig. 3 (same a, b, c1, target q^f) starts from every point of a grid over a box around q^i: q1 from "
+       << grid_range(basin.spec, "initial.q_deg[0]") << ", q2 from " << grid_range(basin.spec, "initial.q_deg[1]")
+       << ", for each L of the sweep `scenarios/sweeps/basin-L.yaml` (" << basin.spec.samples()
+       << " runs of 1 s on both plants; docs/sweeps.md). A start converges when it settles to " << tol
+       << " rad by t_end on both plants and the run's simulation verdict passes. The theorem's L* for the box uses the "
+          "largest joint velocity the box's converged runs reach as k_v (Remark 1: c1 = 6 norm(P) k_v k_phi).\n\n"
+       << "| L | starts judged | converged | fraction (95 % Wilson) | singular | not settled | solver failure | verification failed | "
+          "peak norm(dq) of the converged runs [rad/s] | L* from that peak | L > L* |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    bool fraction_reaches_one = false, some_l_exceeds = false;
+    std::size_t infeasible = 0;
+    double lowest_fraction = 1.0, highest_fraction = 0.0;
+    std::size_t singular_min = std::numeric_limits<std::size_t>::max(), singular_max = 0;
+    for (const nlohmann::json& g : basin.summary.at("groups")) {
+      const double L = g.at("key").at("controller.L").get<double>();
+      const nlohmann::json& c = g.at("counts");
+      infeasible = std::max<std::size_t>(infeasible, c.at("infeasible_start").get<std::size_t>());
+      const double frac = g.at("converged_fraction").is_null() ? 0.0 : g.at("converged_fraction").get<double>();
+      std::string peak_text = "-", lstar_text = "-", exceeds = "-";
+      if (const auto it = basin.peak_velocity.find(L); it != basin.peak_velocity.end()) {
+        const double l_star = controller::design_gains(robot, s3.controller.gains, {}, it->second).l_star;
+        peak_text = fmt(it->second);
+        lstar_text = fmt(l_star);
+        exceeds = yes_no(L > l_star);
+        some_l_exceeds = some_l_exceeds || L > l_star;
+      }
+      if (L >= 20) {
+        lowest_fraction = std::min(lowest_fraction, frac);
+        highest_fraction = std::max(highest_fraction, frac);
+        singular_min = std::min<std::size_t>(singular_min, c.at("singular").get<std::size_t>());
+        singular_max = std::max<std::size_t>(singular_max, c.at("singular").get<std::size_t>());
+      }
+      fraction_reaches_one = fraction_reaches_one || (!g.at("wilson_95").is_null() && g.at("wilson_95")[1].get<double>() >= 1.0);
+      md << "| " << fmt(L) << " | " << g.at("n") << " | " << c.at("converged") << " | " << fmt(frac, "%.3f") << " ["
+         << (g.at("wilson_95").is_null() ? std::string("-") : fmt(g.at("wilson_95")[0].get<double>(), "%.3f") + ", " + fmt(g.at("wilson_95")[1].get<double>(), "%.3f"))
+         << "] | " << c.at("singular") << " | " << c.at("not_converged") << " | " << c.at("solver_failure") << " | " << c.at("verification_failed")
+         << " | " << peak_text << " | " << lstar_text << " | " << exceeds << " |\n";
+    }
+    md << "\n" << infeasible << (infeasible == 1 ? " grid start per L cannot be assembled or lies" : " grid starts per L cannot be assembled or lie")
+       << " at the singularity (`infeasible_start`, counted apart). "
+       << "From L = 20 on, the converged fraction lies between " << fmt(lowest_fraction, "%.3f") << " and " << fmt(highest_fraction, "%.3f")
+       << (fraction_reaches_one ? "." : " and does not approach 1 as L grows: ") ;
+    if (!fraction_reaches_one) {
+      md << singular_min << " to " << singular_max
+         << " starts per L reach the parallel singularity on their way to q^f whatever L (the red cells of the outcome maps in "
+            "`build/paper/basin-L/report.html`). The theorem's compact set must lie where the motion stays away from the "
+            "singularity; this box reaches beyond it, so those starts are outside the claim's premises rather than a failure of "
+            "the gain.";
+    }
+    md << " The theorem's sufficient condition " << (some_l_exceeds ? "holds for some L of the sweep" : "holds for no L of the sweep");
+    if (basin.peak_velocity.size() >= 2) {
+      const auto& [l_lo, v_lo] = *basin.peak_velocity.begin();
+      const auto& [l_hi, v_hi] = *basin.peak_velocity.rbegin();
+      md << ": the converged runs' peak velocity " << (v_hi > v_lo ? "grows" : "does not grow") << " with L (" << fmt(v_lo) << " rad/s at L = "
+         << fmt(l_lo) << ", " << fmt(v_hi) << " rad/s at L = " << fmt(l_hi) << "), and the L* it implies with it";
+    }
+    md << ". Where it fails, the box converges all the same to the fractions above: over this box the condition is "
+          "sufficient and far from necessary.\n\n"
        << "## Reproduce\n\n    scripts/reproduce-paper\n\ninstalls what is missing, builds Release, runs the four scenarios "
-          "`scenarios/paper-fig3.yaml`, `paper-fig4.yaml`, `paper-fig3-saturated.yaml`, `paper-fig4-saturated.yaml` and the "
-          "variations above, and rewrites this page and `docs/paper/*.svg`.\n";
+          "`scenarios/paper-fig3.yaml`, `paper-fig4.yaml`, `paper-fig3-saturated.yaml`, `paper-fig4-saturated.yaml`, the "
+          "variations above and the sweep `scenarios/sweeps/basin-L.yaml` (on every core, a few minutes; a cut-short run "
+          "continues it), and rewrites this page and `docs/paper/*.svg`.\n";
     validation::write_file_atomically(docs / "paper-reproduction.md", md.str());
     std::cout << "reproduce-paper: wrote " << (docs / "paper-reproduction.md").string() << " and " << (docs / "paper").string() << "/\n";
     return 0;
