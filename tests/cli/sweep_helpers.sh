@@ -1,5 +1,13 @@
-# Shared by the sweep command-line tests (sweep_lifecycle.sh, sweep_mpi.sh):
-# sourced after they define fail().
+# Shared by the sweep command-line tests (sweep_lifecycle.sh, sweep_mpi.sh),
+# sourced with their arguments FIVEBAR WORKDIR CASE: the case's own empty
+# directory (the working directory from here on), fail(), the sweep file and
+# the samples.csv helpers.
+set -uo pipefail
+fivebar=$1 work=$2 case=$3
+dir=$work/$case
+rm -rf "$dir" && mkdir -p "$dir" || exit 1
+cd "$dir" || exit 1
+fail() { echo "FAIL ($case): $*" >&2; exit 1; }
 
 # 205 samples of T_END (default 0.05 s) with PD + gravity: milliseconds each
 make_sweep() {  # make_sweep FILE COUNT [T_END]: a sweep with COUNT random draws per grid point

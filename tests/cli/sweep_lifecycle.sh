@@ -3,15 +3,8 @@
 #   sweep_lifecycle.sh FIVEBAR WORKDIR CASE
 # Exits 0 when the case holds, 1 with a message when it does not, 77 when it
 # cannot run here (ctest reports it as skipped).
-set -uo pipefail
-fivebar=$1 work=$2 case=$3
-dir=$work/$case
-rm -rf "$dir" && mkdir -p "$dir" || exit 1
-cd "$dir" || exit 1
-fail() { echo "FAIL ($case): $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/sweep_helpers.sh" "$@"
 skip() { echo "SKIPPED ($case): $*" >&2; exit 77; }
-
-source "$(dirname "${BASH_SOURCE[0]}")/sweep_helpers.sh"
 
 make_sweep sweep.yaml 1
 case $case in
