@@ -108,9 +108,14 @@ nlohmann::json sweep_json(const SweepSpec& spec, std::size_t shard, std::size_t 
           {"header", samples_csv_header(spec)}};
 }
 
-/// What write_file_atomically leaves of summary.json or sweep.json when
-/// killed between writing and renaming.
-bool stale_temporary(const std::string& name) { return name.rfind("summary.json.tmp-", 0) == 0 || name.rfind("sweep.json.tmp-", 0) == 0; }
+/// What write_file_atomically leaves of sweep.json, summary.json or
+/// report.html when killed between writing and renaming.
+bool stale_temporary(const std::string& name) {
+  for (const char* file : {"sweep.json.tmp-", "summary.json.tmp-", "report.html.tmp-"}) {
+    if (name.rfind(file, 0) == 0) return true;
+  }
+  return false;
+}
 
 void remove_stale_temporaries(const fs::path& dir) {
   std::error_code ec;

@@ -407,12 +407,15 @@ TEST_F(SweepRun, NeverMixesADirectory) {
   EXPECT_THAT([&] { run_sweep(other, root_ / "d", o); }, ::testing::ThrowsMessage<SweepError>(HasSubstr("holds a different sweep")));
   o.shard = 1, o.shards = 2;
   EXPECT_THAT([&] { run_sweep(s, root_ / "d", o); }, ::testing::ThrowsMessage<SweepError>(HasSubstr("holds shard 1/1 of this sweep, not 1/2")));
-  // what a kill between writing and renaming summary.json leaves is the sweep's own
+  // what a kill between writing and renaming summary.json or report.html
+  // leaves is the sweep's own (the MPI dead-rank test met the second)
   { std::ofstream(root_ / "d" / "summary.json.tmp-Ab12Cd") << "{"; }
+  { std::ofstream(root_ / "d" / "report.html.tmp-Ef34Gh") << "<"; }
   SweepRunOptions resume;
   resume.resume = true;
   EXPECT_TRUE(run_sweep(s, root_ / "d", resume).complete);
   EXPECT_FALSE(fs::exists(root_ / "d" / "summary.json.tmp-Ab12Cd"));
+  EXPECT_FALSE(fs::exists(root_ / "d" / "report.html.tmp-Ef34Gh"));
   fs::create_directories(root_ / "busy");
   { std::ofstream(root_ / "busy" / "notes.txt") << "mine"; }
   SweepRunOptions fresh;
