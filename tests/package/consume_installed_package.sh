@@ -16,6 +16,8 @@ for f in lib/cmake/fivebar/fivebarConfig.cmake lib/cmake/fivebar/fivebarConfigVe
          include/fivebar/validation/runner.hpp include/fivebar/validation/testing/matchers.hpp bin/fivebar; do
   [ -e "$work/prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done
+# the MPI engine's header stays out: its library is not in the package
+[ ! -e "$work/prefix/include/fivebar/validation/sweep_mpi.hpp" ] || { echo "installed: sweep_mpi.hpp, whose library is not"; exit 1; }
 # nothing of the source or build tree may leak into the installed package
 if grep -rl -e "$source" -e "$build" "$work/prefix/lib/cmake/fivebar"; then
   echo "the installed CMake package names the source or build tree"; exit 1
