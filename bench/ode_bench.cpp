@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "controller/baselines.hpp"
+#include "controller/output_feedback.hpp"
 #include "ode/ode_plant.hpp"
 
 namespace {
@@ -49,5 +50,30 @@ void BM_OdeOneSecond(benchmark::State& bench) {
   bench.SetLabel(std::string(pd ? "pd_move " : "free_fall ") + ode::to_string(o.stepper));
 }
 BENCHMARK(BM_OdeOneSecond)->ArgsProduct({{0, 1}, {0, 1}, {6, 8, 10}})->Unit(benchmark::kMillisecond);
+
+/// The paper's move (scenarios/paper-fig3.yaml) with the compensator, one
+/// simulated second at rtol 1e-8. Args: L, stepper (0 auto, 1 rosenbrock4).
+void BM_OdePaperOneSecond(benchmark::State& bench) {
+  ode::OdeOptions o;
+  o.stepper = static_cast<ode::Stepper>(bench.range(1));
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  controller::OutputFeedbackGains g;
+  g.L = static_cast<double>(bench.range(0));
+  const Vec2 q_initial(90.0 * kDeg, 100.0 * kDeg);
+  const Vec2 q_final(150.0 * kDeg, 160.0 * kDeg);
+  ode::SolverStats stats;
+  for (auto _ : bench) {
+    ode::OdePlant plant(model::Parameters{}, o, std::make_unique<controller::OutputFeedback>(model::Parameters{}, q_final, g));
+    plant.reset(q_initial, Vec2::Zero());
+    for (int k = 1; k <= 1000; ++k) plant.advance_to(k * 1e-3);
+    stats = plant.stats();
+    benchmark::DoNotOptimize(plant.sample());
+  }
+  bench.counters["steps"] = static_cast<double>(stats.steps);
+  bench.counters["rhs_evals"] = static_cast<double>(stats.rhs_evals);
+  bench.counters["jac_evals"] = static_cast<double>(stats.jacobian_evals);
+}
+BENCHMARK(BM_OdePaperOneSecond)->ArgsProduct({{20, 800}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -416,8 +416,10 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
     if (ode_loop) running = ode_loop->advance_to(t) && running;
     pair_rows();
     if (progress) progress(t, s.t_end);
-    // an interrupt or a timeout also between steps (a plant may take none)
-    if (const plant::StopCause c = watch.check_now(); running && c != plant::StopCause::none && k < steps) {
+    // an interrupt or a timeout also between steps (a plant may take none),
+    // and for the partner of a plant the watch stopped inside a step: the
+    // cause is the run's, not the partner's (stop() keeps a stopped loop's)
+    if (const plant::StopCause c = watch.check_now(); c != plant::StopCause::none && k < steps) {
       const std::string why = plant::describe_stop(c, t, s.max_steps);
       if (dae_loop) dae_loop->stop(plant::to_string(c), why);
       if (ode_loop) ode_loop->stop(plant::to_string(c), why);

@@ -282,6 +282,26 @@ TEST(Runner, ATimeoutAndAnInterruptStopAtTheNextStep) {
   EXPECT_FALSE(stopped.complete);
 }
 
+TEST(Runner, AnInterruptSeenInsideOnePlantsStepStopsItsPartnerAsInterrupted) {
+  // The paper's L = 800 start takes tens of ODE steps per output interval:
+  // an interrupt raised at the DAE's row reaches the ODE plant inside its
+  // next step. The cause is the run's, so the DAE, which saw no step of its
+  // own after it, is interrupted too, not "partner_stopped".
+  Scenario s = shipped("paper-fig3.yaml");
+  s.t_end = 0.01;
+  std::atomic<bool> flag{false};
+  RunOptions o;
+  o.interrupt = &flag;
+  o.on_row = [&](const PlantRun& p, const Row& row) {
+    if (p.plant == "dae" && row.t >= 0.002) flag = true;
+  };
+  const Result r = run_scenario(s, o);
+  EXPECT_EQ(r.ode.status, "interrupted");
+  EXPECT_LT(r.ode.t_reached, 0.002);  // inside its step toward the DAE's row
+  EXPECT_EQ(r.dae.status, "interrupted") << r.dae.reason;
+  EXPECT_FALSE(r.complete);
+}
+
 TEST(Runner, MetricsFoldedOnTheFlyEqualThoseOfTheKeptRows) {
   // The rows are streamed (keep_rows false) and folded as they come; the
   // independent route recomputes the metrics from the kept rows of the same
