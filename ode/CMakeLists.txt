@@ -16,7 +16,7 @@ set_target_properties(fivebar_odeint_backend PROPERTIES CXX_STANDARD 17)
 target_include_directories(fivebar_odeint_backend PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fivebar_odeint_backend PRIVATE Boost::headers fivebar_flags)
 
-add_library(fivebar_ode system.cpp ode_plant.cpp stepper_choice.cpp $<TARGET_OBJECTS:fivebar_odeint_backend>)
+add_library(fivebar_ode system.cpp ode_plant.cpp stepper_choice.cpp lu_kernels.cpp $<TARGET_OBJECTS:fivebar_odeint_backend>)
 add_library(fivebar::ode ALIAS fivebar_ode)
 target_link_libraries(fivebar_ode PUBLIC fivebar_ode_options fivebar_model fivebar_controller fivebar_plant
                       PRIVATE $<BUILD_INTERFACE:fivebar_flags>)

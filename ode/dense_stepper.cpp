@@ -4,6 +4,29 @@
 #include <algorithm>
 #include <utility>
 
+#include <boost/numeric/ublas/lu.hpp>
+#include <boost/numeric/ublas/matrix.hpp>
+#include <boost/numeric/ublas/vector.hpp>
+
+#include "ode/lu_kernels.hpp"
+
+// rosenbrock4's LU factorisation and solves, on fivebar's loops for exactly
+// the types rosenbrock4 uses (ode/lu_kernels.hpp says why and what stays
+// the same). Declared before odeint is included, so that every use below
+// instantiates these.
+namespace boost::numeric::ublas {
+template <>
+matrix<double>::size_type lu_factorize<matrix<double>, permutation_matrix<std::size_t>>(
+    matrix<double>& m, permutation_matrix<std::size_t>& pm) {
+  return fivebar::ode::lu_factorize_in_place(&m.data()[0], m.size1(), &pm.data()[0]);
+}
+template <>
+void lu_substitute<matrix<double>, std::size_t, unbounded_array<std::size_t>, vector<double>>(
+    const matrix<double>& m, const permutation_matrix<std::size_t>& pm, vector<double>& v) {
+  fivebar::ode::lu_substitute_in_place(&m.data()[0], &pm.data()[0], m.size1(), &v[0]);
+}
+}  // namespace boost::numeric::ublas
+
 #include <boost/numeric/odeint.hpp>
 #include <boost/numeric/odeint/stepper/rosenbrock4.hpp>
 #include <boost/numeric/odeint/stepper/rosenbrock4_controller.hpp>

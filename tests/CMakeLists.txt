@@ -25,6 +25,14 @@ add_executable(fivebar_tests
   report/report_test.cpp
   bench/work_precision_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The LU kernels' test includes uBLAS, which Boost 1.74 cannot compile as
+# C++20: built as C++17, like ode/dense_stepper.cpp.
+add_library(fivebar_tests_cxx17 OBJECT ode/lu_kernels_test.cpp)
+set_target_properties(fivebar_tests_cxx17 PROPERTIES CXX_STANDARD 17)
+target_include_directories(fivebar_tests_cxx17 PRIVATE ${PROJECT_SOURCE_DIR})
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(fivebar_tests_cxx17 PRIVATE Boost::headers GTest::gtest fivebar_flags)
+target_sources(fivebar_tests PRIVATE $<TARGET_OBJECTS:fivebar_tests_cxx17>)
 target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # The report tests parse the page with libxml2, decode the browser's
 # screenshot with libpng and need Debian's chromium (scripts/install-deps).

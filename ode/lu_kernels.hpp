@@ -1,0 +1,32 @@
+#pragma once
+/// The two linear-algebra kernels of odeint's rosenbrock4, compiled as plain
+/// loops over a row-major array.
+///
+/// Why: rosenbrock4 factors I / (gamma h) - J and solves with it six times
+/// per step through uBLAS's lu_factorize and lu_substitute, whose generic
+/// expression code took 20 % of the instructions of the paper's L = 800 run
+/// on the ODE plant (callgrind, docs/benchmarks.md). dense_stepper.cpp
+/// specialises those two uBLAS functions for the exact matrix, permutation
+/// and vector types rosenbrock4 uses, and the specialisations call these.
+/// The operations are uBLAS's, in its order (pivot: the first row of the
+/// largest magnitude; the column below the pivot scaled by its reciprocal;
+/// the rank-one update; the permutation applied as uBLAS's successive row
+/// swaps; both triangular solves as inner products in increasing column
+/// order), so the numbers are the same to the bit
+/// (tests/ode/lu_kernels_test.cpp compares them with uBLAS's own).
+
+#include <cstddef>
+
+namespace fivebar::ode {
+
+/// LU with partial pivoting of the n x n row-major matrix a, in place (unit
+/// lower factor below the diagonal, upper on and above it). pivot must hold
+/// the identity on entry (as uBLAS's permutation_matrix); pivot[i] becomes
+/// the row swapped with row i at step i (left as it is when row i stays). Returns
+/// 0, or 1 + the first column without a non-zero pivot (uBLAS's convention).
+std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot);
+
+/// Solves A x = b in place in b, from the factors and pivots of lu_factorize_in_place.
+void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::size_t n, double* b);
+
+}  // namespace fivebar::ode
