@@ -20,26 +20,17 @@ namespace ode = fivebar::ode;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-/// Args: scenario (0 free fall, 1 PD move q^i -> q^f), stepper (0 rosenbrock4,
-/// 1 dopri5), -log10(rtol). atol = rtol / 100. Output grid 1 ms.
-void BM_OdeOneSecond(benchmark::State& bench) {
-  const bool pd = bench.range(0) == 1;
-  ode::OdeOptions o;
-  o.stepper = static_cast<ode::Stepper>(bench.range(1));
-  o.rtol = std::pow(10.0, -static_cast<double>(bench.range(2)));
-  o.atol = o.rtol * 1e-2;
-  const Vec2 q_initial(90.0 * kDeg, 100.0 * kDeg);
-  const Vec2 q_final(150.0 * kDeg, 160.0 * kDeg);
+const Vec2 kInitial(90.0 * kDeg, 100.0 * kDeg);
+const Vec2 kFinal(150.0 * kDeg, 160.0 * kDeg);
+
+/// One simulated second from q^i at rest on the 1 ms output grid, a new
+/// plant per iteration; the last run's solver counters as counters.
+template <typename MakeController>
+void run_one_second(benchmark::State& bench, const ode::OdeOptions& o, MakeController make) {
   ode::SolverStats stats;
   for (auto _ : bench) {
-    std::unique_ptr<controller::Controller> c;
-    if (pd) {
-      c = std::make_unique<controller::PdGravity>(model::Parameters{}, q_final, controller::PdGravityGains{});
-    } else {
-      c = std::make_unique<controller::NoTorque>();
-    }
-    ode::OdePlant plant(model::Parameters{}, o, std::move(c));
-    plant.reset(q_initial, Vec2::Zero());
+    ode::OdePlant plant(model::Parameters{}, o, make());
+    plant.reset(kInitial, Vec2::Zero());
     for (int k = 1; k <= 1000; ++k) plant.advance_to(k * 1e-3);
     stats = plant.stats();
     benchmark::DoNotOptimize(plant.sample());
@@ -47,12 +38,26 @@ void BM_OdeOneSecond(benchmark::State& bench) {
   bench.counters["steps"] = static_cast<double>(stats.steps);
   bench.counters["rhs_evals"] = static_cast<double>(stats.rhs_evals);
   bench.counters["jac_evals"] = static_cast<double>(stats.jacobian_evals);
+}
+
+/// Args: scenario (0 free fall, 1 PD move q^i -> q^f), stepper (as
+/// ode::Stepper: 1 rosenbrock4, 2 dopri5), -log10(rtol). atol = rtol / 100.
+void BM_OdeOneSecond(benchmark::State& bench) {
+  const bool pd = bench.range(0) == 1;
+  ode::OdeOptions o;
+  o.stepper = static_cast<ode::Stepper>(bench.range(1));
+  o.rtol = std::pow(10.0, -static_cast<double>(bench.range(2)));
+  o.atol = o.rtol * 1e-2;
+  run_one_second(bench, o, [&]() -> std::unique_ptr<controller::Controller> {
+    if (pd) return std::make_unique<controller::PdGravity>(model::Parameters{}, kFinal, controller::PdGravityGains{});
+    return std::make_unique<controller::NoTorque>();
+  });
   bench.SetLabel(std::string(pd ? "pd_move " : "free_fall ") + ode::to_string(o.stepper));
 }
-BENCHMARK(BM_OdeOneSecond)->ArgsProduct({{0, 1}, {0, 1}, {6, 8, 10}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OdeOneSecond)->ArgsProduct({{0, 1}, {1, 2}, {6, 8, 10}})->Unit(benchmark::kMillisecond);
 
-/// The paper's move (scenarios/paper-fig3.yaml) with the compensator, one
-/// simulated second at rtol 1e-8. Args: L, stepper (0 auto, 1 rosenbrock4).
+/// The paper's move (scenarios/paper-fig3.yaml) with the compensator at
+/// rtol 1e-8. Args: L, stepper (as ode::Stepper: 0 auto, 1 rosenbrock4).
 void BM_OdePaperOneSecond(benchmark::State& bench) {
   ode::OdeOptions o;
   o.stepper = static_cast<ode::Stepper>(bench.range(1));
@@ -60,19 +65,8 @@ void BM_OdePaperOneSecond(benchmark::State& bench) {
   o.atol = 1e-10;
   controller::OutputFeedbackGains g;
   g.L = static_cast<double>(bench.range(0));
-  const Vec2 q_initial(90.0 * kDeg, 100.0 * kDeg);
-  const Vec2 q_final(150.0 * kDeg, 160.0 * kDeg);
-  ode::SolverStats stats;
-  for (auto _ : bench) {
-    ode::OdePlant plant(model::Parameters{}, o, std::make_unique<controller::OutputFeedback>(model::Parameters{}, q_final, g));
-    plant.reset(q_initial, Vec2::Zero());
-    for (int k = 1; k <= 1000; ++k) plant.advance_to(k * 1e-3);
-    stats = plant.stats();
-    benchmark::DoNotOptimize(plant.sample());
-  }
-  bench.counters["steps"] = static_cast<double>(stats.steps);
-  bench.counters["rhs_evals"] = static_cast<double>(stats.rhs_evals);
-  bench.counters["jac_evals"] = static_cast<double>(stats.jacobian_evals);
+  run_one_second(bench, o, [&] { return std::make_unique<controller::OutputFeedback>(model::Parameters{}, kFinal, g); });
+  bench.SetLabel("paper L = " + std::to_string(bench.range(0)) + " " + ode::to_string(o.stepper));
 }
 BENCHMARK(BM_OdePaperOneSecond)->ArgsProduct({{20, 800}, {0, 1}})->Unit(benchmark::kMillisecond);
 
