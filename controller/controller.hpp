@@ -14,6 +14,7 @@
 /// sides. One controller type, two instances: each plant owns a clone().
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,15 @@ class Controller {
                           std::span<double> dxi) const;
   /// u = (u1, u2), motor torques at joints 1 and 2 [N m].
   virtual Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const = 0;
+  /// The derivatives both plants' Jacobians need, from the controller's own
+  /// formulas: with z = (q1, q2, dq1, dq2, xi), du/dz into du_dz (2 x (4 + n))
+  /// and dxi'/dz into df_dz (n x (4 + n)) at (t, xi, y); returns
+  /// torque(t, xi, y). The dq columns must be zero unless reads_velocity().
+  /// The default returns nothing, and the plant differences torque() and
+  /// derivative() instead (controller::Sensitivities); d/dt is always
+  /// differenced. Allocation-free, like torque().
+  virtual std::optional<Vec2> jacobian(double t, std::span<const double> xi, const Measurement& y,
+                                       Eigen::Ref<Eigen::MatrixXd> du_dz, Eigen::Ref<Eigen::MatrixXd> df_dz) const;
   /// An independent instance with the same configuration and no shared state.
   virtual std::unique_ptr<Controller> clone() const = 0;
 

@@ -1,5 +1,6 @@
 #include "controller/output_feedback.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,6 +30,10 @@ OutputFeedback::OutputFeedback(const model::Parameters& p, const Vec2& qd, const
                                const OutputFeedbackOptions& options)
     : params_(p), qd_(qd), gains_(gains), options_(options) {
   params_.validate();
+  // the plants guard the singularity; the law evaluates D and g wherever the
+  // chain assembles (a plant's stop at the crossing may lie a rounding
+  // error past the threshold)
+  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);
   gains_.validate();
   if (!qd.allFinite()) throw std::invalid_argument("OutputFeedback: set point must be finite");
   if (options_.observer_input == ObserverInput::applied && !options_.torque_limit) {
@@ -63,6 +68,42 @@ Vec2 OutputFeedback::torque(double /*t*/, std::span<const double> xi, const Meas
   model::ReducedTerms terms;
   model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);  // D and g at the measured q
   return terms.mass * calc_v(head(xi), tail(xi)) + terms.gravity;
+}
+
+std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const double> xi, const Measurement& y,
+                                             Eigen::Ref<Eigen::MatrixXd> du_dz, Eigen::Ref<Eigen::MatrixXd> df_dz) const {
+  if (options_.observer_input == ObserverInput::applied) return std::nullopt;
+  const double l = gains_.L;
+  const double d1 = gains_.d1();
+  const double k2 = l * l + l * gains_.d2() + gains_.c1;
+  // v = k_z1 z1hat - k2 z2hat, as calc_v computes it
+  const bool printed = options_.law == ControlLaw::printed_second_line || fault::on(fault::Fault::observer_printed_line);
+  const double k_z1 = printed ? l * d1 * (l * d1 - 1.0) : l * l * d1 * d1 - k2 * l * d1;
+  // the innovation z1 - z1hat enters xi' with this sign
+  const double s = fault::on(fault::Fault::observer_innovation_sign) ? -1.0 : 1.0;
+  const Vec2 v = calc_v(head(xi), tail(xi));
+  model::ReducedTerms terms;
+  model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);
+  const Vec2 u = terms.mass * v + terms.gravity;
+  du_dz.setZero();
+  df_dz.setZero();
+  // At fixed v, u(q) = D(q) v + g(q) is the inverse dynamics at rest:
+  // ddq(q, 0, u(q)) = v for every q, so d ddq/dq + D^{-1} du/dq = 0.
+  model::ReducedAccelerationJacobian at_rest;
+  model::calc_reduced_acceleration_jacobian(params_, y.q, Vec2::Zero(), u, &at_rest);
+  du_dz.leftCols<2>().noalias() = -terms.mass * at_rest.d_q;
+  du_dz.middleCols<2>(4) = k_z1 * terms.mass;
+  du_dz.middleCols<2>(6) = -k2 * terms.mass;
+  const Mat2 identity = Mat2::Identity();
+  // z1hat' = z2hat + L a s (q - qd - z1hat)
+  df_dz.block<2, 2>(0, 0) = l * gains_.a * s * identity;
+  df_dz.block<2, 2>(0, 4) = -l * gains_.a * s * identity;
+  df_dz.block<2, 2>(0, 6) = identity;
+  // z2hat' = v + L^2 b s (q - qd - z1hat)
+  df_dz.block<2, 2>(2, 0) = l * l * gains_.b * s * identity;
+  df_dz.block<2, 2>(2, 4) = (k_z1 - l * l * gains_.b * s) * identity;
+  df_dz.block<2, 2>(2, 6) = -k2 * identity;
+  return u;
 }
 
 void OutputFeedback::derivative(double /*t*/, std::span<const double> xi, const Measurement& y,

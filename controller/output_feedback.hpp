@@ -82,6 +82,14 @@ class OutputFeedback final : public Controller {
   void initial_state(const Measurement& y0, std::span<double> xi) const override;
   void derivative(double t, std::span<const double> xi, const Measurement& y, std::span<double> dxi) const override;
   Vec2 torque(double t, std::span<const double> xi, const Measurement& y) const override;
+  /// In closed form: u = D(q) v + g(q) and xi' are linear in xi
+  /// (v = k_z1 z1hat - k2 z2hat), xi' is linear in q, and du/dq at fixed v
+  /// is -D(q) d ddq/dq of the reduced model at rest (u is its inverse
+  /// dynamics there: ddq(q, 0, u(q)) = v), from
+  /// model::calc_reduced_acceleration_jacobian. Nothing (differences of the
+  /// whole law) when the observer is fed the applied torque.
+  std::optional<Vec2> jacobian(double t, std::span<const double> xi, const Measurement& y,
+                               Eigen::Ref<Eigen::MatrixXd> du_dz, Eigen::Ref<Eigen::MatrixXd> df_dz) const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<OutputFeedback>(*this); }
 
   /// v of (31) from the observer state (z1hat, z2hat) [rad/s^2].

@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace fivebar::controller {
 namespace {
 const double kSqrtEps = std::sqrt(std::numeric_limits<double>::epsilon());
 }  // namespace
 
-Sensitivities::Sensitivities(int controller_states)
-    : xi_(static_cast<std::size_t>(controller_states)),
+Sensitivities::Sensitivities(int controller_states, bool use_controller_jacobian)
+    : use_controller_jacobian_(use_controller_jacobian),
+      xi_(static_cast<std::size_t>(controller_states)),
       f0_(xi_.size()),
       f1_(xi_.size()),
       df_dt_(xi_.size()),
@@ -20,6 +22,11 @@ Sensitivities::Sensitivities(int controller_states)
 Vec2 Sensitivities::evaluate(const Controller& c, double t, std::span<const double> xi, const Measurement& y) {
   const std::size_t n = xi_.size();
   std::copy(xi.begin(), xi.end(), xi_.begin());
+  if (const std::optional<Vec2> u = use_controller_jacobian_ ? c.jacobian(t, xi_, y, du_dz_, df_dz_) : std::nullopt) {
+    u0_ = *u;
+    if (n > 0 && !c.time_invariant()) c.derivative(t, xi_, y, f0_);  // evaluate_time's base
+    return u0_;
+  }
   Measurement m = y;
   u0_ = c.torque(t, xi_, m);
   if (n > 0) c.derivative(t, xi_, m, f0_);

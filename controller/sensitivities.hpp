@@ -5,7 +5,8 @@
 ///   z = (q1, q2, dq1, dq2, xi),  du/dz (2 x (4 + n)),  dxi'/dz (n x (4 + n)),
 ///
 /// and, for a controller that is not time_invariant(), du/dt and dxi'/dt.
-/// Forward differences of the controller alone (a few torque and
+/// From the controller's own Controller::jacobian() when it gives one (the
+/// paper's compensator does); otherwise forward differences of the controller alone (a few torque and
 /// derivative calls, no model evaluation of the plant's), step
 /// sqrt(eps) max(1, |z_j|): relative error ~1e-8, well inside what the
 /// Newton iterations of IDA and the linear solves of rosenbrock4 need. The
@@ -23,8 +24,12 @@ namespace fivebar::controller {
 
 class Sensitivities {
  public:
-  /// For a controller with n = state_size() states.
-  explicit Sensitivities(int controller_states);
+  /// For a controller with n = state_size() states. With
+  /// use_controller_jacobian false, always by differences (the DAE plant:
+  /// IDA's Newton iteration needs only an approximate matrix, and its
+  /// measured drift and energy margins, docs/validation.md, are those of
+  /// the differences).
+  explicit Sensitivities(int controller_states, bool use_controller_jacobian = true);
 
   /// Evaluates u, xi' and their z-derivatives at (t, xi, y); returns u.
   Vec2 evaluate(const Controller& c, double t, std::span<const double> xi, const Measurement& y);
@@ -40,6 +45,7 @@ class Sensitivities {
   const std::vector<double>& df_dt() const { return df_dt_; }
 
  private:
+  bool use_controller_jacobian_;
   std::vector<double> xi_, f0_, f1_, df_dt_;
   Vec2 u0_ = Vec2::Zero(), du_dt_ = Vec2::Zero();
   Eigen::MatrixXd du_dz_, df_dz_;

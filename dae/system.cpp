@@ -40,7 +40,7 @@ DaeSystem::DaeSystem(const model::Parameters& p, const DaeOptions& options, cons
       options_(options),
       controller_(c),
       layout_(options.formulation, c.state_size()),
-      sensitivities_(c.state_size()) {
+      sensitivities_(c.state_size(), false) {
   params_.validate();
   options_.validate();
 }

@@ -156,11 +156,16 @@ void calc_chain_state(const Parameters& p, const Vec2& q, const Vec2& dq, ChainS
   state->jacobian = calc_constraint_jacobian(p, state->trig);
   Mat2 phi_d_inv;
   state->rho = rho_from_jacobian(state->jacobian, &phi_d_inv);
-  state->dq_full = state->rho * dq;
-  // rho_dot dq = [0; -Phi_d^{-1} (Phi_q_dot dq')]: the bias gamma is exactly
-  // Phi_q_dot dq', so no 2x4 matrix product is needed here.
   state->rho_dot_dq.topRows<2>().setZero();
-  state->rho_dot_dq.bottomRows<2>() = -phi_d_inv * calc_constraint_bias(p, state->trig, state->dq_full);
+  if (dq(0) == 0.0 && dq(1) == 0.0) {  // at rest (a controller's D(q), g(q)): both are zero
+    state->dq_full.setZero();
+    state->rho_dot_dq.bottomRows<2>().setZero();
+  } else {
+    state->dq_full = state->rho * dq;
+    // rho_dot dq = [0; -Phi_d^{-1} (Phi_q_dot dq')]: the bias gamma is exactly
+    // Phi_q_dot dq', so no 2x4 matrix product is needed here.
+    state->rho_dot_dq.bottomRows<2>() = -phi_d_inv * calc_constraint_bias(p, state->trig, state->dq_full);
+  }
   if (fault::on(fault::Fault::rho_dot_sign)) state->rho_dot_dq = -state->rho_dot_dq;
 }
 

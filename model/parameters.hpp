@@ -47,4 +47,12 @@ struct Parameters {
   void validate() const;
 };
 
+/// The singularity threshold for evaluating the model inside a loop whose
+/// plant guards the real one (Parameters::singularity_threshold) at every
+/// step: the ODE plant's right-hand side and a model-based controller's
+/// law. A trial stage, or the state where a plant stops at the crossing,
+/// may lie a rounding error past the real threshold; the model still
+/// evaluates there.
+inline constexpr double kRelaxedSingularityThreshold = 1e-8;
+
 }  // namespace fivebar::model

@@ -17,10 +17,15 @@ void calc_reduced_terms(const Parameters& p, const Vec2& q, const Vec2& dq, Redu
   const Mat4 d_serial = calc_serial_mass_matrix(p, chain.trig);
   const Mat42 d_rho = d_serial * chain.rho;
   terms->mass.noalias() = chain.rho.transpose() * d_rho;
-  // C dq = rho^T C' dq' + rho^T D' (rho_dot dq), the product form of (17).
-  const Vec4 serial_torque =
-      calc_serial_coriolis_torque(p, chain.trig, chain.dq_full) + d_serial * chain.rho_dot_dq;
-  terms->coriolis_torque.noalias() = chain.rho.transpose() * serial_torque;
+  // C dq = rho^T C' dq' + rho^T D' (rho_dot dq), the product form of (17);
+  // quadratic in dq, so zero at rest without evaluating it
+  if (dq(0) == 0.0 && dq(1) == 0.0) {
+    terms->coriolis_torque.setZero();
+  } else {
+    const Vec4 serial_torque =
+        calc_serial_coriolis_torque(p, chain.trig, chain.dq_full) + d_serial * chain.rho_dot_dq;
+    terms->coriolis_torque.noalias() = chain.rho.transpose() * serial_torque;
+  }
   terms->gravity.noalias() = chain.rho.transpose() * calc_serial_gravity(p, chain.trig);
   if (fault::on(fault::Fault::reduced_gravity_top_rows)) terms->gravity = calc_serial_gravity(p, chain.trig).head<2>();
 }

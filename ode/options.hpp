@@ -14,7 +14,7 @@ enum class Stepper {
 
 /// How rosenbrock4's df/dx is computed (docs/ode.md).
 enum class Jacobian {
-  analytic,           ///< closed form of the model, the controller's part by differences of the controller alone (default)
+  analytic,           ///< closed form of the model; the controller's part from its jacobian(), else by differences of the controller alone (default)
   finite_difference,  ///< forward differences of the whole right-hand side, one evaluation per state
 };
 

@@ -6,9 +6,9 @@
 ///   xi' = controller derivative,  W' = u . dq
 ///
 /// Every evaluation recomputes sigma and rho from q (6)-(7). The Jacobian
-/// df/dx is analytic (the model's part in closed form, the controller's by
-/// differences of the controller alone) or a forward difference of f
-/// (OdeOptions::jacobian; docs/ode.md).
+/// df/dx is analytic (the model's part in closed form, the controller's from
+/// its jacobian() or by differences of the controller alone) or a forward
+/// difference of f (OdeOptions::jacobian; docs/ode.md).
 
 #include <span>
 #include <vector>
@@ -36,7 +36,7 @@ struct Layout {
 
 /// The singularity threshold the right-hand side evaluates the model with
 /// (below any scenario's, which the plant watches at every step).
-inline constexpr double kRhsSingularityThreshold = 1e-8;
+inline constexpr double kRhsSingularityThreshold = model::kRelaxedSingularityThreshold;
 
 class OdeSystem final : public OdeFunctions {
  public:

@@ -1,5 +1,8 @@
 #include "controller/output_feedback.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <optional>
 #include <random>
 
 #include <Eigen/Cholesky>
@@ -8,6 +11,7 @@
 
 #include "controller/baselines.hpp"
 #include "controller/saturation.hpp"
+#include "controller/sensitivities.hpp"
 #include "model/reduced_dynamics.hpp"
 #include "support/configurations.hpp"
 #include "support/eigen_compare.hpp"
@@ -111,6 +115,88 @@ TEST(OutputFeedback, AppliedObserverInputIsWhatTheSaturatedTorqueProduces) {
   const Vec2 innovation = (y.q - fivebar::testing::paper_final()) - Vec2(-1.0, -1.0);
   EXPECT_NEAR(dxi[2], v_applied(0) + g.L * g.L * g.b * innovation(0), 1e-9);
   EXPECT_NEAR(dxi[3], v_applied(1) + g.L * g.L * g.b * innovation(1), 1e-9);
+}
+
+/// z = (q, dq, xi) as one vector, and back.
+struct ZPoint {
+  Measurement y;
+  std::vector<double> xi;
+  double& at(int j) { return j < 2 ? y.q(j) : j < 4 ? y.dq(j - 2) : xi[static_cast<std::size_t>(j - 4)]; }
+};
+
+TEST(OutputFeedback, ItsJacobianMatchesCentralDifferencesOfTheLaw) {
+  // The independent route: central differences of torque() and derivative()
+  // themselves, step h = 1e-6 max(1, |z_j|): round-off ~eps / h = 2e-10 of
+  // the output's scale; truncation h^2 |d3u/dq3| / 6, large where D(q)
+  // curves strongly near margins of 0.1 (at h = 1e-4 and 1e-5 the q columns
+  // missed by up to 7e-4 and 7e-6 of the scale, falling as h^2: the
+  // differences' error, not the closed form's). The closed form must agree
+  // to 1e-8 of the scale in every column.
+  std::mt19937 rng(17u);
+  std::uniform_real_distribution<double> x(-1.0, 1.0);
+  const auto states = fivebar::testing::sample_states(25);
+  for (double L : {20.0, 800.0}) {
+    for (ControlLaw law : {ControlLaw::first_line, ControlLaw::printed_second_line}) {
+      const OutputFeedback c = make(L, law);
+      Eigen::MatrixXd du_dz(2, 8), df_dz(4, 8);
+      for (const auto& state : states) {
+        ZPoint z{{state.q, Vec2::Zero()}, {0.3 * x(rng), 0.3 * x(rng), 5.0 * x(rng), 5.0 * x(rng)}};
+        const std::optional<Vec2> u = c.jacobian(0.0, z.xi, z.y, du_dz, df_dz);
+        ASSERT_TRUE(u.has_value());
+        EXPECT_TRUE(matrices_near(*u, c.torque(0.0, z.xi, z.y), 0.0));  // the same value, bit for bit
+        std::vector<double> f(4), fp(4), fm(4);
+        c.derivative(0.0, z.xi, z.y, f);
+        const double u_scale = std::max(1.0, u->cwiseAbs().maxCoeff());
+        const double f_scale = std::max(1.0, Eigen::Map<const Eigen::Vector4d>(f.data()).cwiseAbs().maxCoeff());
+        for (int j = 0; j < 8; ++j) {
+          const double saved = z.at(j);
+          const double h = 1e-6 * std::max(1.0, std::abs(saved));
+          z.at(j) = saved + h;
+          const Vec2 up = c.torque(0.0, z.xi, z.y);
+          c.derivative(0.0, z.xi, z.y, fp);
+          z.at(j) = saved - h;
+          const Vec2 um = c.torque(0.0, z.xi, z.y);
+          c.derivative(0.0, z.xi, z.y, fm);
+          z.at(j) = saved;
+          const double step = std::max(1.0, std::abs(saved));  // the column's change over a step of its scale
+          const Vec2 du = (up - um) / (2.0 * h);
+          const double tol_u = 1e-8 * u_scale;
+          EXPECT_LT((du_dz.col(j) - du).cwiseAbs().maxCoeff() * step, tol_u) << "L " << L << " du/dz column " << j;
+          for (int i = 0; i < 4; ++i) {
+            const double dfi = (fp[static_cast<std::size_t>(i)] - fm[static_cast<std::size_t>(i)]) / (2.0 * h);
+            EXPECT_LT(std::abs(df_dz(i, j) - dfi) * step, 1e-8 * f_scale) << "L " << L << " df/dz (" << i << ", " << j << ")";
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(OutputFeedback, ThePlantsSensitivitiesAreItsOwnJacobian) {
+  const OutputFeedback c = make(800.0);
+  Measurement y;
+  y.q = fivebar::testing::paper_initial();
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  Eigen::MatrixXd du_dz(2, 8), df_dz(4, 8);
+  const Vec2 u = *c.jacobian(0.0, xi, y, du_dz, df_dz);
+  Sensitivities s(4);
+  EXPECT_TRUE(matrices_near(s.evaluate(c, 0.0, xi, y), u, 0.0));
+  EXPECT_TRUE(matrices_near(s.du_dz(), du_dz, 0.0));
+  EXPECT_TRUE(matrices_near(s.df_dz(), df_dz, 0.0));
+}
+
+TEST(OutputFeedback, TheAppliedObserverInputLeavesItsJacobianToDifferences) {
+  // v then depends on the saturation: no closed form, the plants difference
+  OutputFeedbackGains g;
+  OutputFeedbackOptions o;
+  o.observer_input = ObserverInput::applied;
+  o.torque_limit = Vec2(50.0, 50.0);
+  const OutputFeedback c(model::Parameters{}, fivebar::testing::paper_final(), g, o);
+  Eigen::MatrixXd du_dz(2, 8), df_dz(4, 8);
+  Measurement y;
+  y.q = fivebar::testing::paper_initial();
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  EXPECT_FALSE(c.jacobian(0.0, xi, y, du_dz, df_dz).has_value());
 }
 
 TEST(OutputFeedback, RejectsBadGainsByName) {
