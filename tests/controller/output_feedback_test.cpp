@@ -12,6 +12,8 @@
 #include "controller/baselines.hpp"
 #include "controller/saturation.hpp"
 #include "controller/sensitivities.hpp"
+#include "model/errors.hpp"
+#include "model/kinematics.hpp"
 #include "model/reduced_dynamics.hpp"
 #include "support/configurations.hpp"
 #include "support/eigen_compare.hpp"
@@ -197,6 +199,38 @@ TEST(OutputFeedback, TheAppliedObserverInputLeavesItsJacobianToDifferences) {
   y.q = fivebar::testing::paper_initial();
   const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
   EXPECT_FALSE(c.jacobian(0.0, xi, y, du_dz, df_dz).has_value());
+}
+
+TEST(OutputFeedback, EvaluatesALittlePastTheRobotsSingularityThreshold) {
+  // A plant stops at the crossing of the threshold, which may lie a rounding
+  // error past it; the row there needs the torque. Here a state well past
+  // (margin between 0.1 and 0.9 of the threshold): the model refuses it, the
+  // law evaluates it, as D v + g at the relaxed threshold.
+  const model::Parameters p;
+  Vec2 q_past = Vec2::Zero();
+  for (double q1 = 30.0; q1 <= 180.0 && q_past.isZero(); q1 += 0.25) {
+    for (double q2 = 0.0; q2 <= 200.0; q2 += 0.25) {
+      const Vec2 q(q1 * fivebar::testing::kDeg, q2 * fivebar::testing::kDeg);
+      const model::Assembly a = model::try_assemble(p, q);
+      const double margin = model::calc_singularity_margin(a.trig);
+      if (a.status == model::AssemblyStatus::ok && margin > 0.1 * p.singularity_threshold &&
+          margin < 0.9 * p.singularity_threshold) {
+        q_past = q;
+        break;
+      }
+    }
+  }
+  ASSERT_FALSE(q_past.isZero());
+  EXPECT_THROW(model::calc_reduced_mass_matrix(p, q_past), model::SingularityError);
+  const OutputFeedback c = make(800.0);
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  Measurement y;
+  y.q = q_past;
+  model::Parameters relaxed = p;
+  relaxed.singularity_threshold = model::kRelaxedSingularityThreshold;
+  const Vec2 v = c.calc_v(Vec2(xi[0], xi[1]), Vec2(xi[2], xi[3]));
+  const Vec2 expected = model::calc_reduced_mass_matrix(relaxed, q_past) * v + model::calc_reduced_gravity(relaxed, q_past);
+  EXPECT_TRUE(matrices_near(c.torque(0.0, xi, y), expected, 1e-12 * expected.norm()));
 }
 
 TEST(OutputFeedback, RejectsBadGainsByName) {
