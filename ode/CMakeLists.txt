@@ -15,6 +15,12 @@ add_library(fivebar_odeint_backend OBJECT dense_stepper.cpp)
 set_target_properties(fivebar_odeint_backend PROPERTIES CXX_STANDARD 17)
 target_include_directories(fivebar_odeint_backend PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fivebar_odeint_backend PRIVATE Boost::headers fivebar_flags)
+# Without NDEBUG (the sanitizer and debug presets) uBLAS re-verifies every
+# LU by a matrix product against a sqrt(eps) tolerance, which the
+# ill-conditioned iteration matrices of stiff runs can fail; the stepper and
+# the test of its LU loops (tests/CMakeLists.txt) compile without those
+# self-checks in every build type, so both see the same uBLAS.
+target_compile_definitions(fivebar_odeint_backend PRIVATE BOOST_UBLAS_NDEBUG)
 
 add_library(fivebar_ode system.cpp ode_plant.cpp stepper_choice.cpp lu_kernels.cpp $<TARGET_OBJECTS:fivebar_odeint_backend>)
 add_library(fivebar::ode ALIAS fivebar_ode)

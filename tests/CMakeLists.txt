@@ -32,6 +32,7 @@ set_target_properties(fivebar_tests_cxx17 PROPERTIES CXX_STANDARD 17)
 target_include_directories(fivebar_tests_cxx17 PRIVATE ${PROJECT_SOURCE_DIR})
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(fivebar_tests_cxx17 PRIVATE Boost::headers GTest::gtest fivebar_flags)
+target_compile_definitions(fivebar_tests_cxx17 PRIVATE BOOST_UBLAS_NDEBUG)  # as ode/CMakeLists.txt says
 target_sources(fivebar_tests PRIVATE $<TARGET_OBJECTS:fivebar_tests_cxx17>)
 target_compile_definitions(fivebar_tests PRIVATE FIVEBAR_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # The report tests parse the page with libxml2, decode the browser's
