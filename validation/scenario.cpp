@@ -528,6 +528,10 @@ Scenario parse_scenario_text(const std::string& text, const std::string& source)
     os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": not valid YAML: " << e.msg;
     throw ScenarioError(os.str());
   }
+  return parse_scenario_node(root, source);
+}
+
+Scenario parse_scenario_node(const YAML::Node& root, const std::string& source) {
   try {
     return parse(root, source);
   } catch (const YAML::Exception& e) {

@@ -22,6 +22,10 @@
 #include "model/types.hpp"
 #include "ode/options.hpp"
 
+namespace YAML {
+class Node;
+}  // namespace YAML
+
 namespace fivebar::validation {
 
 /// Most output rows a run may write (per plant); more is refused at parse time.
@@ -196,6 +200,9 @@ struct Scenario {
 Scenario parse_scenario_file(const std::string& path);
 /// The same from text; `source` names it in messages.
 Scenario parse_scenario_text(const std::string& text, const std::string& source);
+/// The same from a document already read (a sweep's sample, built as a
+/// node from its base: no text round trip). Messages carry the node's marks.
+Scenario parse_scenario_node(const YAML::Node& root, const std::string& source);
 
 /// The limits of s's checks: each given one, else its default for the DAE
 /// formulation, the ODE stepper and the tolerances in s (so a tolerance

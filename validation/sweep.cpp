@@ -209,6 +209,15 @@ void convert_angles(YAML::Node root, const std::vector<Segment>& segs) {
   n.remove(other);
 }
 
+/// A scenario parser's message about a document built here (a sample, or
+/// the base with set: written in) without its leading "<source>...: " location:
+/// a line of a generated document says nothing; the key path and reason do.
+std::string without_location(const std::string& why, const std::string& source) {
+  if (why.rfind(source, 0) != 0) return why;
+  const std::size_t colon = why.find(": ", source.size());
+  return colon == std::string::npos ? why : why.substr(colon + 2);
+}
+
 std::string emit(const YAML::Node& n) {
   YAML::Emitter e;
   e << n;
@@ -303,12 +312,19 @@ nlohmann::json SweepSpec::describe() const {
     random_json.push_back(j);
   }
   const char* plant_names[] = {"both", "dae", "ode"};
-  return {{"source", source},       {"name", name},
+  nlohmann::json d = {{"source", source},       {"name", name},
           {"base", base_source},    {"grid", grid_json},
           {"random", random_json},  {"count", count},
           {"seed", seed},           {"plants", plant_names[static_cast<int>(plants)]},
           {"group_by", group_by},   {"samples", samples()},
           {"grid_points", grid_points()}};
+  // only when given: the fingerprints of sweeps without it stay as they were
+  if (!set.empty()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& [path, value] : set) j.push_back({{"path", path}, {"value", value}});
+    d["set"] = j;
+  }
+  return d;
 }
 
 SweepSpec parse_sweep_file(const std::string& path) {
@@ -331,7 +347,7 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
     throw SweepError(os.str());
   }
   if (!root || root.IsNull()) fail(source, root, "", "the file is empty");
-  require_keys(source, root, "", {"name", "base", "plants", "seed", "count", "grid", "random", "group_by"});
+  require_keys(source, root, "", {"name", "base", "set", "plants", "seed", "count", "grid", "random", "group_by"});
   SweepSpec spec;
   spec.source = source;
   if (!root["name"] || !root["name"].IsScalar() || root["name"].Scalar().empty()) fail(source, root, "name", "missing 'name' (names the sweep)");
@@ -363,6 +379,42 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   }
   spec.base = parse_scenario_text(base_text, spec.base_source);  // its own errors name its file
 
+  // set: one value for every sample, written into the base before anything
+  // else; each entry read by the scenario parser on its own, so that a value
+  // it refuses is reported at its own line
+  std::vector<std::string> set_paths;
+  if (const YAML::Node set = root["set"]) {
+    if (!set.IsMap() || set.size() == 0) fail(source, set, "set", "expected a mapping of scenario key paths to values (simulation.ode.stepper: auto)");
+    for (const auto& entry : set) {
+      const std::string path = entry.first.IsScalar() ? entry.first.Scalar() : "";
+      const std::string at = "set." + path;
+      if (!entry.second.IsScalar()) fail(source, entry.second, at, "expected one value (a number or a word), not a list or a mapping");
+      if (path == "name") fail(source, entry.first, at, "the name is not set by a sweep");
+      std::vector<Segment> segs;
+      try {
+        segs = parse_path(path);
+      } catch (const std::invalid_argument& e) {
+        fail(source, entry.first, at, e.what());
+      }
+      YAML::Node probe = YAML::Clone(base);
+      try {
+        convert_angles(probe, segs);
+        set_at(probe, segs, 0, entry.second.Scalar(), path);
+        (void)parse_scenario_node(probe, spec.base_source);
+      } catch (const InfeasibleStartError& e) {
+        fail(source, entry.second, at, path + " = " + entry.second.Scalar() + " gives a start that cannot be assembled: " + without_location(e.what(), spec.base_source));
+      } catch (const std::invalid_argument& e) {
+        fail(source, entry.second, at, path + " = " + entry.second.Scalar() + " is refused by the scenario: " + without_location(e.what(), spec.base_source));
+      } catch (const YAML::Exception&) {
+        fail(source, entry.first, at, "'" + path + "' goes below a value of the base scenario that is not a mapping");
+      }
+      base.reset(probe);
+      spec.set.emplace_back(path, entry.second.Scalar());
+      set_paths.push_back(path);
+    }
+    spec.base = parse_scenario_node(base, spec.base_source);
+  }
+
   if (const YAML::Node p = root["plants"]) {
     const std::string v = p.IsScalar() ? p.Scalar() : "";
     if (v == "both") spec.plants = Plants::both;
@@ -387,6 +439,9 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       fail(source, axis["path"], at + ".path", e.what());
     }
     if (path == "name") fail(source, axis["path"], at + ".path", "the name is not an axis");
+    if (std::find(set_paths.begin(), set_paths.end(), path) != set_paths.end()) {
+      fail(source, axis["path"], at + ".path", "'" + path + "' is also given by set: (one value for every sample); give it in one place");
+    }
     return path;
   };
 
@@ -552,11 +607,7 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       // a start that cannot be assembled is an outcome of the sample, not an error of the sweep
     } catch (const std::invalid_argument& e) {
       // the sample's own location (a line of the generated text) says nothing here: keep its key path and reason
-      std::string why = e.what();
-      if (const std::string own = spec.source + " sample "; why.rfind(own, 0) == 0) {
-        if (const std::size_t colon = why.find(": ", own.size()); colon != std::string::npos) why = why.substr(colon + 2);
-      }
-      fail(source, at, what, path + " = " + number_text(v) + " is refused by the scenario: " + why);
+      fail(source, at, what, path + " = " + number_text(v) + " is refused by the scenario: " + without_location(e.what(), spec.source + " sample "));
     }
   };
   for (std::size_t i = 0; i < spec.grid.size(); ++i) {
@@ -617,7 +668,7 @@ SampleBuilder::SampleBuilder(const SweepSpec& spec)
 }
 SampleBuilder::~SampleBuilder() = default;
 
-std::string SampleBuilder::yaml(const SampleAxes& a) const {
+YAML::Node SampleBuilder::node(const SampleAxes& a) const {
   YAML::Node n = YAML::Clone(*base_);
   n["name"] = spec_.name + "-" + std::to_string(a.index);
   const auto& paths = paths_->axes;
@@ -628,12 +679,20 @@ std::string SampleBuilder::yaml(const SampleAxes& a) const {
   }
   // a sampled controller's measurement noise differs from sample to sample
   if (is_sampled(n) && !seed_axis) n["controller"]["seed"] = std::to_string(a.seed);
-  return "# sample " + std::to_string(a.index) + " of sweep " + spec_.name + " (" + spec_.source + "), fingerprint " +
-         spec_.fingerprint + "\n" + emit(n);
+  return n;
 }
 
+std::string SampleBuilder::yaml(const SampleAxes& a) const {
+  return "# sample " + std::to_string(a.index) + " of sweep " + spec_.name + " (" + spec_.source + "), fingerprint " +
+         spec_.fingerprint + "\n" + emit(node(a));
+}
+
+// The node itself, not its emitted text read back (a tenth of a basin-L
+// sample's instructions went to yaml-cpp's scanner): every value is a
+// scalar string either way, so the scenario is the same as the extracted
+// file's (tested: SampleBuilder.NodeAndTextGiveTheSameScenario).
 Scenario SampleBuilder::scenario(const SampleAxes& a) const {
-  return parse_scenario_text(yaml(a), spec_.source + " sample " + std::to_string(a.index));
+  return parse_scenario_node(node(a), spec_.source + " sample " + std::to_string(a.index));
 }
 
 Outcome classify(const Result& r, Plants plants) {

@@ -82,6 +82,9 @@ struct SweepSpec {
   std::uint64_t seed = 1;
   Plants plants = Plants::both;
   std::vector<std::string> group_by;  ///< grid axis paths
+  /// `set:`: key paths of the base given one value for every sample, in
+  /// the file's order (path, value as written)
+  std::vector<std::pair<std::string, std::string>> set;
   /// the base scenario as YAML with what the axes need made explicit (the
   /// robot in full when an axis names robot.*, controller.model, angles in
   /// the unit the axes use)
@@ -132,6 +135,9 @@ class SampleBuilder {
 
   /// The sample's scenario file (what `fivebar sweep extract` writes).
   std::string yaml(const SampleAxes& a) const;
+  /// The sample's scenario document: the base with the axis values written
+  /// in (yaml() emits it; scenario() reads it without a text round trip).
+  YAML::Node node(const SampleAxes& a) const;
   /// The sample's scenario. Throws ScenarioError if the values are refused.
   Scenario scenario(const SampleAxes& a) const;
 

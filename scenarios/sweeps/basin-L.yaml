@@ -7,6 +7,12 @@
 # both plants (docs/sweeps.md, docs/benchmarks.md for the time it takes).
 name: basin-L
 base: ../paper-fig3.yaml
+# the ODE plant's stepper chosen per sample from the loop's fastest pole
+# (docs/ode.md, "Which stepper") instead of the base's rosenbrock4: dopri5
+# at L = 5 and 20, where it costs half as much; rosenbrock4 at 100 and 800,
+# as in the base
+set:
+  simulation.ode.stepper: auto
 plants: both
 grid:
   - path: controller.L

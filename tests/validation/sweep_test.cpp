@@ -15,6 +15,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "validation/output.hpp"
 #include "validation/run_directory.hpp"
 #include "validation/sweep_run.hpp"
 
@@ -64,6 +65,35 @@ TEST(SweepFile, GridAxesFromValuesOrARangeInFullFactorial) {
   EXPECT_EQ(parse_sweep_text(body, "a/s.yaml", ".").fingerprint, parse_sweep_text(body, "/elsewhere/s.yaml", ".").fingerprint);
   EXPECT_NE(parse_sweep_text(body, "s.yaml", ".").fingerprint,
             parse_sweep_text("name: s\n" + std::string(kBase) + "grid:\n  - {path: controller.L, values: [5, 21]}\n", "s.yaml", ".").fingerprint);
+}
+
+// set: one value for every sample, read as the scenario reads it; the
+// samples and the extracted files carry it, the fingerprint follows it.
+TEST(SweepFile, SetGivesEverySampleTheSameValue) {
+  const std::string axes = "grid:\n  - {path: controller.L, values: [5, 20]}\n";
+  const SweepSpec s = spec_of("set:\n  simulation.ode.stepper: rosenbrock4\n  controller.a: 3\n  initial.q[1]: 1.5\n" + axes);
+  ASSERT_EQ(s.set.size(), 3u);
+  EXPECT_EQ(s.set[0], (std::pair<std::string, std::string>{"simulation.ode.stepper", "rosenbrock4"}));
+  const SampleBuilder b(s);
+  for (std::size_t i = 0; i < s.samples(); ++i) {
+    const Scenario sc = b.scenario(sample_axes(s, i));
+    EXPECT_EQ(sc.ode.stepper, ode::Stepper::rosenbrock4);
+    EXPECT_DOUBLE_EQ(sc.controller.gains.a, 3.0);
+    EXPECT_DOUBLE_EQ(sc.q0(1), 1.5);  // the base gives q_deg: converted, as for an axis
+    EXPECT_DOUBLE_EQ(sc.q0(0), 90.0 * std::numbers::pi / 180.0);
+    EXPECT_EQ(parse_scenario_text(b.yaml(sample_axes(s, i)), "x").ode.stepper, ode::Stepper::rosenbrock4);
+  }
+  EXPECT_EQ(spec_of(axes).base.ode.stepper, ode::Stepper::automatic);  // what the base alone gives
+  EXPECT_NE(s.fingerprint, spec_of("set:\n  simulation.ode.stepper: dopri5\n  controller.a: 3\n  initial.q[1]: 1.5\n" + axes).fingerprint);
+  EXPECT_EQ(s.describe()["set"][1]["value"], "3");
+  EXPECT_FALSE(spec_of(axes).describe().contains("set"));
+
+  EXPECT_THAT(refusal("set:\n  simulation.ode.stepper: fast\n" + axes),
+              HasSubstr("s.yaml:9:27: set.simulation.ode.stepper: simulation.ode.stepper = fast is refused by the scenario"));
+  EXPECT_THAT(refusal("set:\n  controller.Lx: 3\n" + axes), AllOf(HasSubstr("s.yaml:9:18: set.controller.Lx"), HasSubstr("unknown key 'Lx'")));
+  EXPECT_THAT(refusal("set:\n  controller.L: 3\n" + axes), HasSubstr("grid[0].path: 'controller.L' is also given by set:"));
+  EXPECT_THAT(refusal("set:\n  initial.q_deg: [1, 2]\n" + axes), HasSubstr("set.initial.q_deg: expected one value"));
+  EXPECT_THAT(refusal("set: 3\n" + axes), HasSubstr("set: expected a mapping of scenario key paths to values"));
 }
 
 TEST(SweepFile, AnAxisInDegreesOverABaseInRadiansIsConverted) {
@@ -179,6 +209,29 @@ TEST(SweepFile, ReplicatesOfANoisyLoopDifferThroughTheirSeeds) {
   EXPECT_EQ(a.controller.noise_std, c.controller.noise_std);
   EXPECT_EQ(a.controller.delay, c.controller.delay);
   EXPECT_NE(a.controller.seed, c.controller.seed);
+}
+
+// SampleBuilder::scenario reads the sample's node directly; `fivebar sweep
+// extract` writes its emitted text, which `fivebar validate` reads back.
+// Both must give the same scenario (compared through summary.json's echo,
+// which names every setting in force), for every shipped sweep: grid,
+// random, robot and seeded axes.
+TEST(SampleBuilder, NodeAndTextGiveTheSameScenario) {
+  const fs::path dir = fs::path(FIVEBAR_SCENARIO_DIR) / "sweeps";
+  int compared = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const SweepSpec s = parse_sweep_file(e.path().string());
+    const SampleBuilder b(s);
+    for (const std::size_t i : {std::size_t{0}, s.samples() / 3, s.samples() - 1}) {
+      const SampleAxes a = sample_axes(s, i);
+      Result from_node, from_text;
+      from_node.scenario = b.scenario(a);
+      from_text.scenario = parse_scenario_text(b.yaml(a), from_node.scenario.source);
+      EXPECT_EQ(make_summary(from_node)["scenario"], make_summary(from_text)["scenario"]) << s.name << " sample " << i;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 12);
 }
 
 TEST(SweepStatistics, WilsonBoundsSolveTheirDefiningQuadraticAndMatchTheZeroCase) {
