@@ -23,6 +23,11 @@
 
 #include "model/types.hpp"
 
+namespace fivebar::model {
+struct Parameters;
+struct ReducedTerms;
+}  // namespace fivebar::model
+
 namespace fivebar::controller {
 
 /// A controller that cannot go on (a user's controller raising an error, a
@@ -40,6 +45,15 @@ struct Measurement {
   /// dq = (dq1, dq2), actuated joint velocities [rad/s]; zero (not measured)
   /// unless the controller's reads_velocity() is true
   Vec2 dq = Vec2::Zero();
+  /// Not a measurement: a plant that has just evaluated its own reduced
+  /// model at this q (the ODE plant's right-hand side) points here at those
+  /// terms and the parameters they were computed with. A model-based
+  /// controller whose own model equals plant_params exactly may read D(q)
+  /// and g(q) from plant_terms instead of evaluating them again: the same
+  /// numbers bit for bit, since D and g do not depend on dq. Any other
+  /// controller ignores them (docs/controller.md, "Model terms from the plant").
+  const model::ReducedTerms* plant_terms = nullptr;
+  const model::Parameters* plant_params = nullptr;
 };
 
 class Controller {

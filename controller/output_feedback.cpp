@@ -64,10 +64,20 @@ Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
   return l * l * d1 * d1 * z1hat - k2 * xi2;
 }
 
-Vec2 OutputFeedback::torque(double /*t*/, std::span<const double> xi, const Measurement& y) const {
+OutputFeedback::AtRest OutputFeedback::model_at(const Measurement& y) const {
+  // the plant's terms only when they are of this model and of this very q
+  // (a wrapper that changes y.q, e.g. differences, must not reuse them)
+  if (y.plant_terms && y.plant_params && *y.plant_params == params_ && y.plant_terms->chain.q_full.head<2>() == y.q) {
+    return {y.plant_terms->mass, y.plant_terms->gravity};
+  }
   model::ReducedTerms terms;
   model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);  // D and g at the measured q
-  return terms.mass * calc_v(head(xi), tail(xi)) + terms.gravity;
+  return {terms.mass, terms.gravity};
+}
+
+Vec2 OutputFeedback::torque(double /*t*/, std::span<const double> xi, const Measurement& y) const {
+  const AtRest m = model_at(y);
+  return m.mass * calc_v(head(xi), tail(xi)) + m.gravity;
 }
 
 std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const double> xi, const Measurement& y,
@@ -82,8 +92,7 @@ std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const doubl
   // the innovation z1 - z1hat enters xi' with this sign
   const double s = fault::on(fault::Fault::observer_innovation_sign) ? -1.0 : 1.0;
   const Vec2 v = calc_v(head(xi), tail(xi));
-  model::ReducedTerms terms;
-  model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);
+  const AtRest terms = model_at(y);
   const Vec2 u = terms.mass * v + terms.gravity;
   du_dz.setZero();
   df_dz.setZero();
@@ -113,8 +122,7 @@ void OutputFeedback::derivative(double /*t*/, std::span<const double> xi, const 
   const Vec2 innovation = fault::on(fault::Fault::observer_innovation_sign) ? Vec2(z1hat - (y.q - qd_)) : Vec2((y.q - qd_) - z1hat);
   Vec2 v = calc_v(z1hat, z2hat);
   if (options_.observer_input == ObserverInput::applied) {
-    model::ReducedTerms terms;
-    model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);
+    const AtRest terms = model_at(y);
     const Vec2 u = saturate(terms.mass * v + terms.gravity, *options_.torque_limit);
     v = terms.mass.llt().solve(u - terms.gravity);
   }

@@ -98,6 +98,14 @@ class OutputFeedback final : public Controller {
   const Vec2& set_point() const { return qd_; }
 
  private:
+  struct AtRest {
+    Mat2 mass;
+    Vec2 gravity;
+  };
+  /// D and g of the controller's own model at y.q: the plant's when it
+  /// passed them for this very model (Measurement::plant_terms), else computed
+  AtRest model_at(const Measurement& y) const;
+
   model::Parameters params_;
   Vec2 qd_;
   OutputFeedbackGains gains_;

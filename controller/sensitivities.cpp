@@ -28,6 +28,9 @@ Vec2 Sensitivities::evaluate(const Controller& c, double t, std::span<const doub
     return u0_;
   }
   Measurement m = y;
+  // the differences move m.q: no model terms of the plant's q go with it
+  m.plant_terms = nullptr;
+  m.plant_params = nullptr;
   u0_ = c.torque(t, xi_, m);
   if (n > 0) c.derivative(t, xi_, m, f0_);
   for (int j = 0; j < inputs(); ++j) {

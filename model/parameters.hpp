@@ -21,6 +21,8 @@ struct Link {
   double com = 0.0;
   /// I_i, moment of inertia about the centre of mass, out of the plane [kg m^2]
   double inertia = 0.0;
+
+  bool operator==(const Link&) const = default;
 };
 
 /// Everything about the robot that never changes during a run.
@@ -45,6 +47,9 @@ struct Parameters {
   /// Throws std::invalid_argument naming the first offending field, e.g.
   /// "Parameters::links[2].mass = -1: must be > 0".
   void validate() const;
+
+  /// every field equal, the threshold included
+  bool operator==(const Parameters&) const = default;
 };
 
 /// The singularity threshold for evaluating the model inside a loop whose

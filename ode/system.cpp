@@ -56,7 +56,9 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   model::calc_reduced_terms(rhs_params_, q, dq, &terms, model::PassiveAngles::skipped);
   const auto n = static_cast<std::size_t>(l.n_xi);
   const std::span<const double> xi(x + l.xi, n);
-  const controller::Measurement m = measure(x);
+  controller::Measurement m = measure(x);
+  m.plant_terms = &terms;  // D and g at this q, for a controller with the same model
+  m.plant_params = &rhs_params_;
   Vec2 u = controller_.torque(t, xi, m);
   if (fault::on(fault::Fault::ode_torque_swapped)) u = Vec2(u(1), u(0));
   Eigen::Map<Vec2>(dxdt + l.q) = dq;

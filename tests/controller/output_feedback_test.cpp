@@ -233,6 +233,61 @@ TEST(OutputFeedback, EvaluatesALittlePastTheRobotsSingularityThreshold) {
   EXPECT_TRUE(matrices_near(c.torque(0.0, xi, y), expected, 1e-12 * expected.norm()));
 }
 
+// The ODE plant hands the controller its own D(q) and g(q) (computed at the
+// state's dq; D and g do not depend on it). The law must give the same
+// torque, derivative and Jacobian bit for bit with them, read them only for
+// its own model at the same q, and otherwise compute its own.
+TEST(OutputFeedback, ReadsThePlantsModelTermsOnlyForItsOwnModelAtTheSameQ) {
+  model::Parameters relaxed;  // what the ODE plant's right-hand side evaluates with
+  relaxed.singularity_threshold = model::kRelaxedSingularityThreshold;
+  OutputFeedbackOptions applied;
+  applied.observer_input = ObserverInput::applied;
+  applied.torque_limit = Vec2(40.0, 40.0);
+  const OutputFeedback laws[] = {make(800.0), OutputFeedback(model::Parameters{}, fivebar::testing::paper_final(), {}, applied)};
+  const std::vector<double> xi = {0.1, -0.05, 0.3, 0.2};
+  for (const fivebar::testing::Sample& st : fivebar::testing::sample_states(20)) {
+    model::ReducedTerms terms;
+    model::calc_reduced_terms(relaxed, st.q, st.dq, &terms, model::PassiveAngles::skipped);
+    Measurement own, hinted;
+    own.q = hinted.q = st.q;
+    hinted.plant_terms = &terms;
+    hinted.plant_params = &relaxed;
+    for (const OutputFeedback& c : laws) {
+      EXPECT_EQ(c.torque(0.0, xi, hinted), c.torque(0.0, xi, own));
+      std::vector<double> d_own(4), d_hinted(4);
+      c.derivative(0.0, xi, own, d_own);
+      c.derivative(0.0, xi, hinted, d_hinted);
+      EXPECT_EQ(d_hinted, d_own);
+    }
+    Eigen::MatrixXd a(2, 8), b(4, 8), a_h(2, 8), b_h(4, 8);
+    EXPECT_EQ(*laws[0].jacobian(0.0, xi, hinted, a_h, b_h), *laws[0].jacobian(0.0, xi, own, a, b));
+    EXPECT_EQ(a_h, a);
+    EXPECT_EQ(b_h, b);
+
+    // read when they are the law's own: altered terms change the torque ...
+    model::ReducedTerms altered = terms;
+    altered.mass *= 2.0;
+    altered.gravity *= 2.0;
+    hinted.plant_terms = &altered;
+    EXPECT_NE(laws[0].torque(0.0, xi, hinted), laws[0].torque(0.0, xi, own));
+    // ... and ignored for another model (a perturbed plant) or another q
+    model::Parameters heavier = relaxed;
+    heavier.links[2].mass *= 1.1;
+    hinted.plant_params = &heavier;
+    EXPECT_EQ(laws[0].torque(0.0, xi, hinted), laws[0].torque(0.0, xi, own));
+    hinted.plant_params = &relaxed;
+    Measurement moved = hinted;
+    moved.q(0) += 1e-9;
+    Measurement moved_own;
+    moved_own.q = moved.q;
+    EXPECT_EQ(laws[0].torque(0.0, xi, moved), laws[0].torque(0.0, xi, moved_own));
+    // the finite-difference route moves q: it must not carry the terms along
+    Sensitivities s(4, false), s_own(4, false);
+    EXPECT_EQ(s.evaluate(laws[0], 0.0, xi, moved), s_own.evaluate(laws[0], 0.0, xi, moved_own));
+    EXPECT_EQ(s.du_dz(), s_own.du_dz());
+  }
+}
+
 TEST(OutputFeedback, RejectsBadGainsByName) {
   OutputFeedbackGains g;
   g.L = 0.5;
