@@ -11,8 +11,10 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "model/constraint.hpp"
+#include "model/kinematics.hpp"
 #include "model/errors.hpp"
 #include "model/serial_dynamics.hpp"
+#include "model/trig.hpp"
 
 namespace fivebar::dae {
 
@@ -381,11 +383,13 @@ DaeSample DaePlant::sample() const {
   s.dq = Eigen::Map<const Vec4>(y + l.v);
   s.u = system_.torque(t_, y);
   s.lambda = Eigen::Map<const Vec2>(y + l.lambda);
-  s.phi = model::calc_constraint(p, s.q);
-  s.dphi = model::calc_constraint_jacobian(p, s.q) * s.dq;
-  s.energy = model::calc_total_energy(p, s.q, s.dq);
+  // one trig of q' for the four terms (each would compute the same one)
+  const model::JointTrig trig = model::calc_joint_trig(s.q);
+  s.phi = model::calc_constraint(p, trig);
+  s.dphi = model::calc_constraint_jacobian(p, trig) * s.dq;
+  s.energy = model::calc_total_energy(p, trig, s.dq);
   s.work = y[l.work];
-  s.margin = system_.singularity_margin(y);
+  s.margin = model::calc_singularity_margin(trig);  // DaeSystem::singularity_margin's
   s.controller_state.assign(y + l.xi, y + l.xi + l.n_xi);
   return s;
 }

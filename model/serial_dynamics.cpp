@@ -147,14 +147,17 @@ Mat4 calc_serial_coriolis_jacobian_v(const Parameters& p, const JointTrig& t, co
   return j;
 }
 
-double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
-  double t = 0.5 * dq_full.dot(calc_serial_mass_matrix(p, q_full) * dq_full);
-  if (fault::on(fault::Fault::kinetic_inertia_dropped)) t -= 0.5 * p.links[2].inertia * (dq_full(0) + dq_full(2)) * (dq_full(0) + dq_full(2));
-  return t;
+double calc_kinetic_energy(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
+  double e = 0.5 * dq_full.dot(calc_serial_mass_matrix(p, t) * dq_full);
+  if (fault::on(fault::Fault::kinetic_inertia_dropped)) e -= 0.5 * p.links[2].inertia * (dq_full(0) + dq_full(2)) * (dq_full(0) + dq_full(2));
+  return e;
 }
 
-double calc_potential_energy(const Parameters& p, const Vec4& q_full) {
-  const JointTrig t = calc_joint_trig(q_full);
+double calc_kinetic_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
+  return calc_kinetic_energy(p, calc_joint_trig(q_full), dq_full);
+}
+
+double calc_potential_energy(const Parameters& p, const JointTrig& t) {
   const Link& l1 = p.links[0];
   const Link& l2 = p.links[1];
   const Link& l3 = p.links[2];
@@ -165,8 +168,14 @@ double calc_potential_energy(const Parameters& p, const Vec4& q_full) {
   return p.gravity * y;
 }
 
+double calc_potential_energy(const Parameters& p, const Vec4& q_full) { return calc_potential_energy(p, calc_joint_trig(q_full)); }
+
+double calc_total_energy(const Parameters& p, const JointTrig& t, const Vec4& dq_full) {
+  return calc_kinetic_energy(p, t, dq_full) + calc_potential_energy(p, t);
+}
+
 double calc_total_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full) {
-  return calc_kinetic_energy(p, q_full, dq_full) + calc_potential_energy(p, q_full);
+  return calc_total_energy(p, calc_joint_trig(q_full), dq_full);
 }
 
 }  // namespace fivebar::model

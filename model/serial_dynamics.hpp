@@ -62,4 +62,10 @@ double calc_potential_energy(const Parameters& p, const Vec4& q_full);
 /// T + V [J]
 double calc_total_energy(const Parameters& p, const Vec4& q_full, const Vec4& dq_full);
 
+/// The same three from t = calc_joint_trig(q_full), for a caller that needs
+/// the trig for other terms too (the same numbers, bit for bit)
+double calc_kinetic_energy(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
+double calc_potential_energy(const Parameters& p, const JointTrig& t);
+double calc_total_energy(const Parameters& p, const JointTrig& t, const Vec4& dq_full);
+
 }  // namespace fivebar::model

@@ -218,13 +218,15 @@ void OdePlant::restart() {
 
 OdeSample OdePlant::sample() const {
   const Layout& l = system_.layout();
-  model::ChainState chain;
-  system_.chain_state(x_.data(), &chain);
+  // the reduced terms once: the chain for the row, D and g for the torque
+  model::ReducedTerms terms;
+  system_.reduced_terms(x_.data(), &terms);
+  const model::ChainState& chain = terms.chain;
   OdeSample s;
   s.t = t_;
   s.q = chain.q_full;
   s.dq = chain.dq_full;
-  s.u = system_.torque(t_, x_.data());
+  s.u = system_.torque(t_, x_.data(), terms);
   s.energy = model::calc_total_energy(system_.parameters(), chain.q_full, chain.dq_full);
   s.work = x_[static_cast<std::size_t>(l.work)];
   s.margin = chain.margin;

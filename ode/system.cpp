@@ -48,6 +48,13 @@ Vec2 OdeSystem::torque(double t, const double* x) const {
   return controller_.torque(t, {x + layout_.xi, static_cast<std::size_t>(layout_.n_xi)}, measure(x));
 }
 
+Vec2 OdeSystem::torque(double t, const double* x, const model::ReducedTerms& terms) const {
+  controller::Measurement m = measure(x);
+  m.plant_terms = &terms;
+  m.plant_params = &rhs_params_;
+  return controller_.torque(t, {x + layout_.xi, static_cast<std::size_t>(layout_.n_xi)}, m);
+}
+
 void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   ++rhs_evals_;
   const Layout& l = layout_;
@@ -179,8 +186,8 @@ void OdeSystem::initial_state(const Vec2& q, const Vec2& dq, double* x) const {
   controller_.initial_state(measure(x), {x + l.xi, static_cast<std::size_t>(l.n_xi)});
 }
 
-void OdeSystem::chain_state(const double* x, model::ChainState* chain) const {
-  model::calc_chain_state(rhs_params_, CMap2(x + layout_.q), CMap2(x + layout_.dq), chain);
+void OdeSystem::reduced_terms(const double* x, model::ReducedTerms* terms) const {
+  model::calc_reduced_terms(rhs_params_, CMap2(x + layout_.q), CMap2(x + layout_.dq), terms);
 }
 
 double OdeSystem::singularity_margin(const double* x) const {

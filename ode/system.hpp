@@ -17,6 +17,7 @@
 #include "controller/sensitivities.hpp"
 #include "model/kinematics.hpp"
 #include "model/parameters.hpp"
+#include "model/reduced_dynamics.hpp"
 #include "model/types.hpp"
 #include "ode/dense_stepper.hpp"
 #include "ode/options.hpp"
@@ -55,6 +56,9 @@ class OdeSystem final : public OdeFunctions {
   controller::Measurement measure(const double* x) const;
   /// u at (t, x) [N m].
   Vec2 torque(double t, const double* x) const;
+  /// The same with the plant's reduced terms at x (from reduced_terms())
+  /// handed to the controller (controller::Measurement::plant_terms).
+  Vec2 torque(double t, const double* x, const model::ReducedTerms& terms) const;
 
   /// f(t, x) into dxdt (size layout().size). Throws AssemblyError /
   /// SingularityError where the chain cannot be evaluated. Allocation-free.
@@ -78,9 +82,10 @@ class OdeSystem final : public OdeFunctions {
   /// Singularity margin |sin(q1 + q3 - q2 - q4)| at x; 0 if x cannot be assembled.
   double singularity_margin(const double* x) const;
 
-  /// The chain's kinematics at x, with the relaxed threshold of the rhs (a
-  /// state stopped exactly at the guard band can still be reported).
-  void chain_state(const double* x, model::ChainState* chain) const;
+  /// The reduced terms at x, the passive angles included (terms->chain: the
+  /// chain's kinematics), with the relaxed threshold of the rhs (a state
+  /// stopped exactly at the guard band can still be reported).
+  void reduced_terms(const double* x, model::ReducedTerms* terms) const;
 
   /// Number of rhs evaluations so far (including the Jacobian's).
   long rhs_evals() const { return rhs_evals_; }
