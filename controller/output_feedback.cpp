@@ -64,12 +64,14 @@ Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
   return l * l * d1 * d1 * z1hat - k2 * xi2;
 }
 
-OutputFeedback::AtRest OutputFeedback::model_at(const Measurement& y) const {
+bool OutputFeedback::plant_terms_usable(const Measurement& y) const {
   // the plant's terms only when they are of this model and of this very q
   // (a wrapper that changes y.q, e.g. differences, must not reuse them)
-  if (y.plant_terms && y.plant_params && *y.plant_params == params_ && y.plant_terms->chain.q_full.head<2>() == y.q) {
-    return {y.plant_terms->mass, y.plant_terms->gravity};
-  }
+  return y.plant_terms && y.plant_params && *y.plant_params == params_ && y.plant_terms->chain.q_full.head<2>() == y.q;
+}
+
+OutputFeedback::AtRest OutputFeedback::model_at(const Measurement& y) const {
+  if (plant_terms_usable(y)) return {y.plant_terms->mass, y.plant_terms->gravity};
   model::ReducedTerms terms;
   model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);  // D and g at the measured q
   return {terms.mass, terms.gravity};
@@ -92,14 +94,21 @@ std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const doubl
   // the innovation z1 - z1hat enters xi' with this sign
   const double s = fault::on(fault::Fault::observer_innovation_sign) ? -1.0 : 1.0;
   const Vec2 v = calc_v(head(xi), tail(xi));
-  const AtRest terms = model_at(y);
+  // the model at (y.q, 0): the plant's terms at rest when they are this
+  // model's at this q (as model_at decides), else computed
+  model::ReducedTerms terms;
+  if (plant_terms_usable(y)) {
+    terms = model::at_rest(*y.plant_terms);
+  } else {
+    model::calc_reduced_terms(params_, y.q, Vec2::Zero(), &terms, model::PassiveAngles::skipped);
+  }
   const Vec2 u = terms.mass * v + terms.gravity;
   du_dz.setZero();
   df_dz.setZero();
   // At fixed v, u(q) = D(q) v + g(q) is the inverse dynamics at rest:
   // ddq(q, 0, u(q)) = v for every q, so d ddq/dq + D^{-1} du/dq = 0.
   model::ReducedAccelerationJacobian at_rest;
-  model::calc_reduced_acceleration_jacobian(params_, y.q, Vec2::Zero(), u, &at_rest);
+  model::calc_reduced_acceleration_jacobian(params_, terms, u, &at_rest);
   du_dz.leftCols<2>().noalias() = -terms.mass * at_rest.d_q;
   du_dz.middleCols<2>(4) = k_z1 * terms.mass;
   du_dz.middleCols<2>(6) = -k2 * terms.mass;

@@ -105,6 +105,7 @@ class OutputFeedback final : public Controller {
   /// D and g of the controller's own model at y.q: the plant's when it
   /// passed them for this very model (Measurement::plant_terms), else computed
   AtRest model_at(const Measurement& y) const;
+  bool plant_terms_usable(const Measurement& y) const;
 
   model::Parameters params_;
   Vec2 qd_;

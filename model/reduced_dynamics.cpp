@@ -67,11 +67,26 @@ Vec2 calc_reduced_acceleration(const Parameters& p, const Vec2& q, const Vec2& d
 
 void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u,
                                         ReducedAccelerationJacobian* out) {
-  FIVEBAR_DEMAND(out != nullptr, "calc_reduced_acceleration_jacobian needs an output");
   ReducedTerms terms;
   calc_reduced_terms(p, q, dq, &terms, PassiveAngles::skipped);
+  calc_reduced_acceleration_jacobian(p, terms, u, out);
+}
+
+ReducedTerms at_rest(const ReducedTerms& terms) {
+  ReducedTerms t = terms;
+  t.chain.dq_full.setZero();
+  t.chain.rho_dot_dq.setZero();
+  t.coriolis_torque.setZero();
+  return t;
+}
+
+void calc_reduced_acceleration_jacobian(const Parameters& p, const ReducedTerms& terms, const Vec2& u,
+                                        ReducedAccelerationJacobian* out) {
+  FIVEBAR_DEMAND(out != nullptr, "calc_reduced_acceleration_jacobian needs an output");
   const ChainState& c = terms.chain;
   const JointTrig& tr = c.trig;
+  // dq' = rho dq, whose first two rows are dq itself
+  const bool at_rest = c.dq_full.isZero(0.0);
   const Eigen::LLT<Mat2> mass(terms.mass);
   out->acceleration = mass.solve(u - terms.coriolis_torque - terms.gravity);
   out->d_u = mass.solve(Mat2::Identity());
@@ -80,16 +95,17 @@ void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, cons
   const Vec4 a = c.rho * out->acceleration + c.rho_dot_dq;
   const Mat4 d_serial = calc_serial_mass_matrix(p, tr);
   const Vec4 actuated(u(0), u(1), 0.0, 0.0);
-  const Vec4 r = d_serial * a + calc_serial_coriolis_torque(p, tr, c.dq_full) + calc_serial_gravity(p, tr) - actuated;
+  // (the Coriolis torque, zero at rest, in the sum's own place otherwise)
+  const Vec4 r = at_rest ? Vec4(d_serial * a + calc_serial_gravity(p, tr) - actuated)
+                         : Vec4(d_serial * a + calc_serial_coriolis_torque(p, tr, c.dq_full) + calc_serial_gravity(p, tr) - actuated);
   const Mat2 phi_d_inv = c.jacobian.rightCols<2>().inverse();
   const Vec2 lambda = phi_d_inv.transpose() * r.tail<2>();  // Phi_q^T lambda = r, read off its distal rows
 
-  // residual derivatives with respect to q' and v'
+  // residual derivatives with respect to q' and v' (at rest the v' ones vanish:
+  // every one of them is linear or quadratic in v')
   const Mat4 a_q = calc_serial_dynamics_jacobian_q(p, tr, c.dq_full, a) - calc_constraint_hessian(p, tr, lambda);
-  const Mat4 a_v = calc_serial_coriolis_jacobian_v(p, tr, c.dq_full);
-  const Mat24 jdot_v = calc_constraint_jacobian_dot(p, tr, c.dq_full);  // d(Phi_q v')/dq'
-  const Mat24 b_q = calc_constraint_jacobian_dot(p, tr, a) + calc_constraint_bias_jacobian_q(p, tr, c.dq_full);
-  const Mat24 b_v = 2.0 * jdot_v;  // gamma is quadratic in v'
+  const Mat24 b_q = at_rest ? calc_constraint_jacobian_dot(p, tr, a)
+                            : Mat24(calc_constraint_jacobian_dot(p, tr, a) + calc_constraint_bias_jacobian_q(p, tr, c.dq_full));
 
   // S r2 = (0, 0, -Phi_d^{-1} r2): the particular solution of Phi_q s = -r2
   auto lift = [&](const Eigen::Matrix<double, 2, 2>& r2) {
@@ -97,6 +113,14 @@ void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, cons
     out_s.bottomRows<2>() = -phi_d_inv * r2;
     return out_s;
   };
+  if (at_rest) {
+    out->d_q = -mass.solve(c.rho.transpose() * (a_q * c.rho + d_serial * lift(b_q * c.rho)));
+    out->d_dq.setZero();
+    return;
+  }
+  const Mat4 a_v = calc_serial_coriolis_jacobian_v(p, tr, c.dq_full);
+  const Mat24 jdot_v = calc_constraint_jacobian_dot(p, tr, c.dq_full);  // d(Phi_q v')/dq'
+  const Mat24 b_v = 2.0 * jdot_v;  // gamma is quadratic in v'
   const Mat42 dv_dq = lift(jdot_v * c.rho);  // d v' / dq at fixed dq
   auto move = [&](const Mat42& dqf, const Mat42& dvf) -> Mat2 {
     const Mat42 r1 = a_q * dqf + a_v * dvf;

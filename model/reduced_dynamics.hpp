@@ -72,6 +72,15 @@ struct ReducedAccelerationJacobian {
 /// Uses `p` as given (its singularity threshold included). docs/ode.md.
 void calc_reduced_acceleration_jacobian(const Parameters& p, const Vec2& q, const Vec2& dq, const Vec2& u,
                                         ReducedAccelerationJacobian* out);
+/// The same from the reduced terms at (q, dq) already computed with p (the
+/// passive angles may be skipped). At dq = 0 exactly the velocity terms,
+/// zero there, are not evaluated (d_dq = 0: C(q, dq) dq is quadratic in dq).
+void calc_reduced_acceleration_jacobian(const Parameters& p, const ReducedTerms& terms, const Vec2& u,
+                                        ReducedAccelerationJacobian* out);
+
+/// `terms` as calc_reduced_terms gives them at the same q and dq = 0: the
+/// velocity parts (dq', rho-dot dq, C dq) set to zero, the rest kept.
+ReducedTerms at_rest(const ReducedTerms& terms);
 
 /// Total mechanical energy of the closed chain, T(sigma(q), rho dq) + V(sigma(q)) [J]
 double calc_reduced_energy(const Parameters& p, const Vec2& q, const Vec2& dq);

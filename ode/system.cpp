@@ -98,7 +98,13 @@ void OdeSystem::analytic_jacobian(double t, const double* x, double* jac, double
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jac, size, size);
   j.setZero();
   const std::span<const double> xi(x + l.xi, n);
-  const controller::Measurement m = measure(x);
+  const Vec2 dq = CMap2(x + l.dq);
+  // the reduced terms once, for the model's derivatives and the controller's
+  model::ReducedTerms terms;
+  model::calc_reduced_terms(rhs_params_, CMap2(x + l.q), dq, &terms, model::PassiveAngles::skipped);
+  controller::Measurement m = measure(x);
+  m.plant_terms = &terms;
+  m.plant_params = &rhs_params_;
   Vec2 u = sensitivities_.evaluate(controller_, t, xi, m);
   Eigen::MatrixXd& du_dz = du_dz_scratch_;  // sized once: no allocation here
   du_dz = sensitivities_.du_dz();
@@ -106,9 +112,8 @@ void OdeSystem::analytic_jacobian(double t, const double* x, double* jac, double
     u = Vec2(u(1), u(0));
     du_dz.row(0).swap(du_dz.row(1));
   }
-  const Vec2 dq = CMap2(x + l.dq);
   model::ReducedAccelerationJacobian a;
-  model::calc_reduced_acceleration_jacobian(rhs_params_, CMap2(x + l.q), dq, u, &a);
+  model::calc_reduced_acceleration_jacobian(rhs_params_, terms, u, &a);
   const Eigen::Index nz = sensitivities_.inputs();  // z = (q, dq, xi)
   // q' = dq
   j(l.q, l.dq) = 1.0;

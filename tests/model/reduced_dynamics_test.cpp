@@ -240,5 +240,40 @@ TEST(ReducedDynamics, AccelerationJacobianMatchesCentralDifferences) {
   }
 }
 
+// At dq = 0 exactly the closed form skips the velocity terms (zero there):
+// the same central differences at rest (tolerance as above), d_dq = 0 as the
+// quadratic C(q, dq) dq demands (its differences at dq = 0 are O(h)), and
+// at_rest() of terms taken at some dq is what calc_reduced_terms gives at
+// dq = 0 (bit for bit, the way the compensator uses the plant's terms).
+TEST(ReducedDynamics, AccelerationJacobianAtRestMatchesCentralDifferences) {
+  const Parameters p;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> torque(-5.0, 5.0);
+  constexpr double h = 1e-5, tol = 1e-6;
+  for (const Sample& s : sample_states(40)) {
+    const Vec2 u(torque(rng), torque(rng));
+    ReducedAccelerationJacobian j;
+    calc_reduced_acceleration_jacobian(p, s.q, Vec2::Zero(), u, &j);
+    const Mat2 fd_q = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& q) { return calc_reduced_acceleration(p, q, Vec2::Zero(), u); }, s.q, h);
+    const Mat2 fd_dq = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& dq) { return calc_reduced_acceleration(p, s.q, dq, u); }, Vec2::Zero(), h);
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) {
+        EXPECT_NEAR(j.d_q(r, c), fd_q(r, c), tol * std::max(1.0, std::abs(fd_q(r, c)))) << "d_q(" << r << "," << c << ")";
+        EXPECT_NEAR(fd_dq(r, c), 0.0, tol) << "d_dq(" << r << "," << c << ")";
+      }
+    }
+    EXPECT_EQ(j.d_dq, Mat2::Zero());
+    ReducedTerms moving, still;
+    calc_reduced_terms(p, s.q, s.dq, &moving, PassiveAngles::skipped);
+    calc_reduced_terms(p, s.q, Vec2::Zero(), &still, PassiveAngles::skipped);
+    ReducedAccelerationJacobian from_moving;
+    calc_reduced_acceleration_jacobian(p, at_rest(moving), u, &from_moving);
+    EXPECT_EQ(from_moving.d_q, j.d_q);
+    EXPECT_EQ(from_moving.acceleration, j.acceleration);
+    EXPECT_EQ(at_rest(moving).mass, still.mass);
+    EXPECT_EQ(at_rest(moving).chain.rho_dot_dq, still.chain.rho_dot_dq);
+  }
+}
+
 }  // namespace
 }  // namespace fivebar::model
