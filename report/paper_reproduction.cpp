@@ -120,14 +120,27 @@ struct Basin {
   validation::SweepSpec spec;
   nlohmann::json summary;
   std::map<double, double> peak_velocity;  // L -> largest peak_velocity of a converged sample [rad/s]
+  /// L -> verification_failed samples whose least margin is at the robot's
+  /// singularity threshold: they stopped in the guard band too
+  std::map<double, std::size_t> failed_at_band;
 };
 
 Basin run_basin(const fs::path& scenarios, const fs::path& runs) {
-  Basin b{validation::parse_sweep_file((scenarios / "sweeps" / "basin-L.yaml").string()), {}, {}};
+  Basin b{validation::parse_sweep_file((scenarios / "sweeps" / "basin-L.yaml").string()), {}, {}, {}};
   validation::SweepRunOptions o;
   o.resume = true;
   std::cout << "reproduce-paper: the sweep basin-L, " << b.spec.samples() << " samples on every core\n";
   const fs::path dir = runs / "basin-L";
+  // a page run cut short is continued; one of an earlier version of the
+  // sweep file (another fingerprint) is this page's own output: replaced
+  if (std::ifstream there(dir / "sweep.json"); there) {
+    const nlohmann::json j = nlohmann::json::parse(there, nullptr, false);
+    if (j.is_discarded() || j.value("fingerprint", "") != b.spec.fingerprint) {
+      std::cout << "reproduce-paper: " << dir.string() << " holds another version of basin-L: running it afresh\n";
+      o.resume = false;
+      o.force = true;
+    }
+  }
   const validation::SweepRunResult r = validation::run_sweep(b.spec, dir, o);
   if (!r.complete) throw std::runtime_error("the basin-L sweep stopped before its end; run the page again to continue it");
   report::write_sweep_report(dir);
@@ -137,9 +150,14 @@ Basin run_basin(const fs::path& scenarios, const fs::path& runs) {
   std::getline(in, line);
   const std::vector<std::string> cols = validation::split_csv_row(line);
   const std::size_t c_l = validation::csv_column(cols, "controller.L"), c_out = validation::csv_column(cols, "outcome"),
-                    c_peak = validation::csv_column(cols, "peak_velocity");
+                    c_peak = validation::csv_column(cols, "peak_velocity"), c_margin = validation::csv_column(cols, "min_margin");
+  // the band's edge, with room for the crossing located a rounding error past it
+  const double band = b.spec.base.robot.singularity_threshold * (1.0 + 1e-6);
   while (std::getline(in, line)) {
     const std::vector<std::string> cells = validation::split_csv_row(line);
+    if (cells.at(c_out) == "verification_failed" && !cells.at(c_margin).empty() && std::stod(cells.at(c_margin)) <= band) {
+      ++b.failed_at_band[std::stod(cells.at(c_l))];
+    }
     if (cells.at(c_out) != "converged" || cells.at(c_peak).empty()) continue;
     double& peak = b.peak_velocity[std::stod(cells.at(c_l))];
     peak = std::max(peak, std::stod(cells.at(c_peak)));
@@ -362,6 +380,7 @@ int main(int argc, char** argv) {
     std::size_t infeasible = 0;
     double lowest_fraction = 1.0, highest_fraction = 0.0;
     std::size_t singular_min = std::numeric_limits<std::size_t>::max(), singular_max = 0;
+    std::size_t at_band_min = std::numeric_limits<std::size_t>::max(), at_band_max = 0;
     for (const nlohmann::json& g : basin.summary.at("groups")) {
       const double L = g.at("key").at("controller.L").get<double>();
       const nlohmann::json& c = g.at("counts");
@@ -380,6 +399,9 @@ int main(int argc, char** argv) {
         highest_fraction = std::max(highest_fraction, frac);
         singular_min = std::min<std::size_t>(singular_min, c.at("singular").get<std::size_t>());
         singular_max = std::max<std::size_t>(singular_max, c.at("singular").get<std::size_t>());
+        const std::size_t at_band = c.at("singular").get<std::size_t>() + (basin.failed_at_band.count(L) ? basin.failed_at_band.at(L) : 0);
+        at_band_min = std::min(at_band_min, at_band);
+        at_band_max = std::max(at_band_max, at_band);
       }
       fraction_reaches_one = fraction_reaches_one || (!g.at("wilson_95").is_null() && g.at("wilson_95")[1].get<double>() >= 1.0);
       md << "| " << fmt(L) << " | " << g.at("n") << " | " << c.at("converged") << " | " << fmt(frac, "%.3f") << " ["
@@ -392,9 +414,12 @@ int main(int argc, char** argv) {
        << "From L = 20 on, the converged fraction lies between " << fmt(lowest_fraction, "%.3f") << " and " << fmt(highest_fraction, "%.3f")
        << (fraction_reaches_one ? "." : " and does not approach 1 as L grows: ") ;
     if (!fraction_reaches_one) {
-      md << singular_min << " to " << singular_max
+      md << at_band_min << " to " << at_band_max
          << " starts per L reach the parallel singularity on their way to q^f whatever L (the red cells of the outcome maps in "
-            "`build/paper/basin-L/report.html`). The theorem's compact set must lie where the motion stays away from the "
+            "`build/paper/basin-L/report.html`): " << singular_min << " to " << singular_max
+         << " per L stop there as `singular`, and the `verification failed` ones that also end in the guard band (their least "
+            "margin is the threshold: they stopped in the guard band, and a check failed on the way into it, samples.csv "
+            "names them) are counted with them. The theorem's compact set must lie where the motion stays away from the "
             "singularity; this box reaches beyond it, so those starts are outside the claim's premises rather than a failure of "
             "the gain.";
     }

@@ -217,51 +217,41 @@ TEST(ReducedDynamics, AccelerationJacobianMatchesCentralDifferences) {
   // times the third derivatives (O(10) at margin >= 0.1 with |dq| <= 3),
   // round-off eps |ddq| / h ~ 2e-11 |ddq| with |ddq| <= ~1e3 here; the
   // tolerance 1e-6 (relative to max(1, entry)) leaves a factor ~100 on the
-  // larger of the two.
+  // larger of the two. Each state also at dq = 0 exactly, where the closed
+  // form skips the velocity terms (zero there).
   const Parameters p;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> torque(-5.0, 5.0);
   constexpr double h = 1e-5, tol = 1e-6;
   for (const Sample& s : sample_states(40)) {
     const Vec2 u(torque(rng), torque(rng));
-    ReducedAccelerationJacobian j;
-    calc_reduced_acceleration_jacobian(p, s.q, s.dq, u, &j);
-    EXPECT_TRUE(matrices_near(j.acceleration, calc_reduced_acceleration(p, s.q, s.dq, u), 1e-12));
-    const Mat2 fd_q = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& q) { return calc_reduced_acceleration(p, q, s.dq, u); }, s.q, h);
-    const Mat2 fd_dq = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& dq) { return calc_reduced_acceleration(p, s.q, dq, u); }, s.dq, h);
-    const Mat2 fd_u = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& uu) { return calc_reduced_acceleration(p, s.q, s.dq, uu); }, u, h);
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) {
-        EXPECT_NEAR(j.d_q(r, c), fd_q(r, c), tol * std::max(1.0, std::abs(fd_q(r, c)))) << "d_q(" << r << "," << c << ")";
-        EXPECT_NEAR(j.d_dq(r, c), fd_dq(r, c), tol * std::max(1.0, std::abs(fd_dq(r, c)))) << "d_dq(" << r << "," << c << ")";
-        EXPECT_NEAR(j.d_u(r, c), fd_u(r, c), tol * std::max(1.0, std::abs(fd_u(r, c)))) << "d_u(" << r << "," << c << ")";
+    for (const Vec2& dq0 : {s.dq, Vec2(Vec2::Zero())}) {
+      ReducedAccelerationJacobian j;
+      calc_reduced_acceleration_jacobian(p, s.q, dq0, u, &j);
+      EXPECT_TRUE(matrices_near(j.acceleration, calc_reduced_acceleration(p, s.q, dq0, u), 1e-12));
+      const Mat2 fd_q = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& q) { return calc_reduced_acceleration(p, q, dq0, u); }, s.q, h);
+      const Mat2 fd_dq = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& dq) { return calc_reduced_acceleration(p, s.q, dq, u); }, dq0, h);
+      const Mat2 fd_u = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& uu) { return calc_reduced_acceleration(p, s.q, dq0, uu); }, u, h);
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) {
+          EXPECT_NEAR(j.d_q(r, c), fd_q(r, c), tol * std::max(1.0, std::abs(fd_q(r, c)))) << "d_q(" << r << "," << c << ")";
+          EXPECT_NEAR(j.d_dq(r, c), fd_dq(r, c), tol * std::max(1.0, std::abs(fd_dq(r, c)))) << "d_dq(" << r << "," << c << ")";
+          EXPECT_NEAR(j.d_u(r, c), fd_u(r, c), tol * std::max(1.0, std::abs(fd_u(r, c)))) << "d_u(" << r << "," << c << ")";
+        }
       }
     }
   }
 }
 
-// At dq = 0 exactly the closed form skips the velocity terms (zero there):
-// the same central differences at rest (tolerance as above), d_dq = 0 as the
-// quadratic C(q, dq) dq demands (its differences at dq = 0 are O(h)), and
-// at_rest() of terms taken at some dq is what calc_reduced_terms gives at
-// dq = 0 (bit for bit, the way the compensator uses the plant's terms).
-TEST(ReducedDynamics, AccelerationJacobianAtRestMatchesCentralDifferences) {
+// At rest d_dq = 0 exactly (C(q, dq) dq is quadratic in dq), and at_rest()
+// of terms taken at some dq is what calc_reduced_terms gives at dq = 0, bit
+// for bit (the way the compensator uses the plant's terms).
+TEST(ReducedDynamics, TermsAtRestAreThoseComputedAtRest) {
   const Parameters p;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> torque(-5.0, 5.0);
-  constexpr double h = 1e-5, tol = 1e-6;
+  const Vec2 u(1.5, -2.0);
   for (const Sample& s : sample_states(40)) {
-    const Vec2 u(torque(rng), torque(rng));
     ReducedAccelerationJacobian j;
     calc_reduced_acceleration_jacobian(p, s.q, Vec2::Zero(), u, &j);
-    const Mat2 fd_q = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& q) { return calc_reduced_acceleration(p, q, Vec2::Zero(), u); }, s.q, h);
-    const Mat2 fd_dq = fivebar::testing::central_jacobian<2, 2>([&](const Vec2& dq) { return calc_reduced_acceleration(p, s.q, dq, u); }, Vec2::Zero(), h);
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) {
-        EXPECT_NEAR(j.d_q(r, c), fd_q(r, c), tol * std::max(1.0, std::abs(fd_q(r, c)))) << "d_q(" << r << "," << c << ")";
-        EXPECT_NEAR(fd_dq(r, c), 0.0, tol) << "d_dq(" << r << "," << c << ")";
-      }
-    }
     EXPECT_EQ(j.d_dq, Mat2::Zero());
     ReducedTerms moving, still;
     calc_reduced_terms(p, s.q, s.dq, &moving, PassiveAngles::skipped);
@@ -271,7 +261,9 @@ TEST(ReducedDynamics, AccelerationJacobianAtRestMatchesCentralDifferences) {
     EXPECT_EQ(from_moving.d_q, j.d_q);
     EXPECT_EQ(from_moving.acceleration, j.acceleration);
     EXPECT_EQ(at_rest(moving).mass, still.mass);
+    EXPECT_EQ(at_rest(moving).gravity, still.gravity);
     EXPECT_EQ(at_rest(moving).chain.rho_dot_dq, still.chain.rho_dot_dq);
+    EXPECT_EQ(at_rest(moving).chain.dq_full, still.chain.dq_full);
   }
 }
 
