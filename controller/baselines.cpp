@@ -1,5 +1,6 @@
 #include "controller/baselines.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -48,6 +49,9 @@ PdGravity::PdGravity(const model::Parameters& p, const Vec2& qd, const PdGravity
   params_.validate();
   gains_.validate();
   if (!qd.allFinite()) throw std::invalid_argument("PdGravity: set point must be finite");
+  // g(q) past the robot's threshold, as the compensator evaluates D and g
+  // (docs/controller.md): the row where a plant stops needs the torque
+  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);
 }
 
 Vec2 PdGravity::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& y) const {
@@ -62,6 +66,7 @@ PdFiltered::PdFiltered(const model::Parameters& p, const Vec2& qd, const PdGravi
   if (!std::isfinite(tau) || tau <= 0.0) {
     throw std::invalid_argument("PdFiltered: filter time constant tau = " + std::to_string(tau) + ": must be > 0 [s]");
   }
+  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);  // as PdGravity
 }
 
 void PdFiltered::initial_state(const Measurement& y0, std::span<double> xi) const {

@@ -29,11 +29,11 @@ std::string to_string(Stepper s);
 Stepper parse_stepper(const std::string& name);
 
 struct OdeOptions {
-  /// rosenbrock4 by default: the paper's L = 800 loop is stiff, and on
-  /// non-stiff runs it costs at most a few times dopri5 (docs/benchmarks.md).
-  /// `automatic` picks dopri5 on smooth loops, where it is the cheaper, and
-  /// rosenbrock4 on stiff ones (docs/ode.md, "Which stepper"); not yet the
-  /// default (docs/benchmarks.md says why).
+  /// rosenbrock4 for a plant built in code: the paper's L = 800 loop is
+  /// stiff, and on non-stiff runs it costs at most a few times dopri5
+  /// (docs/benchmarks.md). `automatic` picks dopri5 on smooth loops, where
+  /// it is the cheaper, and rosenbrock4 on stiff ones (docs/ode.md, "Which
+  /// stepper"); it is a scenario's default (validation::Scenario::ode).
   Stepper stepper = Stepper::rosenbrock4;
   /// rosenbrock4's Jacobian; dopri5 needs none
   Jacobian jacobian = Jacobian::analytic;

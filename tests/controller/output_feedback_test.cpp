@@ -207,19 +207,7 @@ TEST(OutputFeedback, EvaluatesALittlePastTheRobotsSingularityThreshold) {
   // (margin between 0.1 and 0.9 of the threshold): the model refuses it, the
   // law evaluates it, as D v + g at the relaxed threshold.
   const model::Parameters p;
-  Vec2 q_past = Vec2::Zero();
-  for (double q1 = 30.0; q1 <= 180.0 && q_past.isZero(); q1 += 0.25) {
-    for (double q2 = 0.0; q2 <= 200.0; q2 += 0.25) {
-      const Vec2 q(q1 * fivebar::testing::kDeg, q2 * fivebar::testing::kDeg);
-      const model::Assembly a = model::try_assemble(p, q);
-      const double margin = model::calc_singularity_margin(a.trig);
-      if (a.status == model::AssemblyStatus::ok && margin > 0.1 * p.singularity_threshold &&
-          margin < 0.9 * p.singularity_threshold) {
-        q_past = q;
-        break;
-      }
-    }
-  }
+  const Vec2 q_past = fivebar::testing::state_past_threshold(p);
   ASSERT_FALSE(q_past.isZero());
   EXPECT_THROW(model::calc_reduced_mass_matrix(p, q_past), model::SingularityError);
   const OutputFeedback c = make(800.0);
@@ -237,6 +225,30 @@ TEST(OutputFeedback, EvaluatesALittlePastTheRobotsSingularityThreshold) {
 // state's dq; D and g do not depend on it). The law must give the same
 // torque, derivative and Jacobian bit for bit with them, read them only for
 // its own model at the same q, and otherwise compute its own.
+// PD + gravity and its filtered variant likewise: g(q) at a state past the
+// threshold, where the model refuses it, as the relaxed threshold gives it.
+TEST(PdGravity, EvaluatesALittlePastTheRobotsSingularityThreshold) {
+  const model::Parameters p;
+  const Vec2 q_past = fivebar::testing::state_past_threshold(p);
+  ASSERT_FALSE(q_past.isZero());
+  EXPECT_THROW(model::calc_reduced_gravity(p, q_past), model::SingularityError);
+  model::Parameters relaxed = p;
+  relaxed.singularity_threshold = model::kRelaxedSingularityThreshold;
+  const Vec2 g = model::calc_reduced_gravity(relaxed, q_past);
+  PdGravityGains gains;
+  gains.kp = Vec2(20.0, 20.0);
+  gains.kd = Vec2(2.0, 2.0);
+  const Vec2 qd = fivebar::testing::paper_final();
+  Measurement y;
+  y.q = q_past;
+  y.dq = Vec2(0.5, -0.25);
+  const PdGravity pd(p, qd, gains);
+  EXPECT_TRUE(matrices_near(pd.torque(0.0, {}, y), Vec2(-gains.kp.cwiseProduct(q_past - qd) - gains.kd.cwiseProduct(y.dq) + g), 1e-12 * g.norm()));
+  const PdFiltered filtered(p, qd, gains, 0.01);
+  const std::vector<double> xi = {q_past(0), q_past(1)};  // filtered velocity 0
+  EXPECT_TRUE(matrices_near(filtered.torque(0.0, xi, y), Vec2(-gains.kp.cwiseProduct(q_past - qd) + g), 1e-12 * g.norm()));
+}
+
 TEST(OutputFeedback, ReadsThePlantsModelTermsOnlyForItsOwnModelAtTheSameQ) {
   model::Parameters relaxed;  // what the ODE plant's right-hand side evaluates with
   relaxed.singularity_threshold = model::kRelaxedSingularityThreshold;

@@ -7,6 +7,7 @@
 // not the specialisations of dense_stepper.cpp.
 #include "ode/lu_kernels.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>

@@ -47,4 +47,19 @@ inline std::vector<Sample> sample_states(int count, unsigned seed = 20261213u, d
   return out;
 }
 
+/// An assemblable configuration past the robot's singularity threshold,
+/// margin between 0.1 and 0.9 of it (where a plant may stop a rounding
+/// error past the crossing); zero if the scan finds none.
+inline Vec2 state_past_threshold(const model::Parameters& p) {
+  for (double q1 = 30.0; q1 <= 180.0; q1 += 0.25) {
+    for (double q2 = 0.0; q2 <= 200.0; q2 += 0.25) {
+      const Vec2 q(q1 * kDeg, q2 * kDeg);
+      const model::Assembly a = model::try_assemble(p, q);
+      const double margin = model::calc_singularity_margin(a.trig);
+      if (a.status == model::AssemblyStatus::ok && margin > 0.1 * p.singularity_threshold && margin < 0.9 * p.singularity_threshold) return q;
+    }
+  }
+  return Vec2::Zero();
+}
+
 }  // namespace fivebar::testing
