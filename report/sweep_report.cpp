@@ -27,6 +27,7 @@ struct Sample {
   std::vector<double> axes;  ///< in the order of the sweep's axis columns
   std::string outcome;
   std::optional<double> settling, final_error, peak_torque, min_margin;
+  std::string failed_checks;  ///< as samples.csv gives them, ';'-separated
 };
 
 std::optional<double> cell(const std::string& s) {
@@ -101,7 +102,7 @@ class Page {
     const std::vector<std::string> columns = validation::split_csv_row(line);
     auto col = [&](const std::string& n) { return validation::csv_column(columns, n); };
     const std::size_t outcome = col("outcome"), settle = col("settling_time"), fe = col("final_error"), torque = col("peak_torque"),
-                      margin = col("min_margin");
+                      margin = col("min_margin"), failed = col("failed_checks");
     const std::size_t first_axis = 4, n_axes = grid_.size() + random_.size();
     Sample s;
     while (std::getline(in, line)) {
@@ -112,6 +113,7 @@ class Page {
       for (std::size_t k = 0; k < n_axes; ++k) s.axes.push_back(std::stod(c[first_axis + k]));
       s.outcome = c[outcome];
       s.settling = cell(c[settle]), s.final_error = cell(c[fe]), s.peak_torque = cell(c[torque]), s.min_margin = cell(c[margin]);
+      s.failed_checks = c[failed];
       f(s);
     }
   }
@@ -345,13 +347,14 @@ class Page {
     o_ << "<h2>The worst samples</h2>\n<table id=\"worst-table\">\n<tr><th>index</th>";
     for (const std::string& a : grid_) o_ << "<th>" << escape_xml(a) << "</th>";
     for (const std::string& a : random_) o_ << "<th>" << escape_xml(a) << "</th>";
-    o_ << "<th>outcome</th><th>final error [rad]</th><th>settling [s]</th><th>peak torque [N m]</th><th>least margin</th></tr>\n";
+    o_ << "<th>outcome</th><th>final error [rad]</th><th>settling [s]</th><th>peak torque [N m]</th><th>least margin</th><th>failed checks</th></tr>\n";
     auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("-"); };
     for (const Sample& s : order) {
       o_ << "<tr><td class=\"num\">" << s.index << "</td>";
       for (const double v : s.axes) o_ << "<td class=\"num\">" << num(v, "%.6g") << "</td>";
       o_ << "<td>" << escape_xml(s.outcome) << "</td><td class=\"num\">" << opt(s.final_error) << "</td><td class=\"num\">" << opt(s.settling)
-         << "</td><td class=\"num\">" << opt(s.peak_torque) << "</td><td class=\"num\">" << opt(s.min_margin) << "</td></tr>\n";
+         << "</td><td class=\"num\">" << opt(s.peak_torque) << "</td><td class=\"num\">" << opt(s.min_margin) << "</td><td>"
+         << (s.failed_checks.empty() ? std::string("-") : escape_xml(s.failed_checks)) << "</td></tr>\n";
     }
     o_ << "</table>\n<p>Any of them as a scenario of its own: <code>fivebar sweep extract "
        << escape_xml(description_.at("sweep").at("source").get<std::string>()) << " --sample INDEX</code>, then "

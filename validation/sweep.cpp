@@ -725,6 +725,7 @@ SampleRecord make_record(const SampleAxes& a, const Result& r, Plants plants, do
   if (dae && ode) s.disagreement = m.max_model_disagreement_q;
   if (dae) s.energy_dae = m.energy_balance_dae;
   if (ode) s.energy_ode = m.energy_balance_ode;
+  for (const Check& c : r.failed_checks) s.failed_checks += (s.failed_checks.empty() ? "" : ";") + c.name;
   s.wall_s = wall_s;
   return s;
 }
@@ -733,7 +734,7 @@ std::string samples_csv_header(const SweepSpec& spec) {
   std::string h = "index,grid_point,draw,seed";
   for (const std::string& c : spec.axis_columns()) h += "," + c;
   h += ",outcome,simulation_verdict,controller_verdict,settling_time,final_error,peak_torque,peak_velocity,min_margin,"
-       "drift,disagreement,energy_balance_dae,energy_balance_ode,wall_time_s\n";
+       "drift,disagreement,energy_balance_dae,energy_balance_ode,failed_checks,wall_time_s\n";
   return h;
 }
 
@@ -755,6 +756,7 @@ std::string samples_csv_row(const SampleRecord& r) {
                                          r.disagreement, r.energy_dae, r.energy_ode}) {
     add(v && std::isfinite(*v) ? number_text(*v) : std::string());
   }
+  add(r.failed_checks);  // check names: no commas
   char wall[32];
   std::snprintf(wall, sizeof wall, "%.6f", r.wall_s);
   add(wall);

@@ -161,6 +161,9 @@ struct SampleRecord {
   std::optional<double> drift;          ///< DAE max |phi| [m]
   std::optional<double> disagreement;   ///< max |q'_DAE - q'_ODE| [rad]
   std::optional<double> energy_dae, energy_ode;
+  /// the names of the checks that failed, in the verdict's order, joined by
+  /// ';' (empty when none did): which check a verification_failed sample failed
+  std::string failed_checks;
   double wall_s = 0.0;
 };
 

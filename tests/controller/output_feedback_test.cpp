@@ -221,10 +221,6 @@ TEST(OutputFeedback, EvaluatesALittlePastTheRobotsSingularityThreshold) {
   EXPECT_TRUE(matrices_near(c.torque(0.0, xi, y), expected, 1e-12 * expected.norm()));
 }
 
-// The ODE plant hands the controller its own D(q) and g(q) (computed at the
-// state's dq; D and g do not depend on it). The law must give the same
-// torque, derivative and Jacobian bit for bit with them, read them only for
-// its own model at the same q, and otherwise compute its own.
 // PD + gravity and its filtered variant likewise: g(q) at a state past the
 // threshold, where the model refuses it, as the relaxed threshold gives it.
 TEST(PdGravity, EvaluatesALittlePastTheRobotsSingularityThreshold) {
@@ -249,6 +245,10 @@ TEST(PdGravity, EvaluatesALittlePastTheRobotsSingularityThreshold) {
   EXPECT_TRUE(matrices_near(filtered.torque(0.0, xi, y), Vec2(-gains.kp.cwiseProduct(q_past - qd) + g), 1e-12 * g.norm()));
 }
 
+// The ODE plant hands the controller its own D(q) and g(q) (computed at the
+// state's dq; D and g do not depend on it). The law must give the same
+// torque, derivative and Jacobian bit for bit with them, read them only for
+// its own model at the same q, and otherwise compute its own.
 TEST(OutputFeedback, ReadsThePlantsModelTermsOnlyForItsOwnModelAtTheSameQ) {
   model::Parameters relaxed;  // what the ODE plant's right-hand side evaluates with
   relaxed.singularity_threshold = model::kRelaxedSingularityThreshold;

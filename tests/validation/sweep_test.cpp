@@ -303,6 +303,21 @@ TEST(SweepCsv, RowsHaveNoNanAndSplitBack) {
   EXPECT_EQ(cells[6], "singular");
   EXPECT_EQ(cells[10], "0.001");
   EXPECT_EQ(cells[11], "");  // the NaN peak: an empty cell
+  EXPECT_EQ(cells.size(), split_csv_row(samples_csv_header(SweepSpec{})).size() + 2);  // + the two axes
+}
+
+// A sample whose run fails a check names it: here the two plants'
+// agreement, its limit set far below what any run reaches.
+TEST(SweepCsv, AVerificationFailedSampleNamesTheChecksItFailed) {
+  const SweepSpec s = spec_of("set:\n  checks.max_model_disagreement: 1.0e-30\ngrid:\n  - {path: controller.L, values: [20]}\n");
+  const SampleBuilder b(s);
+  const SampleRecord r = run_sweep_sample(s, b, 0);
+  EXPECT_EQ(r.outcome, Outcome::verification_failed);
+  const std::vector<std::string> header = split_csv_row(samples_csv_header(s)), cells = split_csv_row(samples_csv_row(r));
+  ASSERT_EQ(cells.size(), header.size());
+  EXPECT_EQ(cells[csv_column(header, "failed_checks")], "max_model_disagreement_q");
+  const SweepSpec fine = spec_of("grid:\n  - {path: controller.L, values: [20]}\n");
+  EXPECT_EQ(run_sweep_sample(fine, SampleBuilder(fine), 0).failed_checks, "");
 }
 
 // ---- running sweeps into directories ----
