@@ -1,6 +1,5 @@
 #include "controller/baselines.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -51,7 +50,7 @@ PdGravity::PdGravity(const model::Parameters& p, const Vec2& qd, const PdGravity
   if (!qd.allFinite()) throw std::invalid_argument("PdGravity: set point must be finite");
   // g(q) past the robot's threshold, as the compensator evaluates D and g
   // (docs/controller.md): the row where a plant stops needs the torque
-  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);
+  params_ = model::with_relaxed_threshold(params_);
 }
 
 Vec2 PdGravity::torque(double /*t*/, std::span<const double> /*xi*/, const Measurement& y) const {
@@ -66,7 +65,7 @@ PdFiltered::PdFiltered(const model::Parameters& p, const Vec2& qd, const PdGravi
   if (!std::isfinite(tau) || tau <= 0.0) {
     throw std::invalid_argument("PdFiltered: filter time constant tau = " + std::to_string(tau) + ": must be > 0 [s]");
   }
-  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);  // as PdGravity
+  params_ = model::with_relaxed_threshold(params_);  // as PdGravity
 }
 
 void PdFiltered::initial_state(const Measurement& y0, std::span<double> xi) const {

@@ -33,7 +33,7 @@ OutputFeedback::OutputFeedback(const model::Parameters& p, const Vec2& qd, const
   // the plants guard the singularity; the law evaluates D and g wherever the
   // chain assembles (a plant's stop at the crossing may lie a rounding
   // error past the threshold)
-  params_.singularity_threshold = std::min(params_.singularity_threshold, model::kRelaxedSingularityThreshold);
+  params_ = model::with_relaxed_threshold(params_);
   gains_.validate();
   if (!qd.allFinite()) throw std::invalid_argument("OutputFeedback: set point must be finite");
   if (options_.observer_input == ObserverInput::applied && !options_.torque_limit) {
@@ -59,9 +59,13 @@ Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
   const double l = gains_.L;
   const double d1 = gains_.d1();
   const double k2 = l * l + l * gains_.d2() + gains_.c1;
-  if (options_.law == ControlLaw::printed_second_line || fault::on(fault::Fault::observer_printed_line)) return l * d1 * (l * d1 - 1.0) * z1hat - k2 * z2hat;
+  if (uses_printed_line()) return l * d1 * (l * d1 - 1.0) * z1hat - k2 * z2hat;
   const Vec2 xi2 = z2hat + l * d1 * z1hat;
   return l * l * d1 * d1 * z1hat - k2 * xi2;
+}
+
+bool OutputFeedback::uses_printed_line() const {
+  return options_.law == ControlLaw::printed_second_line || fault::on(fault::Fault::observer_printed_line);
 }
 
 bool OutputFeedback::plant_terms_usable(const Measurement& y) const {
@@ -89,8 +93,7 @@ std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const doubl
   const double d1 = gains_.d1();
   const double k2 = l * l + l * gains_.d2() + gains_.c1;
   // v = k_z1 z1hat - k2 z2hat, as calc_v computes it
-  const bool printed = options_.law == ControlLaw::printed_second_line || fault::on(fault::Fault::observer_printed_line);
-  const double k_z1 = printed ? l * d1 * (l * d1 - 1.0) : l * l * d1 * d1 - k2 * l * d1;
+  const double k_z1 = uses_printed_line() ? l * d1 * (l * d1 - 1.0) : l * l * d1 * d1 - k2 * l * d1;
   // the innovation z1 - z1hat enters xi' with this sign
   const double s = fault::on(fault::Fault::observer_innovation_sign) ? -1.0 : 1.0;
   const Vec2 v = calc_v(head(xi), tail(xi));

@@ -106,6 +106,8 @@ class OutputFeedback final : public Controller {
   /// passed them for this very model (Measurement::plant_terms), else computed
   AtRest model_at(const Measurement& y) const;
   bool plant_terms_usable(const Measurement& y) const;
+  /// v by the printed second line of (31) (the erratum's test, or its fault)
+  bool uses_printed_line() const;
 
   model::Parameters params_;
   Vec2 qd_;

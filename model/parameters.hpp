@@ -60,4 +60,11 @@ struct Parameters {
 /// evaluates there.
 inline constexpr double kRelaxedSingularityThreshold = 1e-8;
 
+/// p with its singularity threshold lowered to kRelaxedSingularityThreshold
+/// (kept when already lower): the parameters a model-based law evaluates with.
+inline Parameters with_relaxed_threshold(Parameters p) {
+  if (p.singularity_threshold > kRelaxedSingularityThreshold) p.singularity_threshold = kRelaxedSingularityThreshold;
+  return p;
+}
+
 }  // namespace fivebar::model

@@ -37,8 +37,12 @@ OdeSystem::OdeSystem(const model::Parameters& p, const controller::Controller& c
   rhs_params_.validate();
 }
 
-controller::Measurement OdeSystem::measure(const double* x) const {
+controller::Measurement OdeSystem::measure(const double* x, const model::ReducedTerms* terms) const {
   controller::Measurement m;
+  if (terms) {
+    m.plant_terms = terms;
+    m.plant_params = &rhs_params_;
+  }
   m.q = CMap2(x + layout_.q);
   if (controller_.reads_velocity()) m.dq = CMap2(x + layout_.dq);
   return m;
@@ -49,10 +53,7 @@ Vec2 OdeSystem::torque(double t, const double* x) const {
 }
 
 Vec2 OdeSystem::torque(double t, const double* x, const model::ReducedTerms& terms) const {
-  controller::Measurement m = measure(x);
-  m.plant_terms = &terms;
-  m.plant_params = &rhs_params_;
-  return controller_.torque(t, {x + layout_.xi, static_cast<std::size_t>(layout_.n_xi)}, m);
+  return controller_.torque(t, {x + layout_.xi, static_cast<std::size_t>(layout_.n_xi)}, measure(x, &terms));
 }
 
 void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
@@ -63,9 +64,7 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   model::calc_reduced_terms(rhs_params_, q, dq, &terms, model::PassiveAngles::skipped);
   const auto n = static_cast<std::size_t>(l.n_xi);
   const std::span<const double> xi(x + l.xi, n);
-  controller::Measurement m = measure(x);
-  m.plant_terms = &terms;  // D and g at this q, for a controller with the same model
-  m.plant_params = &rhs_params_;
+  const controller::Measurement m = measure(x, &terms);  // D and g at this q, for a controller with the same model
   Vec2 u = controller_.torque(t, xi, m);
   if (fault::on(fault::Fault::ode_torque_swapped)) u = Vec2(u(1), u(0));
   Eigen::Map<Vec2>(dxdt + l.q) = dq;
@@ -102,9 +101,7 @@ void OdeSystem::analytic_jacobian(double t, const double* x, double* jac, double
   // the reduced terms once, for the model's derivatives and the controller's
   model::ReducedTerms terms;
   model::calc_reduced_terms(rhs_params_, CMap2(x + l.q), dq, &terms, model::PassiveAngles::skipped);
-  controller::Measurement m = measure(x);
-  m.plant_terms = &terms;
-  m.plant_params = &rhs_params_;
+  const controller::Measurement m = measure(x, &terms);
   Vec2 u = sensitivities_.evaluate(controller_, t, xi, m);
   Eigen::MatrixXd& du_dz = du_dz_scratch_;  // sized once: no allocation here
   du_dz = sensitivities_.du_dz();

@@ -52,8 +52,10 @@ class OdeSystem final : public OdeFunctions {
   const model::Parameters& parameters() const { return params_; }
   const controller::Controller& controller() const { return controller_; }
 
-  /// What the controller measures in state x.
-  controller::Measurement measure(const double* x) const;
+  /// What the controller measures in state x; with `terms` (the reduced
+  /// terms at x, computed with the rhs parameters) attached for a
+  /// controller with the same model (controller::Measurement::plant_terms).
+  controller::Measurement measure(const double* x, const model::ReducedTerms* terms = nullptr) const;
   /// u at (t, x) [N m].
   Vec2 torque(double t, const double* x) const;
   /// The same with the plant's reduced terms at x (from reduced_terms())
