@@ -5,7 +5,10 @@ add_library(fivebar_model
   constraint.cpp
   kinematics.cpp
   reduced_dynamics.cpp
-  self_check.cpp)
+  self_check.cpp
+  mechanism.cpp
+  planar_linkage.cpp
+  five_bar_mechanism.cpp)
 add_library(fivebar::model ALIAS fivebar_model)
 # Headers are included by their room's path ("model/parameters.hpp"), from
 # the source tree when building and from <prefix>/include/fivebar installed.

@@ -1,0 +1,96 @@
+#include "model/mechanism.hpp"
+
+#include <cmath>
+
+namespace fivebar::model {
+
+void Mechanism::size_data(MechanismData& d) const {
+  const int n = nq();
+  const int c = nc();
+  d.mass = MatX::Zero(n, n);
+  d.bias = VecX::Zero(n);
+  d.actuation = MatX::Zero(n, nu());
+  d.phi = VecX::Zero(c);
+  d.phi_q = MatX::Zero(c, n);
+  d.gamma = VecX::Zero(c);
+  d.dependent_block = MatX::Zero(c, c);
+  d.lu = Eigen::PartialPivLU<MatX>(c);
+  d.step = VecX::Zero(c);
+  d.rhs = VecX::Zero(c);
+}
+
+void Mechanism::gather_dependent_block(MechanismData& d) const {
+  const std::vector<int>& dep = dependent();
+  for (int k = 0; k < static_cast<int>(dep.size()); ++k) d.dependent_block.col(k) = d.phi_q.col(dep[ix(k)]);
+}
+
+AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
+  AssemblyReport report;
+  const std::vector<int>& dep = dependent();
+  constexpr int kMaxIterations = 50;
+  const double tol = assembly_tolerance();
+  // Newton on the dependent coordinates; once |phi| is within the tolerance
+  // one more step polishes the result to the rounding floor (kept only if it
+  // did not make the residual worse).
+  bool polishing = false;
+  VecX& step = d.step;
+  for (int it = 0; it <= kMaxIterations; ++it) {
+    calc_constraint(*q, d);
+    report.residual = d.phi.cwiseAbs().maxCoeff();
+    if (!std::isfinite(report.residual)) {
+      report.outcome = AssemblyOutcome::not_converged;
+      return report;
+    }
+    if (polishing) {
+      if (report.residual > tol) {  // the polish step made it worse: undo it
+        for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*q)(dep[ix(k)]) += step(k);
+        calc_constraint(*q, d);
+        report.residual = d.phi.cwiseAbs().maxCoeff();
+      }
+      report.outcome = AssemblyOutcome::ok;
+      return report;
+    }
+    if (report.residual <= tol) polishing = true;
+    if (it == kMaxIterations) break;
+    gather_dependent_block(d);
+    d.lu.compute(d.dependent_block);
+    if (!(d.lu.rcond() > 1e-13)) {
+      report.outcome = polishing ? AssemblyOutcome::ok : AssemblyOutcome::singular;
+      return report;
+    }
+    step.noalias() = d.lu.solve(d.phi);
+    for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*q)(dep[ix(k)]) -= step(k);
+    report.iterations = it + 1;
+  }
+  report.outcome = AssemblyOutcome::not_converged;
+  return report;
+}
+
+double Mechanism::singularity_measure(const VecX& q, MechanismData& d) const {
+  if (nc() == 0) return 1.0;
+  calc_constraint(q, d);
+  gather_dependent_block(d);
+  double norms = 1.0;
+  for (int k = 0; k < nc(); ++k) norms *= d.dependent_block.col(k).norm();
+  if (!(norms > 0.0)) return 0.0;
+  d.lu.compute(d.dependent_block);
+  const double measure = std::abs(d.lu.determinant()) / norms;
+  return measure > 1.0 ? 1.0 : measure;
+}
+
+bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) const {
+  if (nc() == 0) return true;
+  calc_constraint(q, d);
+  gather_dependent_block(d);
+  d.lu.compute(d.dependent_block);
+  if (!(d.lu.rcond() > 1e-13)) return false;
+  // Phi_i v_i, with the dependent velocities left out
+  d.rhs.setZero();
+  for (int i : independent()) d.rhs += d.phi_q.col(i) * (*v)(i);
+  d.step.noalias() = d.lu.solve(d.rhs);
+  const std::vector<int>& dep = dependent();
+  for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
+  return true;
+}
+
+}  // namespace fivebar::model

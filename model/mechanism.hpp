@@ -1,0 +1,124 @@
+#pragma once
+/// A planar closed-chain mechanism as both plants see it (docs/mechanisms.md):
+///
+///     M(q) a + h(q, v) = B(q) u + Phi_q(q)^T lambda,     phi(q) = 0,
+///
+/// with nq coordinates q (joint angles and slider displacements), nc
+/// constraints phi, nu actuator inputs u, and the constraint bias
+/// gamma(q, v) = (d/dt Phi_q) v, so that d^2 phi / dt^2 = Phi_q a + gamma.
+/// h collects everything but the actuators and the constraints: Coriolis and
+/// centrifugal terms, gravity, springs, dampers and constant applied torques
+/// (Pinocchio's "non-linear effects" with the applied forces moved left).
+///
+/// The coordinates split into nq - nc independent ones (the actuated joints
+/// and any free ones) and nc dependent ones, found from the independent ones
+/// by assemble().
+///
+/// Model and data are apart, in the manner of Pinocchio: a Mechanism is
+/// immutable and shared; every evaluation writes into a MechanismData made by
+/// make_data() and owned by the caller, so that evaluations allocate nothing
+/// and one mechanism serves many threads, each with its own data.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+namespace fivebar::model {
+
+using VecX = Eigen::VectorXd;
+using MatX = Eigen::MatrixXd;
+
+/// An int index (Eigen's and the coordinates' type) as a std::vector's.
+constexpr std::size_t ix(int i) { return static_cast<std::size_t>(i); }
+
+/// What one evaluation writes. The sizes are fixed by make_data().
+struct MechanismData {
+  virtual ~MechanismData() = default;
+  MatX mass;        ///< M(q), nq x nq, symmetric positive definite
+  VecX bias;        ///< h(q, v), nq [N m or N per coordinate]
+  MatX actuation;   ///< B(q), nq x nu
+  VecX phi;         ///< phi(q), nc [m or rad]
+  MatX phi_q;       ///< Phi_q(q), nc x nq
+  VecX gamma;       ///< (d/dt Phi_q) v, nc
+  /// Newton's workspace of assemble() and singularity_measure()
+  MatX dependent_block;                ///< Phi_q's dependent columns, nc x nc
+  Eigen::PartialPivLU<MatX> lu;        ///< its factors
+  VecX step;                           ///< the Newton step, nc
+  VecX rhs;                            ///< a right-hand side for lu, nc
+};
+
+/// How assemble() ended.
+enum class AssemblyOutcome {
+  ok,            ///< |phi| within the tolerance
+  not_converged, ///< Newton did not reach the tolerance in its iterations
+  singular,      ///< the dependent block of Phi_q is singular on the way
+  no_solution,   ///< a closed form shows the loop cannot close there
+};
+
+struct AssemblyReport {
+  AssemblyOutcome outcome = AssemblyOutcome::ok;
+  int iterations = 0;     ///< Newton iterations taken (0 for a closed form)
+  double residual = 0.0;  ///< max |phi_r| at the end [m or rad]
+};
+
+class Mechanism {
+ public:
+  virtual ~Mechanism() = default;
+
+  /// nq, the number of coordinates
+  virtual int nq() const = 0;
+  /// nc, the number of constraints (rows of phi)
+  virtual int nc() const = 0;
+  /// nu, the number of actuator inputs
+  virtual int nu() const = 0;
+  /// The independent coordinates' indices into q, nq - nc of them: the
+  /// actuated joints first, in actuator order, then the free ones.
+  virtual const std::vector<int>& independent() const = 0;
+  /// The dependent coordinates' indices, in increasing order.
+  virtual const std::vector<int>& dependent() const = 0;
+  /// A name per coordinate, for columns and messages.
+  virtual const std::vector<std::string>& coordinate_names() const = 0;
+
+  /// A workspace for this mechanism's evaluations.
+  virtual std::unique_ptr<MechanismData> make_data() const = 0;
+
+  /// Every term of the equations of motion at (q, v): mass, bias,
+  /// actuation, phi, phi_q, gamma.
+  virtual void calc_dynamics(const VecX& q, const VecX& v, MechanismData& d) const = 0;
+  /// phi and phi_q only (what Newton needs).
+  virtual void calc_constraint(const VecX& q, MechanismData& d) const = 0;
+  /// T = 1/2 v^T M v [J]
+  virtual double kinetic_energy(const VecX& q, const VecX& v, MechanismData& d) const = 0;
+  /// V: gravity, springs and the constant applied torques (-tau q) [J]
+  virtual double potential_energy(const VecX& q, MechanismData& d) const = 0;
+
+  /// The dependent coordinates of *q from its independent ones, on the
+  /// branch the mechanism defines (a closed form's rule; for Newton, the
+  /// branch nearest the dependent values *q holds on entry). *q keeps its
+  /// independent values; its dependent ones are overwritten when ok.
+  virtual AssemblyReport assemble(VecX* q, MechanismData& d) const;
+
+  /// A measure in [0, 1] of the distance to a singularity of the dependent
+  /// coordinates: |det Phi_d| over the product of Phi_d's column norms
+  /// (1 when the columns are orthogonal, 0 when Phi_d is singular; for the
+  /// five-bar it is |sin(q1 + q3 - q2 - q4)|). Evaluates phi_q into d.
+  virtual double singularity_measure(const VecX& q, MechanismData& d) const;
+
+  /// Dependent velocities of *v from its independent ones, on the
+  /// constraint Phi_q v = 0 at q (evaluates phi_q into d). False when
+  /// Phi_d is singular.
+  bool complete_velocity(const VecX& q, VecX* v, MechanismData& d) const;
+
+ protected:
+  /// Fills d.dependent_block from d.phi_q.
+  void gather_dependent_block(MechanismData& d) const;
+  /// Sizes the common fields of d for this mechanism.
+  void size_data(MechanismData& d) const;
+  /// Newton's tolerance on |phi| in assemble() [m or rad]
+  virtual double assembly_tolerance() const { return 1e-13; }
+};
+
+}  // namespace fivebar::model

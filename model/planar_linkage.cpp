@@ -1,0 +1,374 @@
+#include "model/planar_linkage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+namespace fivebar::model {
+namespace {
+
+/// v turned a quarter counter-clockwise: d(R v)/d theta = perp(R v).
+Vec2 perp(const Vec2& v) { return {-v.y(), v.x()}; }
+
+Vec2 rotate(double c, double s, const Vec2& v) { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
+
+std::string indexed(const char* list, std::size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
+
+/// The poses, velocities and Jacobians of every body at one (q, v).
+struct LinkageData final : MechanismData {
+  VecX angle, cos_angle, sin_angle, rate;  ///< per body: theta, its cos/sin, omega
+  MatX origin;        ///< 2 x nb, body origins in the world [m]
+  MatX origin_acc0;   ///< 2 x nb, origin accelerations at a = 0 [m/s^2]
+  MatX angle_jac;     ///< nb x nq, d theta_b / dq (rows of 0 and 1)
+  MatX origin_jac;    ///< 2 nb x nq, d o_b / dq
+  Eigen::Matrix<double, 2, Eigen::Dynamic> point_jac, point_jac_b;  ///< 2 x nq scratch
+  VecX row;           ///< 1 x nq scratch
+};
+
+LinkageData& cast(MechanismData& d) { return static_cast<LinkageData&>(d); }
+
+/// A point of a body, evaluated from the data's poses.
+struct PointEval {
+  Vec2 position = Vec2::Zero();
+  Vec2 acc0 = Vec2::Zero();  ///< acceleration at a = 0
+};
+
+void require_body(int body, int bodies, bool ground_allowed, const std::string& path) {
+  if (body == kGround && ground_allowed) return;
+  if (body < 0 || body >= bodies) throw LinkageError(path, "names no body");
+}
+
+}  // namespace
+
+PlanarLinkage::PlanarLinkage(LinkageDescription description) : desc_(std::move(description)) {
+  const int nb = static_cast<int>(desc_.bodies.size());
+  const int nj = static_cast<int>(desc_.joints.size());
+  if (nb == 0) throw LinkageError("bodies", "a mechanism needs at least one body");
+  if (!(std::isfinite(desc_.gravity) && desc_.gravity >= 0.0)) throw LinkageError("gravity", "must be finite and >= 0");
+  double scale = 0.0;
+  auto extend = [&scale](const Vec2& v) { scale = std::max(scale, v.norm()); };
+  std::set<std::string> body_names;
+  for (std::size_t b = 0; b < desc_.bodies.size(); ++b) {
+    const LinkageBody& body = desc_.bodies[b];
+    const std::string path = indexed("bodies", b);
+    if (body.name.empty()) throw LinkageError(path + ".name", "a body needs a name");
+    if (body.name == "ground") throw LinkageError(path + ".name", "'ground' is the fixed frame's name");
+    if (!body_names.insert(body.name).second) throw LinkageError(path + ".name", "'" + body.name + "' names two bodies");
+    if (!(std::isfinite(body.mass) && body.mass > 0.0)) throw LinkageError(path + ".mass", "must be finite and > 0");
+    if (!(std::isfinite(body.inertia) && body.inertia >= 0.0)) throw LinkageError(path + ".inertia", "must be finite and >= 0");
+    if (!body.com.allFinite()) throw LinkageError(path + ".com", "must be finite");
+    extend(body.com);
+  }
+  // the tree: every body the child of exactly one joint, every parent reached from the ground
+  joint_of_body_.assign(ix(nb), -1);
+  std::set<std::string> joint_names;
+  for (std::size_t j = 0; j < desc_.joints.size(); ++j) {
+    LinkageJoint& joint = desc_.joints[j];
+    const std::string path = indexed("joints", j);
+    if (joint.name.empty()) throw LinkageError(path + ".name", "a joint needs a name (it names its coordinate)");
+    if (!joint_names.insert(joint.name).second) throw LinkageError(path + ".name", "'" + joint.name + "' names two joints");
+    require_body(joint.parent, nb, true, path + ".parent");
+    require_body(joint.child, nb, false, path + ".child");
+    if (joint.parent == joint.child) throw LinkageError(path, "joins a body to itself");
+    if (joint_of_body_[ix(joint.child)] >= 0) {
+      throw LinkageError(path + ".child", "body '" + desc_.bodies[ix(joint.child)].name + "' is already the child of joint '" +
+                                              desc_.joints[ix(joint_of_body_[ix(joint.child)])].name +
+                                              "': a second path to a body is a closure, not a tree joint");
+    }
+    joint_of_body_[ix(joint.child)] = static_cast<int>(j);
+    if (!joint.parent_point.allFinite() || !joint.child_point.allFinite() || !std::isfinite(joint.angle_offset)) {
+      throw LinkageError(path, "points and angle offset must be finite");
+    }
+    if (joint.type == LinkageJointType::prismatic) {
+      const double norm = joint.axis.norm();
+      if (!(std::isfinite(norm) && norm > 0.0)) throw LinkageError(path + ".axis", "must be a non-zero direction");
+      joint.axis /= norm;
+    }
+    extend(joint.parent_point);
+    extend(joint.child_point);
+    names_.push_back(joint.name);
+  }
+  for (int b = 0; b < nb; ++b) {
+    if (joint_of_body_[ix(b)] < 0) throw LinkageError(indexed("bodies", ix(b)), "body '" + desc_.bodies[ix(b)].name + "' is the child of no joint");
+  }
+  std::vector<bool> placed(ix(nb), false);
+  while (static_cast<int>(order_.size()) < nj) {
+    bool progress = false;
+    for (int j = 0; j < nj; ++j) {
+      const LinkageJoint& joint = desc_.joints[ix(j)];
+      if (placed[ix(joint.child)] || (joint.parent != kGround && !placed[ix(joint.parent)])) continue;
+      placed[ix(joint.child)] = true;
+      order_.push_back(j);
+      progress = true;
+    }
+    if (!progress) {
+      for (int j = 0; j < nj; ++j) {
+        if (!placed[ix(desc_.joints[ix(j)].child)]) {
+          throw LinkageError(indexed("joints", ix(j)), "joint '" + desc_.joints[ix(j)].name +
+                                                       "' is on a cycle of tree joints that never reaches the ground");
+        }
+      }
+    }
+  }
+  for (std::size_t k = 0; k < desc_.closures.size(); ++k) {
+    LinkageClosure& c = desc_.closures[k];
+    const std::string path = indexed("closures", k);
+    require_body(c.body_a, nb, true, path + ".body_a");
+    require_body(c.body_b, nb, true, path + ".body_b");
+    if (c.body_a == c.body_b) throw LinkageError(path, "closes a body on itself");
+    if (!c.point_a.allFinite() || !c.point_b.allFinite() || !std::isfinite(c.angle_offset)) {
+      throw LinkageError(path, "points and angle offset must be finite");
+    }
+    if (c.type == LinkageJointType::prismatic) {
+      const double norm = c.axis.norm();
+      if (!(std::isfinite(norm) && norm > 0.0)) throw LinkageError(path + ".axis", "must be a non-zero direction");
+      c.axis /= norm;
+    }
+    extend(c.point_a);
+    extend(c.point_b);
+    nc_ += 2;
+  }
+  for (std::size_t k = 0; k < desc_.springs.size(); ++k) {
+    const LinkageSpring& s = desc_.springs[k];
+    const std::string path = indexed("springs", k);
+    require_body(s.body_a, nb, true, path + ".body_a");
+    require_body(s.body_b, nb, true, path + ".body_b");
+    if (s.body_a == s.body_b) throw LinkageError(path, "joins a body to itself");
+    if (!(std::isfinite(s.stiffness) && s.stiffness >= 0.0)) throw LinkageError(path + ".stiffness", "must be finite and >= 0");
+    if (!(std::isfinite(s.rest_length) && s.rest_length >= 0.0)) throw LinkageError(path + ".rest_length", "must be finite and >= 0");
+    if (!(std::isfinite(s.damping) && s.damping >= 0.0)) throw LinkageError(path + ".damping", "must be finite and >= 0");
+    if (!s.point_a.allFinite() || !s.point_b.allFinite()) throw LinkageError(path, "points must be finite");
+    extend(s.point_a);
+    extend(s.point_b);
+  }
+  for (std::size_t k = 0; k < desc_.torques.size(); ++k) {
+    const std::string path = indexed("torques", k);
+    if (desc_.torques[k].joint < 0 || desc_.torques[k].joint >= nj) throw LinkageError(path + ".joint", "names no joint");
+    if (!std::isfinite(desc_.torques[k].value)) throw LinkageError(path + ".value", "must be finite");
+  }
+  // independent coordinates: the actuated joints, then the free ones
+  std::vector<bool> is_independent(ix(nj), false);
+  auto take = [&](const std::vector<int>& list, const char* key) {
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string path = indexed(key, k);
+      if (list[k] < 0 || list[k] >= nj) throw LinkageError(path, "names no joint");
+      if (is_independent[ix(list[k])]) throw LinkageError(path, "joint '" + desc_.joints[ix(list[k])].name + "' is named twice among the independent coordinates");
+      is_independent[ix(list[k])] = true;
+      independent_.push_back(list[k]);
+    }
+  };
+  take(desc_.actuated, "actuated");
+  take(desc_.free, "free");
+  if (static_cast<int>(independent_.size()) != nj - nc_) {
+    throw LinkageError("actuated", std::to_string(nj) + " coordinates and " + std::to_string(nc_) +
+                                       " closure equations leave " + std::to_string(nj - nc_) +
+                                       " independent coordinates, but the actuated and free joints number " +
+                                       std::to_string(independent_.size()));
+  }
+  for (int j = 0; j < nj; ++j) {
+    if (!is_independent[ix(j)]) dependent_.push_back(j);
+  }
+  tolerance_ = 1e-12 * std::max(scale, 1.0);
+}
+
+std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
+  auto d = std::make_unique<LinkageData>();
+  size_data(*d);
+  const int nb = static_cast<int>(desc_.bodies.size());
+  const int n = nq();
+  d->angle = VecX::Zero(nb);
+  d->cos_angle = VecX::Zero(nb);
+  d->sin_angle = VecX::Zero(nb);
+  d->rate = VecX::Zero(nb);
+  d->origin = MatX::Zero(2, nb);
+  d->origin_acc0 = MatX::Zero(2, nb);
+  d->angle_jac = MatX::Zero(nb, n);
+  d->origin_jac = MatX::Zero(2 * nb, n);
+  d->point_jac = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
+  d->point_jac_b = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
+  d->row = VecX::Zero(n);
+  for (int k = 0; k < nu(); ++k) d->actuation(desc_.actuated[ix(k)], k) = 1.0;
+  return d;
+}
+
+namespace {
+
+/// Body poses (and, with v, rates and accelerations at a = 0) down the tree.
+void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, const VecX& q, const VecX* v, LinkageData& d) {
+  for (int j : order) {
+    const LinkageJoint& joint = desc.joints[ix(j)];
+    const int c = joint.child;
+    const int p = joint.parent;
+    const bool ground = p == kGround;
+    const double theta_p = ground ? 0.0 : d.angle(p);
+    const double cp = ground ? 1.0 : d.cos_angle(p);
+    const double sp = ground ? 0.0 : d.sin_angle(p);
+    const Vec2 origin_p = ground ? Vec2::Zero() : Vec2(d.origin.col(p));
+    const bool revolute = joint.type == LinkageJointType::revolute;
+    const Vec2 rho = revolute ? joint.parent_point : Vec2(joint.parent_point + q(j) * joint.axis);
+    const Vec2 arm_p = rotate(cp, sp, rho);  // R_p rho
+    const double theta_c = theta_p + joint.angle_offset + (revolute ? q(j) : 0.0);
+    const double cc = std::cos(theta_c);
+    const double sc = std::sin(theta_c);
+    const Vec2 arm_c = rotate(cc, sc, joint.child_point);  // R_c r_c
+    d.angle(c) = theta_c;
+    d.cos_angle(c) = cc;
+    d.sin_angle(c) = sc;
+    d.origin.col(c) = origin_p + arm_p - arm_c;
+    // Jacobians: theta_c = theta_p (+ q_j); o_c = o_p + R_p rho - R_c r_c
+    if (ground) {
+      d.angle_jac.row(c).setZero();
+      d.origin_jac.middleRows(2 * c, 2).setZero();
+    } else {
+      d.angle_jac.row(c) = d.angle_jac.row(p);
+      d.origin_jac.middleRows(2 * c, 2) = d.origin_jac.middleRows(2 * p, 2) + perp(arm_p) * d.angle_jac.row(p);
+    }
+    if (revolute) {
+      d.angle_jac(c, j) += 1.0;
+    } else {
+      d.origin_jac.middleRows(2 * c, 2).col(j) += rotate(cp, sp, joint.axis);
+    }
+    d.origin_jac.middleRows(2 * c, 2) -= perp(arm_c) * d.angle_jac.row(c);
+    if (v == nullptr) continue;
+    // rates and the accelerations at a = 0 (every theta is linear in q, so
+    // its second derivative at a = 0 is zero)
+    const double w_p = ground ? 0.0 : d.rate(p);
+    const double w_c = d.angle_jac.row(c).dot(*v);
+    d.rate(c) = w_c;
+    Vec2 acc = ground ? Vec2::Zero() : Vec2(d.origin_acc0.col(p));
+    acc -= w_p * w_p * arm_p;
+    if (!revolute) acc += 2.0 * w_p * (*v)(j) * perp(rotate(cp, sp, joint.axis));
+    acc += w_c * w_c * arm_c;
+    d.origin_acc0.col(c) = acc;
+  }
+}
+
+/// Position, acceleration at a = 0 and Jacobian (into jac) of a body point.
+PointEval eval_point(int body, const Vec2& r, const LinkageData& d, Eigen::Matrix<double, 2, Eigen::Dynamic>& jac, bool with_rates) {
+  PointEval e;
+  if (body == kGround) {
+    e.position = r;
+    jac.setZero();
+    return e;
+  }
+  const Vec2 arm = rotate(d.cos_angle(body), d.sin_angle(body), r);
+  e.position = Vec2(d.origin.col(body)) + arm;
+  jac = d.origin_jac.middleRows(2 * body, 2) + perp(arm) * d.angle_jac.row(body);
+  if (with_rates) e.acc0 = Vec2(d.origin_acc0.col(body)) - d.rate(body) * d.rate(body) * arm;
+  return e;
+}
+
+double body_angle(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.angle(body); }
+double body_rate(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.rate(body); }
+
+/// phi, phi_q (and, with rates, gamma) of every closure.
+void calc_closures(const LinkageDescription& desc, const VecX* v, LinkageData& d) {
+  int row = 0;
+  for (const LinkageClosure& c : desc.closures) {
+    const bool rates = v != nullptr;
+    const PointEval a = eval_point(c.body_a, c.point_a, d, d.point_jac, rates);
+    const PointEval b = eval_point(c.body_b, c.point_b, d, d.point_jac_b, rates);
+    if (c.type == LinkageJointType::revolute) {
+      d.phi.segment<2>(row) = a.position - b.position;
+      d.phi_q.middleRows(row, 2) = d.point_jac - d.point_jac_b;
+      if (rates) d.gamma.segment<2>(row) = a.acc0 - b.acc0;
+    } else {
+      const double ta = body_angle(c.body_a, d);
+      const Vec2 n = perp(rotate(std::cos(ta), std::sin(ta), c.axis));  // the axis' normal in the world
+      const Vec2 gap = b.position - a.position;
+      d.phi(row) = n.dot(gap);
+      d.phi(row + 1) = body_angle(c.body_b, d) - ta - c.angle_offset;
+      d.phi_q.row(row) = n.transpose() * (d.point_jac_b - d.point_jac);
+      d.phi_q.row(row + 1).setZero();
+      if (c.body_a != kGround) {
+        d.phi_q.row(row) += perp(n).dot(gap) * d.angle_jac.row(c.body_a);
+        d.phi_q.row(row + 1) -= d.angle_jac.row(c.body_a);
+      }
+      if (c.body_b != kGround) d.phi_q.row(row + 1) += d.angle_jac.row(c.body_b);
+      if (rates) {
+        const double w = body_rate(c.body_a, d);
+        const Vec2 gap_rate = (d.point_jac_b - d.point_jac) * (*v);
+        d.gamma(row) = -w * w * n.dot(gap) + 2.0 * w * perp(n).dot(gap_rate) + n.dot(b.acc0 - a.acc0);
+        d.gamma(row + 1) = 0.0;
+      }
+    }
+    row += 2;
+  }
+}
+
+}  // namespace
+
+void PlanarLinkage::calc_constraint(const VecX& q, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, nullptr, d);
+  calc_closures(desc_, nullptr, d);
+}
+
+void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, &v, d);
+  calc_closures(desc_, &v, d);
+  // M = sum m Jc^T Jc + I Jtheta^T Jtheta;  h = sum m Jc^T (c''(a = 0) + g0 e_y) - Q_applied
+  d.mass.setZero();
+  d.bias.setZero();
+  const Vec2 up(0.0, desc_.gravity);
+  for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
+    const LinkageBody& body = desc_.bodies[ix(b)];
+    const PointEval com = eval_point(b, body.com, d, d.point_jac, true);
+    d.mass.noalias() += body.mass * d.point_jac.transpose() * d.point_jac;
+    d.mass.noalias() += body.inertia * d.angle_jac.row(b).transpose() * d.angle_jac.row(b);
+    d.bias.noalias() += body.mass * d.point_jac.transpose() * (com.acc0 + up);
+  }
+  for (const LinkageSpring& s : desc_.springs) {
+    const PointEval a = eval_point(s.body_a, s.point_a, d, d.point_jac, false);
+    const PointEval b = eval_point(s.body_b, s.point_b, d, d.point_jac_b, false);
+    const Vec2 gap = b.position - a.position;
+    const double length = gap.norm();
+    if (!(length > 0.0)) continue;  // no direction: the force has no line to act on
+    d.point_jac_b -= d.point_jac;   // d gap / dq
+    const double length_rate = gap.dot(d.point_jac_b * v) / length;
+    const double force = s.stiffness * (length - s.rest_length) + s.damping * length_rate;
+    d.bias.noalias() += (force / length) * d.point_jac_b.transpose() * gap;
+  }
+  for (const LinkageTorque& t : desc_.torques) d.bias(t.joint) -= t.value;
+}
+
+double PlanarLinkage::kinetic_energy(const VecX& q, const VecX& v, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, &v, d);
+  double t = 0.0;
+  for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
+    const LinkageBody& body = desc_.bodies[ix(b)];
+    eval_point(b, body.com, d, d.point_jac, false);
+    const Vec2 velocity = d.point_jac * v;
+    t += 0.5 * body.mass * velocity.squaredNorm() + 0.5 * body.inertia * d.rate(b) * d.rate(b);
+  }
+  return t;
+}
+
+double PlanarLinkage::potential_energy(const VecX& q, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, nullptr, d);
+  double e = 0.0;
+  for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
+    const LinkageBody& body = desc_.bodies[ix(b)];
+    e += body.mass * desc_.gravity * eval_point(b, body.com, d, d.point_jac, false).position.y();
+  }
+  for (const LinkageSpring& s : desc_.springs) {
+    const double length = (eval_point(s.body_b, s.point_b, d, d.point_jac_b, false).position -
+                           eval_point(s.body_a, s.point_a, d, d.point_jac, false).position)
+                              .norm();
+    e += 0.5 * s.stiffness * (length - s.rest_length) * (length - s.rest_length);
+  }
+  for (const LinkageTorque& t : desc_.torques) e -= t.value * q(t.joint);
+  return e;
+}
+
+Vec2 PlanarLinkage::point_position(const VecX& q, int body, const Vec2& point, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, nullptr, d);
+  return eval_point(body, point, d, d.point_jac, false).position;
+}
+
+}  // namespace fivebar::model
