@@ -9,7 +9,7 @@ endif()
 
 fivebar_find_sundials()
 
-add_library(fivebar_dae sundials.cpp kernels.cpp system.cpp dae_plant.cpp)
+add_library(fivebar_dae sundials.cpp kernels.cpp system.cpp dae_plant.cpp mechanism_dae.cpp)
 add_library(fivebar::dae ALIAS fivebar_dae)
 target_link_libraries(fivebar_dae
   PUBLIC fivebar_dae_options fivebar_model fivebar_controller fivebar_plant SUNDIALS::ida_shared SUNDIALS::nvecserial_shared

@@ -19,6 +19,7 @@
 /// make_data() and owned by the caller, so that evaluations allocate nothing
 /// and one mechanism serves many threads, each with its own data.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +34,10 @@ using MatX = Eigen::MatrixXd;
 
 /// An int index (Eigen's and the coordinates' type) as a std::vector's.
 constexpr std::size_t ix(int i) { return static_cast<std::size_t>(i); }
+
+/// The actuator inputs u(t, q, v) (nu of them) of a mechanism run, into *u;
+/// an empty function means u = 0 (both plants of a mechanism take one).
+using MechanismInput = std::function<void(double t, const VecX& q, const VecX& v, VecX* u)>;
 
 /// What one evaluation writes. The sizes are fixed by make_data().
 struct MechanismData {

@@ -14,7 +14,9 @@ add_executable(fivebar_tests
   dae/system_test.cpp
   dae/dae_plant_test.cpp
   dae/kernels_test.cpp
+  dae/mechanism_dae_test.cpp
   ode/ode_plant_test.cpp
+  ode/mechanism_ode_test.cpp
   controller/gain_design_test.cpp
   controller/output_feedback_test.cpp
   controller/closed_loop_test.cpp

@@ -146,3 +146,18 @@ inline model::LinkageDescription linkage() {
 }
 
 }  // namespace fivebar::testing::andrews
+
+namespace fivebar::testing::andrews {
+
+/// The largest relative deviation of x from ref over the seven components,
+/// each relative to max(|ref_i|, floor).
+inline double worst_relative(const Eigen::VectorXd& x, const std::array<double, 7>& ref, double floor) {
+  double worst = 0.0;
+  for (int i = 0; i < 7; ++i) {
+    const double r = ref[static_cast<std::size_t>(i)];
+    worst = std::max(worst, std::abs(x(i) - r) / std::max(std::abs(r), floor));
+  }
+  return worst;
+}
+
+}  // namespace fivebar::testing::andrews

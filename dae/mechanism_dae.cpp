@@ -1,0 +1,209 @@
+#include "dae/mechanism_dae.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Dense>
+#include <ida/ida.h>
+#include <ida/ida_ls.h>
+
+namespace fivebar::dae {
+namespace {
+
+using model::MatX;
+using model::VecX;
+
+int residual_callback(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+  try {
+    static_cast<MechanismDae*>(user)->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+    return 0;
+  } catch (const std::exception&) {
+    return 1;  // recoverable: IDA retries with a smaller step
+  }
+}
+
+void silent_error_handler(int, const char*, const char*, char*, void*) {}
+
+}  // namespace
+
+MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, model::MechanismInput input)
+    : mechanism_(mechanism),
+      options_(options),
+      input_(std::move(input)),
+      data_(mechanism.make_data()),
+      nq_(mechanism.nq()),
+      nc_(mechanism.nc()),
+      size_(2 * mechanism.nq() + 2 * mechanism.nc()),
+      ws_(2 * mechanism.nq() + 2 * mechanism.nc(), false),
+      q_(VecX::Zero(nq_)),
+      v_(VecX::Zero(nq_)),
+      u_(VecX::Zero(mechanism.nu())),
+      work_(VecX::Zero(nq_)) {
+  if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismDaeOptions::rtol must be in (0, 1)");
+  if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismDaeOptions::atol must be > 0");
+  if (options_.max_steps < 1) throw std::invalid_argument("MechanismDaeOptions::max_steps must be >= 1");
+}
+
+MechanismDae::~MechanismDae() = default;
+
+void MechanismDae::unpack(const double* y) {
+  q_ = Eigen::Map<const VecX>(y, nq_);
+  v_ = Eigen::Map<const VecX>(y + nq_, nq_);
+}
+
+void MechanismDae::residual(double t, const double* y, const double* yp, double* r) {
+  unpack(y);
+  mechanism_.calc_dynamics(q_, v_, *data_);
+  if (input_) input_(t, q_, v_, &u_);
+  const Eigen::Map<const VecX> qp(yp, nq_), vp(yp + nq_, nq_), lambda(y + 2 * nq_, nc_), mu(y + 2 * nq_ + nc_, nc_);
+  Eigen::Map<VecX> rq(r, nq_), rv(r + nq_, nq_), rphi(r + 2 * nq_, nc_), rvel(r + 2 * nq_ + nc_, nc_);
+  const model::MechanismData& d = *data_;
+  rq = qp - v_;
+  rq.noalias() -= d.phi_q.transpose() * mu;
+  rv = d.bias;
+  rv.noalias() += d.mass * vp;
+  if (u_.size() > 0) rv.noalias() -= d.actuation * u_;
+  rv.noalias() -= d.phi_q.transpose() * lambda;
+  rphi = d.phi;
+  rvel.noalias() = d.phi_q * v_;
+  if (!Eigen::Map<const VecX>(r, size_).allFinite()) throw std::runtime_error("non-finite residual");
+}
+
+VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v) {
+  mechanism_.calc_dynamics(q, v, *data_);
+  const model::MechanismData& d = *data_;
+  if (input_) input_(t, q, v, &u_);
+  // [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma]
+  const int n = nq_ + nc_;
+  MatX k = MatX::Zero(n, n);
+  k.topLeftCorner(nq_, nq_) = d.mass;
+  k.topRightCorner(nq_, nc_) = d.phi_q.transpose();
+  k.bottomLeftCorner(nc_, nq_) = d.phi_q;
+  VecX rhs(n);
+  rhs.head(nq_) = -d.bias;
+  if (u_.size() > 0) rhs.head(nq_) += d.actuation * u_;
+  rhs.tail(nc_) = -d.gamma;
+  const Eigen::FullPivLU<MatX> lu(k);
+  if (!lu.isInvertible()) throw std::invalid_argument("MechanismDae::reset: the start is at a singular configuration");
+  return lu.solve(rhs);
+}
+
+double MechanismDae::first_step(double t0, const VecX& q0, const VecX& v0, const VecX& a0) {
+  // IDA's own first step, from |y'| alone, is far too small on a start at
+  // rest with large accelerations, and an index-2 Newton iteration cannot
+  // converge at such a step (its multipliers' corrections grow like 1/h).
+  // Instead: the step whose second-order term meets the tolerance, with
+  // y'' from a forward difference of the accelerations along the motion.
+  const double scale = std::max({1.0, v0.cwiseAbs().maxCoeff(), a0.cwiseAbs().maxCoeff()});
+  const double eps = 1e-7 / scale;
+  const VecX a1 = acceleration_level(t0 + eps, q0 + eps * v0, v0 + eps * a0).head(nq_);
+  double h = 1e-3;
+  for (int i = 0; i < nq_; ++i) {
+    const double tol_q = options_.rtol * std::abs(q0(i)) + options_.atol;
+    const double tol_v = options_.rtol * std::abs(v0(i)) + options_.atol;
+    const double jerk = std::abs(a1(i) - a0(i)) / eps;
+    if (std::abs(a0(i)) > 0.0) h = std::min(h, 0.5 * std::sqrt(2.0 * tol_q / std::abs(a0(i))));
+    if (jerk > 0.0) h = std::min(h, 0.5 * std::sqrt(2.0 * tol_v / jerk));
+  }
+  return std::max(h, 1e-14);
+}
+
+void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
+  if (q0.size() != nq_ || v0.size() != nq_) throw std::invalid_argument("MechanismDae::reset: q0 and v0 need nq entries");
+  q_ = q0;
+  v_ = v0;
+  mechanism_.calc_dynamics(q_, v_, *data_);
+  const model::MechanismData& d = *data_;
+  const double closure = nc_ > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
+  const double velocity = nc_ > 0 ? (d.phi_q * v_).cwiseAbs().maxCoeff() : 0.0;
+  // consistent within round-off of the mechanism's size
+  const double limit = 1e-9 * std::max(1.0, d.phi_q.cwiseAbs().maxCoeff()) * std::max(1.0, v_.cwiseAbs().maxCoeff());
+  if (!(closure <= limit)) {
+    throw std::invalid_argument("MechanismDae::reset: the start is not assembled (max |phi| = " + std::to_string(closure) + ")");
+  }
+  if (!(velocity <= limit)) {
+    throw std::invalid_argument("MechanismDae::reset: the start's velocity leaves the constraint (max |Phi_q v| = " +
+                                std::to_string(velocity) + ")");
+  }
+  const VecX x = acceleration_level(t0, q0, v0);
+  double* y = N_VGetArrayPointer(ws_.y.get());
+  double* yp = N_VGetArrayPointer(ws_.yp.get());
+  double* id = N_VGetArrayPointer(ws_.id.get());
+  double* atol = N_VGetArrayPointer(ws_.atol.get());
+  for (int i = 0; i < size_; ++i) {
+    y[i] = 0.0;
+    yp[i] = 0.0;
+    const bool differential = i < 2 * nq_;
+    id[i] = differential ? 1.0 : 0.0;
+    atol[i] = differential ? options_.atol : 1.0;
+  }
+  for (int i = 0; i < nq_; ++i) {
+    y[i] = q0(i);
+    y[nq_ + i] = v0(i);
+    yp[i] = v0(i);
+    yp[nq_ + i] = x(i);
+  }
+  for (int i = 0; i < nc_; ++i) y[2 * nq_ + i] = -x(nq_ + i);
+  void* mem = ws_.ida.get();
+  if (!initialised_) {
+    check_ida(IDAInit(mem, &residual_callback, t0, ws_.y.get(), ws_.yp.get()), "IDAInit");
+    check_ida(IDASetUserData(mem, this), "IDASetUserData");
+    check_ida(IDASetErrHandlerFn(mem, &silent_error_handler, nullptr), "IDASetErrHandlerFn");
+    check_ida(IDASetLinearSolver(mem, ws_.linear_solver.get(), ws_.jacobian.get()), "IDASetLinearSolver");
+    initialised_ = true;
+  } else {
+    check_ida(IDAReInit(mem, t0, ws_.y.get(), ws_.yp.get()), "IDAReInit");
+  }
+  check_ida(IDASVtolerances(mem, options_.rtol, ws_.atol.get()), "IDASVtolerances");
+  check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
+  check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
+  check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
+  check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_))), "IDASetInitStep");
+  t_ = t0;
+  unpack(y);
+}
+
+void MechanismDae::advance_to(double t) {
+  if (!initialised_) throw std::logic_error("MechanismDae::advance_to before reset");
+  if (t <= t_) return;
+  void* mem = ws_.ida.get();
+  check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
+  double reached = t_;
+  const int flag = IDASolve(mem, t, &reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
+  if (flag < 0) {
+    const char* name = IDAGetReturnFlagName(flag);
+    const std::string text = std::string("IDA stopped at t = ") + std::to_string(reached) + " s: " + (name ? name : "?");
+    free(const_cast<char*>(name));  // NOLINT: C API contract
+    unpack(N_VGetArrayPointer(ws_.y.get()));
+    t_ = reached;
+    throw std::runtime_error(text);
+  }
+  t_ = reached;
+  unpack(N_VGetArrayPointer(ws_.y.get()));
+}
+
+VecX MechanismDae::lambda() const {
+  return Eigen::Map<const VecX>(N_VGetArrayPointer(ws_.y.get()) + 2 * nq_, nc_);
+}
+
+MechanismDaeStats MechanismDae::stats() const {
+  MechanismDaeStats s;
+  void* mem = ws_.ida.get();
+  if (!initialised_) return s;
+  long value = 0;
+  IDAGetNumSteps(mem, &value);
+  s.steps = value;
+  IDAGetNumResEvals(mem, &value);
+  s.residuals = value;
+  long lin = 0;
+  IDAGetNumLinResEvals(mem, &lin);
+  s.residuals += lin;
+  IDAGetNumJacEvals(mem, &value);
+  s.jacobians = value;
+  return s;
+}
+
+}  // namespace fivebar::dae

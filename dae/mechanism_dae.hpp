@@ -1,0 +1,86 @@
+#pragma once
+/// The constrained model of any Mechanism (model/mechanism.hpp) integrated
+/// by IDA in the stabilised index-2 form of Gear, Gupta and Leimkuhler
+/// (docs/mechanisms.md, "The two plants of a mechanism"):
+///
+///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) ]
+///     q' = v + Phi_q^T mu
+///     M(q) v' + h(q, v) = B(q) u + Phi_q^T lambda
+///     phi(q) = 0,   Phi_q v = 0
+///
+/// the same formulation the five-bar's DAE plant runs as `ggl`. lambda and
+/// mu are algebraic and left out of the error test. IDA builds its Jacobian
+/// by differences of the residual (the mechanism gives no derivatives of M
+/// and h); SUNDIALS' dense LU solves with it.
+///
+/// This is the general route, built for mechanisms without a closed form;
+/// the five-bar's own DAE plant (dae_plant.hpp) stays its fast path.
+
+#include <string>
+
+#include "dae/sundials.hpp"
+#include "model/mechanism.hpp"
+
+namespace fivebar::dae {
+
+struct MechanismDaeOptions {
+  double rtol = 1e-8;       ///< IDA's relative tolerance
+  double atol = 1e-10;      ///< absolute tolerance of q and v
+  long max_steps = 1000000; ///< per advance_to
+};
+
+/// Counters of one run.
+struct MechanismDaeStats {
+  long steps = 0;
+  long residuals = 0;  ///< the difference Jacobians' included
+  long jacobians = 0;
+};
+
+class MechanismDae {
+ public:
+  /// The mechanism is borrowed and must outlive the plant.
+  MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, model::MechanismInput input = {});
+  ~MechanismDae();
+  MechanismDae(const MechanismDae&) = delete;
+  MechanismDae& operator=(const MechanismDae&) = delete;
+
+  /// Starts at (t0, q0, v0), which must be consistent: max |phi(q0)| and
+  /// max |Phi_q v0| within 1e-9 (times max(1, max |Phi_q|) max(1, max |v0|));
+  /// assemble() and complete_velocity() make them so. Throws
+  /// std::invalid_argument otherwise. The start's accelerations and multipliers come from the
+  /// acceleration-level system.
+  void reset(double t0, const model::VecX& q0, const model::VecX& v0);
+
+  /// Integrates to t (IDA_NORMAL, interpolated output). Throws
+  /// std::runtime_error naming IDA's flag when IDA stops.
+  void advance_to(double t);
+
+  double time() const { return t_; }
+  const model::VecX& q() const { return q_; }
+  const model::VecX& v() const { return v_; }
+  /// lambda at time(): the constraint forces' multipliers [N or N m]
+  model::VecX lambda() const;
+  MechanismDaeStats stats() const;
+
+  /// The residual F(t, y, y') (for IDA's callback; public for tests)
+  void residual(double t, const double* y, const double* yp, double* r);
+
+ private:
+  void unpack(const double* y);
+  /// [a; -lambda] from the acceleration-level system at (t, q, v)
+  model::VecX acceleration_level(double t, const model::VecX& q, const model::VecX& v);
+  /// the first step IDA is given
+  double first_step(double t0, const model::VecX& q0, const model::VecX& v0, const model::VecX& a0);
+
+  const model::Mechanism& mechanism_;
+  MechanismDaeOptions options_;
+  model::MechanismInput input_;
+  std::unique_ptr<model::MechanismData> data_;
+  int nq_, nc_, size_;
+  IdaWorkspace ws_;
+  bool initialised_ = false;
+  double t_ = 0.0;
+  model::VecX q_, v_, u_, work_;
+};
+
+}  // namespace fivebar::dae

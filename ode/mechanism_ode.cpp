@@ -1,0 +1,128 @@
+#include "ode/mechanism_ode.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace fivebar::ode {
+
+using model::MatX;
+using model::VecX;
+
+MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, model::MechanismInput input)
+    : mechanism_(mechanism),
+      options_(options),
+      input_(std::move(input)),
+      ni_(mechanism.nq() - mechanism.nc()),
+      nq_(mechanism.nq()),
+      nc_(mechanism.nc()),
+      data_(mechanism.make_data()),
+      q_(VecX::Zero(nq_)),
+      v_(VecX::Zero(nq_)),
+      u_(VecX::Zero(mechanism.nu())),
+      rhs_(VecX::Zero(nq_ + nc_)),
+      solution_(VecX::Zero(nq_ + nc_)),
+      x_probe_(VecX::Zero(2 * ni_)),
+      f0_(VecX::Zero(2 * ni_)),
+      f1_(VecX::Zero(2 * ni_)),
+      kkt_(MatX::Zero(nq_ + nc_, nq_ + nc_)),
+      kkt_lu_(nq_ + nc_),
+      q_out_(VecX::Zero(nq_)),
+      v_out_(VecX::Zero(nq_)),
+      x_(VecX::Zero(2 * ni_)) {
+  if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismOdeOptions::rtol must be in (0, 1)");
+  if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismOdeOptions::atol must be > 0");
+  if (ni_ < 1) throw std::invalid_argument("MechanismOde: the mechanism has no independent coordinate");
+  stepper_ = DenseStepper::make(options_.stepper, options_.atol, options_.rtol, 2 * ni_, this);
+}
+
+void MechanismOde::complete(const double* x) const {
+  const std::vector<int>& ind = mechanism_.independent();
+  for (int k = 0; k < ni_; ++k) {
+    q_(ind[model::ix(k)]) = x[k];
+    v_(ind[model::ix(k)]) = x[ni_ + k];
+  }
+  const model::AssemblyReport r = mechanism_.assemble(&q_, *data_);
+  stats_.newton_iterations += r.iterations;
+  if (r.outcome != model::AssemblyOutcome::ok) {
+    throw MechanismStateError("the mechanism cannot be assembled at q_i = " + std::to_string(x[0]) +
+                              (ni_ > 1 ? ", ..." : "") + " (max |phi| = " + std::to_string(r.residual) + ")");
+  }
+  const double measure = mechanism_.singularity_measure(q_, *data_);
+  if (!(measure >= options_.singularity_threshold)) {
+    throw MechanismStateError("the mechanism's singularity measure " + std::to_string(measure) + " is below " +
+                              std::to_string(options_.singularity_threshold));
+  }
+  if (!mechanism_.complete_velocity(q_, &v_, *data_)) throw MechanismStateError("the dependent block of Phi_q is singular");
+}
+
+void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
+  ++stats_.rhs;
+  complete(x);
+  mechanism_.calc_dynamics(q_, v_, *data_);
+  const model::MechanismData& d = *data_;
+  if (input_) input_(t, q_, v_, &u_);
+  kkt_.topLeftCorner(nq_, nq_) = d.mass;
+  kkt_.topRightCorner(nq_, nc_) = d.phi_q.transpose();
+  kkt_.bottomLeftCorner(nc_, nq_) = d.phi_q;
+  kkt_.bottomRightCorner(nc_, nc_).setZero();
+  rhs_.head(nq_) = -d.bias;
+  if (u_.size() > 0) rhs_.head(nq_).noalias() += d.actuation * u_;
+  rhs_.tail(nc_) = -d.gamma;
+  kkt_lu_.compute(kkt_);
+  solution_.noalias() = kkt_lu_.solve(rhs_);
+  const std::vector<int>& ind = mechanism_.independent();
+  for (int k = 0; k < ni_; ++k) {
+    dxdt[k] = x[ni_ + k];
+    dxdt[ni_ + k] = solution_(ind[model::ix(k)]);
+  }
+}
+
+void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
+  // forward differences of x', column by column (row-major output)
+  const int n = 2 * ni_;
+  rhs(t, x, f0_.data());
+  for (int j = 0; j < n; ++j) {
+    x_probe_ = Eigen::Map<const VecX>(x, n);
+    const double h = std::sqrt(2.2e-16) * std::max(1.0, std::abs(x[j]));
+    x_probe_(j) += h;
+    rhs(t, x_probe_.data(), f1_.data());
+    for (int i = 0; i < n; ++i) jac[i * n + j] = (f1_(i) - f0_(i)) / h;
+  }
+  // a time-dependent input would need df/dt; the difference in t covers it
+  const double ht = std::sqrt(2.2e-16) * std::max(1.0, std::abs(t));
+  rhs(t + ht, x, f1_.data());
+  for (int i = 0; i < n; ++i) dfdt[i] = (f1_(i) - f0_(i)) / ht;
+}
+
+void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
+  if (q0.size() != nq_ || v0.size() != nq_) throw std::invalid_argument("MechanismOde::reset: q0 and v0 need nq entries");
+  q_ = q0;  // the dependent entries are Newton's first guess: they pick the branch
+  v_ = v0;
+  const std::vector<int>& ind = mechanism_.independent();
+  for (int k = 0; k < ni_; ++k) {
+    x_(k) = q0(ind[model::ix(k)]);
+    x_(ni_ + k) = v0(ind[model::ix(k)]);
+  }
+  complete(x_.data());
+  q_out_ = q_;
+  v_out_ = v_;
+  t_ = t0;
+  // a first trial step from the rate scale; odeint's controller adapts it
+  stepper_->initialize(x_.data(), t0, 1e-6);
+  stats_ = {};
+}
+
+void MechanismOde::advance_to(double t) {
+  if (t <= t_) return;
+  while (stepper_->current_time() < t) {
+    stepper_->do_step();
+    ++stats_.steps;
+  }
+  stepper_->calc_state(t, x_.data());
+  complete(x_.data());
+  q_out_ = q_;
+  v_out_ = v_;
+  t_ = t;
+}
+
+}  // namespace fivebar::ode

@@ -1,0 +1,91 @@
+#pragma once
+/// The reduced ODE of any Mechanism (model/mechanism.hpp) by coordinate
+/// partitioning (docs/mechanisms.md, "The two plants of a mechanism"):
+///
+///   x = [ q_i | v_i ]   (the nq - nc independent coordinates and rates)
+///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
+///       sigma, warm-started from the last evaluation: it follows one branch),
+///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
+///   a from [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
+///   x' = [ v_i | a_i ].
+///
+/// Solving the acceleration-level system for all of a is the same as
+/// rho^T M rho a_i = rho^T (B u - h - M rho-dot v_i): both are Lagrange's
+/// equations on the constraint manifold. An evaluation refuses (throws
+/// model::AssemblyFailure) where Newton fails or the mechanism's
+/// singularity measure falls below the threshold.
+///
+/// Integrated by Boost.Odeint's dopri5 or rosenbrock4 (its Jacobian by
+/// forward differences of x'), through the same DenseStepper as the
+/// five-bar's ODE plant.
+
+#include <memory>
+#include <stdexcept>
+
+#include <Eigen/LU>
+
+#include "model/mechanism.hpp"
+#include "ode/dense_stepper.hpp"
+
+namespace fivebar::ode {
+
+/// An evaluation of the reduced ODE at a state the mechanism cannot take.
+class MechanismStateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct MechanismOdeOptions {
+  DenseStepperKind stepper = DenseStepperKind::dopri5;
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  /// smallest admissible singularity measure (Mechanism::singularity_measure)
+  double singularity_threshold = 1e-6;
+};
+
+struct MechanismOdeStats {
+  long steps = 0;
+  long rhs = 0;
+  long newton_iterations = 0;  ///< the assemblies' iterations summed
+};
+
+class MechanismOde final : public OdeFunctions {
+ public:
+  /// The mechanism is borrowed and must outlive the plant.
+  MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, model::MechanismInput input = {});
+
+  /// Starts at (t0, q0, v0): q0's dependent coordinates select the branch
+  /// and are re-assembled; v0's dependent rates are recomputed.
+  void reset(double t0, const model::VecX& q0, const model::VecX& v0);
+  /// Integrates to t and completes q, v there.
+  void advance_to(double t);
+
+  double time() const { return t_; }
+  /// all nq coordinates and rates at time()
+  const model::VecX& q() const { return q_out_; }
+  const model::VecX& v() const { return v_out_; }
+  MechanismOdeStats stats() const { return stats_; }
+
+  void rhs(double t, const double* x, double* dxdt) const override;
+  void jacobian(double t, const double* x, double* jac, double* dfdt) const override;
+
+ private:
+  /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError)
+  void complete(const double* x) const;
+
+  const model::Mechanism& mechanism_;
+  MechanismOdeOptions options_;
+  model::MechanismInput input_;
+  int ni_, nq_, nc_;
+  std::unique_ptr<model::MechanismData> data_;
+  std::unique_ptr<DenseStepper> stepper_;
+  double t_ = 0.0;
+  // the evaluations' workspace (rhs is const for odeint, warm start is not)
+  mutable model::VecX q_, v_, u_, rhs_, solution_, x_probe_, f0_, f1_;
+  mutable model::MatX kkt_;
+  mutable Eigen::PartialPivLU<model::MatX> kkt_lu_;
+  mutable MechanismOdeStats stats_;
+  model::VecX q_out_, v_out_, x_;
+};
+
+}  // namespace fivebar::ode
