@@ -21,10 +21,11 @@ install(TARGETS fivebar RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # the headers, by room, under include/fivebar (the include directory the
 # targets carry), so that "model/parameters.hpp" resolves as in the tree;
-# not the MPI engine's, whose library only the command links
+# not the MPI engine's, whose library only the command links, nor the YAML
+# reader's (it includes yaml-cpp, a private dependency of the parsers)
 foreach(room model controller plant dae ode validation report)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${room}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fivebar/${room}
-          FILES_MATCHING PATTERN "*.hpp" PATTERN "sweep_mpi.hpp" EXCLUDE)
+          FILES_MATCHING PATTERN "*.hpp" PATTERN "sweep_mpi.hpp" EXCLUDE PATTERN "yaml_reader.hpp" EXCLUDE)
 endforeach()
 
 set(_fivebar_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/fivebar)

@@ -1,0 +1,166 @@
+#pragma once
+/// What every YAML input of fivebar is read through (scenarios, mechanism
+/// files): one document of bounded size, typed values with their location,
+/// mappings with known keys ("did you mean"), and messages
+/// "<file>:<line>:<column>: <key path>: <what>" (docs/scenarios.md).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include <yaml-cpp/yaml.h>
+
+#include "model/types.hpp"
+#include "validation/scenario.hpp"
+
+namespace fivebar::validation {
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// Edit distance, for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+/// Why a string cannot be used (empty when it can): not UTF-8, or a NUL.
+std::string text_problem(std::string_view text);
+
+/// Where a second YAML document starts, if the text has one.
+std::optional<YAML::Mark> second_document(const std::string& text);
+
+/// The one YAML document of text (throws ScenarioError with the location:
+/// not YAML, or a second document; `what` names the kind of file, "a
+/// scenario file").
+YAML::Node load_single_document(const std::string& text, const std::string& source, const std::string& what);
+
+/// Reads one YAML input (a scenario, a mechanism file), remembering the
+/// source for messages: every failure is a ScenarioError
+/// "<source>:<line>:<column>: <key path>: <what>".
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    throw ScenarioError(message(at, path, what));
+  }
+
+  [[noreturn]] void fail_start(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    throw InfeasibleStartError(message(at, path, what));
+  }
+
+  /// A mapping whose keys must all be in `allowed`. A key of `elsewhere`
+  /// (a real key in another place: kp of a PD controller under
+  /// output_feedback) is refused with its explanation instead of a
+  /// "did you mean" that would point at a wrong neighbour.
+  void require_map(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed,
+                   const std::map<std::string, std::string>& elsewhere = {}) const {
+    if (!n.IsMap()) fail(n, path, "expected a mapping of keys");
+    std::map<std::string, YAML::Mark> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) fail(kv.first, path, "keys must be plain names");
+      const std::string key = kv.first.Scalar();
+      // yaml-cpp keeps both entries of a repeated key and lookups find the
+      // first: a second `t_end` would be silently ignored
+      if (const auto [at, fresh] = seen.emplace(key, kv.first.Mark()); !fresh) {
+        fail(kv.first, join_path(path, key),
+             "duplicate key (first given at line " + std::to_string(at->second.line + 1) + "); give each key once");
+      }
+      if (allowed.count(key)) continue;
+      if (const auto it = elsewhere.find(key); it != elsewhere.end()) fail(kv.first, join_path(path, key), "unknown key '" + key + "': " + it->second);
+      std::string best;
+      std::size_t best_d = std::numeric_limits<std::size_t>::max();
+      for (const std::string& a : allowed) {
+        const std::size_t d = edit_distance(key, a);
+        if (d < best_d) best_d = d, best = a;
+      }
+      std::string msg = "unknown key '" + key + "'";
+      if (best_d <= std::max<std::size_t>(2, key.size() / 3)) msg += " (did you mean '" + best + "'?)";
+      else msg += " (expected one of: " + join(allowed) + ")";
+      fail(kv.first, join_path(path, key), msg);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a number");
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(n, path, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(n, path, "must be a finite number, got '" + n.Scalar() + "'");
+    return v;
+  }
+
+  /// A whole number in [1, max]: a count (max_steps), range-checked before
+  /// it becomes an integer.
+  long count(const YAML::Node& n, const std::string& path, double max) const {
+    const double v = number(n, path);
+    if (!(v >= 1.0 && v <= max) || v != std::floor(v)) {
+      std::ostringstream os;
+      os << "must be a whole number from 1 to " << max << ", got " << n.Scalar();
+      fail(n, path, os.str());
+    }
+    return static_cast<long>(v);
+  }
+
+  double positive(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v <= 0.0) fail(n, path, "must be > 0, got " + n.Scalar());
+    return v;
+  }
+
+  double nonnegative(const YAML::Node& n, const std::string& path) const {
+    const double v = number(n, path);
+    if (v < 0.0) fail(n, path, "must be >= 0, got " + n.Scalar());
+    return v;
+  }
+
+  Vec2 pair(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsSequence() || n.size() != 2) fail(n, path, "expected a list of 2 numbers");
+    return {number(n[0], path + "[0]"), number(n[1], path + "[1]")};
+  }
+
+  /// A string: UTF-8 without NUL (it reaches file names and summary.json).
+  std::string text(const YAML::Node& n, const std::string& path) const {
+    if (!n.IsScalar()) fail(n, path, "expected a string");
+    if (const std::string bad = text_problem(n.Scalar()); !bad.empty()) fail(n, path, bad);
+    return n.Scalar();
+  }
+
+  /// q or q_deg (exactly one) under `parent`, in radians.
+  Vec2 angles(const YAML::Node& parent, const std::string& path, const std::string& key, bool required) const {
+    const YAML::Node rad = parent[key];
+    const YAML::Node deg = parent[key + "_deg"];
+    if (rad && deg) fail(deg, join_path(path, key + "_deg"), "give either '" + key + "' or '" + key + "_deg', not both");
+    if (rad) return pair(rad, join_path(path, key));
+    if (deg) return pair(deg, join_path(path, key + "_deg")) * kDegToRad;
+    if (required) fail(parent, path, "missing '" + key + "' (radians) or '" + key + "_deg' (degrees)");
+    return Vec2::Zero();
+  }
+
+  static std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+ private:
+  std::string message(const YAML::Node& at, const std::string& path, const std::string& what) const {
+    std::ostringstream os;
+    os << source_;
+    if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
+    os << ": " << (path.empty() ? "(top level)" : path) << ": " << what;
+    return os.str();
+  }
+  static std::string join(const std::set<std::string>& s) {
+    std::string out;
+    for (const std::string& k : s) out += (out.empty() ? "" : ", ") + k;
+    return out;
+  }
+  std::string source_;
+};
+
+
+}  // namespace fivebar::validation
