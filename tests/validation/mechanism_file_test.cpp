@@ -1,0 +1,248 @@
+// Mechanism files: the shipped ones (scenarios/robots/) each against an
+// independent route, and bad files refused with file:line:column and the
+// key path.
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "dae/mechanism_dae.hpp"
+#include "model/five_bar_mechanism.hpp"
+#include "ode/mechanism_ode.hpp"
+#include "support/andrews.hpp"
+#include "support/eigen_compare.hpp"
+#include "validation/mechanism_file.hpp"
+#include "validation/scenario.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+using model::VecX;
+using testing::matrices_near;
+
+std::string robot(const std::string& name) { return std::string(FIVEBAR_SCENARIO_DIR) + "/robots/" + name; }
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+TEST(MechanismFile, EveryShippedMechanismReadsAndAssembles) {
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(FIVEBAR_SCENARIO_DIR) + "/robots")) {
+    if (e.path().extension() != ".yaml") continue;
+    const MechanismFile f = parse_mechanism_file(e.path().string());
+    EXPECT_EQ(f.assembly.outcome, model::AssemblyOutcome::ok) << e.path();
+    EXPECT_LE(f.assembly.residual, 1e-14) << e.path();
+    ++files;
+  }
+  EXPECT_GE(files, 5);
+}
+
+TEST(MechanismFile, TheFiveBarFileIsTheClosedFormRobotOfTableOne) {
+  const MechanismFile f = parse_mechanism_file(robot("five-bar.yaml"));
+  const model::FiveBarMechanism closed{model::Parameters{}};
+  auto df = f.mechanism->make_data();
+  auto dc = closed.make_data();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> x(-3.0, 3.0);
+  for (int k = 0; k < 100; ++k) {
+    VecX q(4), v(4);
+    for (int i = 0; i < 4; ++i) q(i) = x(rng), v(i) = x(rng);
+    f.mechanism->calc_dynamics(q, v, *df);
+    closed.calc_dynamics(q, v, *dc);
+    // the same sums in another order (tests/model/planar_linkage_test.cpp)
+    ASSERT_TRUE(matrices_near(df->mass, dc->mass, 1e-12 * dc->mass.cwiseAbs().maxCoeff()));
+    ASSERT_TRUE(matrices_near(df->bias, dc->bias, 1e-12 * dc->bias.cwiseAbs().maxCoeff()));
+    ASSERT_TRUE(matrices_near(df->phi_q, dc->phi_q, 1e-12));
+    ASSERT_TRUE(matrices_near(df->gamma, dc->gamma, 1e-12 * std::max(1.0, dc->gamma.cwiseAbs().maxCoeff())));
+  }
+  // assembled on the closed form's branch at the paper's q^i
+  VecX qc = f.configuration;
+  closed.assemble(&qc, *dc);
+  EXPECT_NEAR(wrap(f.configuration(2) - qc(2)), 0.0, 1e-12);
+  EXPECT_NEAR(wrap(f.configuration(3) - qc(3)), 0.0, 1e-12);
+}
+
+TEST(MechanismFile, AndrewsFileHasThePublishedTermsAndStart) {
+  namespace a = testing::andrews;
+  const MechanismFile f = parse_mechanism_file(robot("andrews.yaml"));
+  auto d = f.mechanism->make_data();
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(f.configuration(i), a::q0[static_cast<std::size_t>(i)], 1e-15);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-1e3, 1e3);
+  for (int k = 0; k < 100; ++k) {
+    VecX q(7), v(7);
+    for (int i = 0; i < 7; ++i) q(i) = angle(rng), v(i) = rate(rng);
+    f.mechanism->calc_dynamics(q, v, *d);
+    const Eigen::MatrixXd m = a::published_mass(q);
+    const Eigen::VectorXd force = a::published_forces(q, v);
+    // the file's decimal data differ from the test set's expressions (e - ea
+    // written out) by an ulp: 1e-12 relative holds
+    ASSERT_TRUE(matrices_near(d->mass, m, 1e-12 * m.cwiseAbs().maxCoeff()));
+    ASSERT_TRUE(matrices_near(d->bias, -force, 1e-12 * force.cwiseAbs().maxCoeff()));
+    ASSERT_TRUE(matrices_near(d->phi, a::published_constraints(q), 1e-13));
+  }
+}
+
+TEST(MechanismFile, TheFourBarFollowsTheClosedFormPositionAnalysisThroughFullCrankTurns) {
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  const double a = 0.1, b = 0.35, c = 0.25, d = 0.3;
+  auto data = f.mechanism->make_data();
+  VecX q = f.configuration;
+  for (int k = 0; k <= 72; ++k) {
+    q(0) = f.configuration(0) + k * std::numbers::pi / 18.0;  // two turns in 10 deg steps
+    ASSERT_EQ(f.mechanism->assemble(&q, *data).outcome, model::AssemblyOutcome::ok);
+    // B: the intersection of the circles (A, b) and (O4, c) on the open branch
+    const double t2 = q(0);
+    const double ax = a * std::cos(t2), ay = a * std::sin(t2);
+    const double ex = d - ax, ey = -ay, e = std::hypot(ex, ey);
+    const double along = (b * b - c * c + e * e) / (2 * e), h = std::sqrt(b * b - along * along);
+    const double bx = ax + along * ex / e - h * ey / e, by = ay + along * ey / e + h * ex / e;
+    EXPECT_NEAR(wrap(q(0) + q(1) - std::atan2(by - ay, bx - ax)), 0.0, 1e-12) << "crank at " << t2;
+    EXPECT_NEAR(wrap(q(2) - std::atan2(by, bx - d)), 0.0, 1e-12) << "crank at " << t2;
+  }
+}
+
+TEST(MechanismFile, TheSliderCrankFollowsTheClosedFormSliderPosition) {
+  const MechanismFile f = parse_mechanism_file(robot("slider-crank.yaml"));
+  const double r = 0.05, l = 0.2;
+  auto data = f.mechanism->make_data();
+  VecX q = f.configuration;
+  for (int k = 0; k <= 72; ++k) {
+    q(0) = f.configuration(0) + k * std::numbers::pi / 18.0;
+    ASSERT_EQ(f.mechanism->assemble(&q, *data).outcome, model::AssemblyOutcome::ok);
+    const double s = r * std::sin(q(0));
+    EXPECT_NEAR(q(2), r * std::cos(q(0)) + std::sqrt(l * l - s * s), 1e-13);
+    EXPECT_NEAR(wrap(q(0) + q(1) + std::asin(s / l)), 0.0, 1e-12);
+  }
+}
+
+/// T + V at the plant's state
+double energy(const model::Mechanism& m, const VecX& q, const VecX& v) {
+  auto d = m.make_data();
+  return m.kinetic_energy(q, v, *d) + m.potential_energy(q, *d);
+}
+
+TEST(MechanismFile, BothPlantsHoldTheEnergyOfTheFourBarAndTheSliderCrank) {
+  // rtol 1e-9 over 1 s, T reaching 0.4 J (four-bar) and 1.3 J (slider-crank):
+  // the energy drifts by about 100 rtol times the energy exchanged, measured
+  // up to 1.4e-7 J (DAE) and 2e-8 J (ODE), so 1e-6 J bounds it 7 times over,
+  // while a wrong force term (a sign, a factor 2) moves E by its own size,
+  // 1e-2 J or more. The plants' angles differ by up to 4.4e-6 rad (the
+  // crank turning at up to 10 rad/s): 3e-5 bounds it 7 times over.
+  for (const char* name : {"four-bar.yaml", "slider-crank.yaml"}) {
+    const MechanismFile f = parse_mechanism_file(robot(name));
+    const model::Mechanism& m = *f.mechanism;
+    const VecX v0 = VecX::Zero(m.nq());
+    const double e0 = energy(m, f.configuration, v0);
+    dae::MechanismDae dae(m, {1e-9, 1e-11, 1000000});
+    dae.reset(0.0, f.configuration, v0);
+    ode::MechanismOdeOptions oo;
+    oo.rtol = 1e-9;
+    oo.atol = 1e-11;
+    ode::MechanismOde ode(m, oo);
+    ode.reset(0.0, f.configuration, v0);
+    double exchanged = 0.0;
+    for (int k = 1; k <= 10; ++k) {
+      dae.advance_to(0.1 * k);
+      ode.advance_to(0.1 * k);
+      auto d = m.make_data();
+      exchanged = std::max(exchanged, m.kinetic_energy(ode.q(), ode.v(), *d));
+      EXPECT_NEAR(energy(m, dae.q(), dae.v()), e0, 1e-6) << name << " DAE at t = " << 0.1 * k;
+      EXPECT_NEAR(energy(m, ode.q(), ode.v()), e0, 1e-6) << name << " ODE at t = " << 0.1 * k;
+      EXPECT_TRUE(matrices_near(dae.q(), ode.q(), 3e-5)) << name << " at t = " << 0.1 * k;
+    }
+    EXPECT_GT(exchanged, 1e-2) << name << ": the run must move for its energy check to mean anything";
+  }
+}
+
+TEST(MechanismFile, OtherActuationGivesTheSameMotionThroughOtherIndependentCoordinates) {
+  // the same free swing, partitioned as (q1, q2) and as (q1, q3): the
+  // reduced ODEs differ, the motion does not
+  const MechanismFile proximal = parse_mechanism_file(robot("five-bar.yaml"));
+  const MechanismFile distal = parse_mechanism_file(robot("five-bar-distal.yaml"));
+  ASSERT_EQ(distal.mechanism->independent(), (std::vector<int>{0, 2}));
+  // the distal file keeps q1, q3 = -23.1335 deg: q2 lands within 1e-4 deg of 100
+  EXPECT_NEAR(distal.configuration(1), 100.0 * std::numbers::pi / 180.0, 2e-6);
+  ode::MechanismOdeOptions oo;
+  oo.rtol = 1e-10;
+  oo.atol = 1e-12;
+  ode::MechanismOde a(*proximal.mechanism, oo);
+  ode::MechanismOde b(*distal.mechanism, oo);
+  const VecX v0 = VecX::Zero(4);
+  a.reset(0.0, proximal.configuration, v0);
+  b.reset(0.0, proximal.configuration, v0);
+  a.advance_to(0.3);
+  b.advance_to(0.3);
+  // rtol 1e-10 on angles of ~2 rad moving ~1 rad: 1e-7 bounds both errors
+  EXPECT_TRUE(matrices_near(a.q(), b.q(), 1e-7));
+  EXPECT_TRUE(matrices_near(a.v(), b.v(), 1e-6));
+  EXPECT_GT((a.q() - proximal.configuration).cwiseAbs().maxCoeff(), 0.1);  // it swung
+}
+
+struct BadFile {
+  const char* text;
+  const char* where;  ///< "line:column: key path" expected in the message
+  const char* what;
+};
+
+TEST(MechanismFile, RefusesBadFilesWithLineColumnAndKeyPath) {
+  const std::string head =
+      "kind: linkage\n"                                                               // 1
+      "bodies:\n"                                                                     // 2
+      "  - {name: crank, mass: 0.1, com: [0.05, 0], inertia: 1e-4}\n"                 // 3
+      "  - {name: rod, mass: 0.3, com: [0.1, 0], inertia: 1e-3}\n"                    // 4
+      "  - {name: slider, mass: 1, inertia: 1e-3}\n";                                 // 5
+  const std::string joints =
+      "joints:\n"                                                                     // 6
+      "  - {name: theta, parent: ground, child: crank}\n"                             // 7
+      "  - {name: phi, parent: crank, child: rod, parent_point: [0.05, 0]}\n"         // 8
+      "  - {name: x, type: prismatic, parent: ground, child: slider}\n";              // 9
+  const std::string rest =
+      "closures:\n"                                                                   // 10
+      "  - {name: pin, body_a: rod, point_a: [0.2, 0], body_b: slider}\n"             // 11
+      "actuated: [theta]\n"                                                           // 12
+      "configuration: {q_deg: [30, -37, 0.24]}\n";                                    // 13
+  ASSERT_NO_THROW(parse_mechanism_text(head + joints + rest, "ok.yaml"));
+  const BadFile cases[] = {
+      {"kind: linkage\nbodies:\n  - {name: a, mas: 1, inertia: 1}\n", "3:15: bodies[0].mas", "did you mean 'mass'"},
+      {"kind: linkage\nbodies:\n  - {name: a, mass: -1, inertia: 1}\n", "3:21: bodies[0].mass", "must be > 0"},
+      {"kind: four_bar\n", "1:7: kind", "expected 'linkage'"},
+      {nullptr, "7:42: joints[0].child", "'crnk' names no body"},
+      {nullptr, "8:", "joints[1].child", },
+      {nullptr, "13:", "cannot be assembled"},
+      {nullptr, "12:", "leave 1 independent coordinates, but the actuated and free joints number 2"},
+      {nullptr, "13:24: configuration.q_deg", "expected a list of 3 numbers"},
+  };
+  std::string texts[8];
+  texts[3] = head + "joints:\n  - {name: theta, parent: ground, child: crnk}\n"
+                    "  - {name: phi, parent: crank, child: rod, parent_point: [0.05, 0]}\n"
+                    "  - {name: x, type: prismatic, parent: ground, child: slider}\n" + rest;
+  // a second parent for the crank (rod's joint names the crank as child)
+  texts[4] = head + "joints:\n  - {name: theta, parent: ground, child: crank}\n"
+                    "  - {name: phi, parent: rod, child: crank}\n"
+                    "  - {name: x, type: prismatic, parent: ground, child: slider}\n" + rest;
+  // a rod too short to reach the slider's line from the crank
+  texts[5] = head + joints + "closures:\n  - {name: pin, body_a: rod, point_a: [0.2, 0], body_b: slider, point_b: [0, 1]}\n"
+                             "actuated: [theta]\nconfiguration: {q_deg: [30, -37, 0.24]}\n";
+  texts[6] = head + joints + "closures:\n  - {name: pin, body_a: rod, point_a: [0.2, 0], body_b: slider}\n"
+                             "actuated: [theta, x]\nconfiguration: {q_deg: [30, -37, 0.24]}\n";
+  texts[7] = head + joints + "closures:\n  - {name: pin, body_a: rod, point_a: [0.2, 0], body_b: slider}\n"
+                             "actuated: [theta]\nconfiguration: {q_deg: [30, -37]}\n";
+  for (std::size_t i = 0; i < std::size(cases); ++i) {
+    const std::string text = cases[i].text ? std::string(cases[i].text) : texts[i];
+    try {
+      parse_mechanism_text(text, "m.yaml");
+      ADD_FAILURE() << "case " << i << " accepted";
+    } catch (const ScenarioError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(std::string("m.yaml:") + cases[i].where), std::string::npos) << "case " << i << ": " << msg;
+      EXPECT_NE(msg.find(cases[i].what), std::string::npos) << "case " << i << ": " << msg;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fivebar::validation
