@@ -93,4 +93,32 @@ bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) cons
   return true;
 }
 
+bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out) {
+  const std::vector<int>& ind = m.independent();
+  const std::vector<int>& dep = m.dependent();
+  const int ni = static_cast<int>(ind.size());
+  m.calc_dynamics(q, v, d);
+  for (int k = 0; k < static_cast<int>(dep.size()); ++k) d.dependent_block.col(k) = d.phi_q.col(dep[ix(k)]);
+  if (!dep.empty()) {
+    d.lu.compute(d.dependent_block);
+    if (!(d.lu.rcond() > 1e-13)) return false;
+  }
+  out->rho = MatX::Zero(m.nq(), ni);
+  out->acc0 = VecX::Zero(m.nq());
+  for (int k = 0; k < ni; ++k) {
+    out->rho(ind[ix(k)], k) = 1.0;
+    if (dep.empty()) continue;
+    d.rhs = d.phi_q.col(ind[ix(k)]);
+    d.step.noalias() = d.lu.solve(d.rhs);
+    for (int j = 0; j < static_cast<int>(dep.size()); ++j) out->rho(dep[ix(j)], k) = -d.step(j);
+  }
+  if (!dep.empty()) {
+    d.step.noalias() = d.lu.solve(d.gamma);
+    for (int j = 0; j < static_cast<int>(dep.size()); ++j) out->acc0(dep[ix(j)]) = -d.step(j);
+  }
+  out->mass = out->rho.transpose() * d.mass * out->rho;
+  out->bias = out->rho.transpose() * (d.bias + d.mass * out->acc0);
+  return true;
+}
+
 }  // namespace fivebar::model

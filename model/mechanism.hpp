@@ -69,6 +69,25 @@ struct AssemblyReport {
   double residual = 0.0;  ///< max |phi_r| at the end [m or rad]
 };
 
+class Mechanism;
+
+/// The reduced model of a mechanism in its independent coordinates at one
+/// state on the constraint manifold (the general form of docs/model.md's
+/// (5)): D = rho^T M rho and b = rho^T (h + M a0), where rho maps the
+/// independent rates to all rates and a0 are the accelerations at zero
+/// independent acceleration (Phi_q a0 + gamma = 0), so that
+/// D a_i + b = rho^T B u.
+struct ReducedMechanismTerms {
+  MatX rho;   ///< nq x ni
+  VecX acc0;  ///< nq
+  MatX mass;  ///< D, ni x ni
+  VecX bias;  ///< b, ni
+};
+
+/// Fills *out at (q, v) (v on the manifold: Phi_q v = 0); false where the
+/// dependent block of Phi_q is singular. Evaluates the dynamics into d.
+bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out);
+
 class Mechanism {
  public:
   virtual ~Mechanism() = default;

@@ -9,6 +9,7 @@ add_executable(fivebar_tests
   model/reduced_dynamics_test.cpp
   model/self_check_test.cpp
   model/planar_linkage_test.cpp
+  model/cross_check_test.cpp
   app/model_command_test.cpp
   app/gains_command_test.cpp
   dae/system_test.cpp

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <optional>
 
+#include "model/cross_check.hpp"
 #include "model/fault_injection.hpp"
 #include "validation/controller_types.hpp"
 #include "validation/runner.hpp"
@@ -45,7 +46,11 @@ inline double energy_interval_residual(double e_ref, double e0, double e_prev, d
 /// that need the plants' runs (step peaks, the last row).
 class MetricsFold {
  public:
-  explicit MetricsFold(const Scenario& s) : s_(s), e_ref_(energy_reference(s.robot)) {
+  explicit MetricsFold(const Scenario& s)
+      : s_(s),
+        e_ref_(energy_reference(s.robot)),
+        cross_(s.robot),
+        cross_stride_(std::max(1L, static_cast<long>(std::ceil(s.t_end / s.output_dt / kCrossCheckRows)))) {
     // the metrics only the controller's type defines (the compensator's premises)
     if (const ControllerType* type = find_controller_type(s.controller.type); type && type->metrics) type_ = type->metrics(controller_scenario(s));
   }
@@ -59,6 +64,7 @@ class MetricsFold {
     m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &dae_settled_);
+    cross_check(r, &dae_rows_);
     if (type_) type_->add_dae(r);
   }
 
@@ -68,6 +74,7 @@ class MetricsFold {
     ode_peak_velocity_ = std::max(ode_peak_velocity_, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &ode_settled_);
+    cross_check(r, &ode_rows_);
   }
 
   /// The k-th rows of both plants (the same output time while both run).
@@ -114,6 +121,15 @@ class MetricsFold {
     tr->e = r.energy, tr->w = r.work;
   }
 
+  /// The model cross-check on every cross_stride_-th row of a plant (the first included).
+  void cross_check(const Row& r, long* rows) {
+    if ((*rows)++ % cross_stride_ != 0) return;
+    const std::optional<double> mismatch = cross_.mismatch(r.q.head<2>(), r.dq.head<2>());
+    if (!mismatch) return;
+    m_.model_cross_check = std::max(m_.model_cross_check.value_or(0.0), *mismatch);
+    ++m_.model_cross_check_rows;
+  }
+
   void settle(const Row& r, std::optional<double>* since) const {
     if ((r.q.head<2>() - s_.target).cwiseAbs().maxCoeff() < s_.checks.settle_tolerance) {
       if (!*since) *since = r.t;
@@ -129,6 +145,11 @@ class MetricsFold {
   EnergyTrace dae_energy_, ode_energy_;
   std::optional<double> dae_settled_, ode_settled_;
   double ode_peak_torque_ = 0.0, ode_peak_velocity_ = 0.0;
+  /// rows per plant the cross-check reads at most (about 6 us each)
+  static constexpr double kCrossCheckRows = 64.0;
+  model::ModelCrossCheck cross_;
+  long cross_stride_;
+  long dae_rows_ = 0, ode_rows_ = 0;
 };
 
 

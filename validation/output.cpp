@@ -153,6 +153,8 @@ json make_summary(const Result& r) {
   mj["energy_reference"] = m.energy_reference;
   mj["model_self_check"] = optional_number(m.model_self_check);
   mj["model_self_check_term"] = m.model_self_check_term;
+  mj["model_cross_check"] = optional_number(m.model_cross_check);
+  mj["model_cross_check_rows"] = m.model_cross_check_rows;
   mj["dae_start_residual"] = optional_number(m.dae_start_residual);
   mj["settling_time_dae"] = optional_number(m.settling_time_dae);
   mj["settling_time_ode"] = optional_number(m.settling_time_ode);

@@ -62,6 +62,12 @@ struct Metrics {
   /// independent route, and that term's name; empty if not evaluated
   std::optional<double> model_self_check;
   std::string model_self_check_term;
+  /// the model cross-check (model/cross_check.hpp) on up to 64 output rows
+  /// of each plant, evenly spread: the largest relative difference of the
+  /// reduced terms between the closed forms and the general linkage; empty
+  /// if no row could be evaluated
+  std::optional<double> model_cross_check;
+  long model_cross_check_rows = 0;             ///< the rows it was evaluated on
   /// the DAE's force rows at its consistent start, relative (KKT route vs residual route)
   std::optional<double> dae_start_residual;
   double max_constraint_drift_position = 0.0;  ///< DAE, max |phi| [m]

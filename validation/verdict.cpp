@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "model/cross_check.hpp"
 #include "model/self_check.hpp"
 #include "validation/controller_types.hpp"
 #include "validation/runner.hpp"
@@ -57,6 +58,12 @@ void judge(Result* r, Plants plants) {
                    model::kSelfCheckLimit, "");
     if (!m.model_self_check_term.empty()) k.note = "worst term: " + m.model_self_check_term;
     out.push_back(m.model_self_check ? k : not_checked(k, "the start cannot be assembled"));
+  }
+  {
+    Check k = make_check("model_cross_check", sim, "reduced terms: closed forms against the general linkage (rows)",
+                         m.model_cross_check.value_or(0.0), model::kModelCrossCheckLimit, "");
+    k.note = "on " + std::to_string(m.model_cross_check_rows) + " rows";
+    out.push_back(m.model_cross_check ? k : not_checked(k, "no row could be evaluated"));
   }
   if (plants != Plants::ode_only) {
     Check k = make_check("dae_start_residual", sim, "DAE residual at its consistent start", m.dae_start_residual.value_or(0.0),
@@ -141,7 +148,7 @@ void judge(Result* r, Plants plants) {
   // the plant each check reads (Metrics documents where each value comes from)
   const std::string judged_plant = plants == Plants::ode_only ? "ode" : "dae";
   for (Check& k : out) {
-    if (k.name == "model_self_check") k.plant = "model";
+    if (k.name == "model_self_check" || k.name == "model_cross_check") k.plant = "model";
     else if (k.name == "max_model_disagreement_q" || k.name == "min_singularity_margin") k.plant = plants == Plants::both ? "both" : judged_plant;
     else if (k.name == "energy_balance_ode") k.plant = "ode";
     else k.plant = judged_plant;

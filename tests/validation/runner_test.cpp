@@ -410,6 +410,7 @@ Metrics good_metrics() {
   m.max_constraint_drift_position = 1e-9, m.max_constraint_drift_velocity = 1e-8, m.max_model_disagreement_q = 1e-8;
   m.energy_balance_dae = m.energy_balance_ode = 1e-9;
   m.model_self_check = 1e-9, m.dae_start_residual = 1e-15;
+  m.model_cross_check = 1e-14, m.model_cross_check_rows = 64;
   m.settling_time_dae = 0.8, m.final_error = 1e-9, m.peak_torque = 20, m.peak_velocity = 10, m.min_singularity_margin = 0.6;
   return m;
 }
@@ -439,6 +440,7 @@ TEST(Verdict, EachCheckReadsItsOwnMetricAndBothVerdictsFollow) {
       {"max_model_disagreement_q", [](Metrics* m) { m->max_model_disagreement_q = 1e-4; }, "simulation"},
       {"energy_balance_dae", [](Metrics* m) { m->energy_balance_dae = 1e-3; }, "simulation"},
       {"model_self_check", [](Metrics* m) { m->model_self_check = 1e-3; }, "simulation"},
+      {"model_cross_check", [](Metrics* m) { m->model_cross_check = 1e-6; }, "simulation"},
       {"dae_start_residual", [](Metrics* m) { m->dae_start_residual = 1e-6; }, "simulation"},
       {"energy_balance_ode", [](Metrics* m) { m->energy_balance_ode = 1e-5; }, "simulation"},
       {"settle_within", [](Metrics* m) { m->settling_time_dae.reset(); }, "controller"},
