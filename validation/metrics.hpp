@@ -46,8 +46,12 @@ inline double energy_interval_residual(double e_ref, double e0, double e_prev, d
 /// that need the plants' runs (step peaks, the last row).
 class MetricsFold {
  public:
-  explicit MetricsFold(const Scenario& s)
+  /// `plants`: which plants' rows will come; the model cross-check reads
+  /// the DAE's when it runs (its states are the ODE's to the disagreement
+  /// limit, and it checks both plants' terms), else the ODE's.
+  explicit MetricsFold(const Scenario& s, Plants plants = Plants::both)
       : s_(s),
+        cross_rows_from_ode_(plants == Plants::ode_only),
         e_ref_(energy_reference(s.robot)),
         cross_(s.robot),
         cross_stride_(std::max(1L, static_cast<long>(std::ceil(s.t_end / s.output_dt / kCrossCheckRows)))) {
@@ -64,7 +68,7 @@ class MetricsFold {
     m_.peak_velocity = std::max(m_.peak_velocity, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &dae_settled_);
-    cross_check(r, &dae_rows_);
+    if (!cross_rows_from_ode_) cross_check(r, &dae_rows_);
     if (type_) type_->add_dae(r);
   }
 
@@ -74,7 +78,7 @@ class MetricsFold {
     ode_peak_velocity_ = std::max(ode_peak_velocity_, r.dq.head<2>().norm());
     m_.min_singularity_margin = std::min(m_.min_singularity_margin, r.margin);
     settle(r, &ode_settled_);
-    cross_check(r, &ode_rows_);
+    if (cross_rows_from_ode_) cross_check(r, &ode_rows_);
   }
 
   /// The k-th rows of both plants (the same output time while both run).
@@ -121,7 +125,7 @@ class MetricsFold {
     tr->e = r.energy, tr->w = r.work;
   }
 
-  /// The model cross-check on every cross_stride_-th row of a plant (the first included).
+  /// The model cross-check on every cross_stride_-th row (the first included).
   void cross_check(const Row& r, long* rows) {
     if ((*rows)++ % cross_stride_ != 0) return;
     const std::optional<double> mismatch = cross_.mismatch(r.q.head<2>(), r.dq.head<2>());
@@ -139,6 +143,7 @@ class MetricsFold {
   }
 
   const Scenario& s_;
+  bool cross_rows_from_ode_;
   Metrics m_;
   std::unique_ptr<TypeMetrics> type_;
   double e_ref_;

@@ -335,7 +335,7 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
   r.ode.plant = "ode";
   r.ode.method = ode::to_string(s.ode.stepper);
   const plant::RunWatch watch(s.max_steps, options.timeout_s, options.interrupt);
-  MetricsFold fold(s);
+  MetricsFold fold(s, plants);
   // the latest row of each plant, paired while both have given the same number
   Row last_dae, last_ode;
   auto emit = [&](PlantRun* run, Row* last, void (MetricsFold::*add)(const Row&)) {

@@ -63,7 +63,7 @@ struct Metrics {
   std::optional<double> model_self_check;
   std::string model_self_check_term;
   /// the model cross-check (model/cross_check.hpp) on up to 64 output rows
-  /// of each plant, evenly spread: the largest relative difference of the
+  /// evenly spread (the DAE's; the ODE's in an ODE-only run): the largest relative difference of the
   /// reduced terms between the closed forms and the general linkage; empty
   /// if no row could be evaluated
   std::optional<double> model_cross_check;
