@@ -1,4 +1,4 @@
-add_library(fivebar_app STATIC model_command.cpp gains_command.cpp validate_command.cpp stop_signals.cpp sweep_command.cpp)
+add_library(fivebar_app STATIC model_command.cpp gains_command.cpp validate_command.cpp stop_signals.cpp sweep_command.cpp mechanism_command.cpp)
 target_link_libraries(fivebar_app PUBLIC fivebar_model fivebar_controller fivebar_validation fivebar_report nlohmann_json::nlohmann_json PRIVATE $<BUILD_INTERFACE:fivebar_flags>)
 if(FIVEBAR_MPI)
   target_link_libraries(fivebar_app PRIVATE fivebar_sweep_mpi)

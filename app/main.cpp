@@ -19,6 +19,7 @@
 
 #include "app/exit_codes.hpp"
 #include "app/gains_command.hpp"
+#include "app/mechanism_command.hpp"
 #include "app/model_command.hpp"
 #include "app/sweep_command.hpp"
 #include "app/validate_command.hpp"
@@ -210,6 +211,21 @@ int main(int argc, char** argv) {
   merge->add_option("--out", merge_out, "output directory")->required();
   merge->add_flag("--force", merge_force, "replace a sweep in --out");
 
+  fivebar::app::MechanismArgs mech_args;
+  CLI::App* mechanism = app.add_subcommand(
+      "mechanism", "Read a mechanism file (a general planar linkage, docs/mechanisms.md); with --t-end, run it on both general plants and judge it");
+  mechanism->add_option("file", mech_args.file, "mechanism file (YAML, docs/mechanisms.md)")->required()->check(CLI::ExistingFile);
+  mechanism->add_option("--t-end", mech_args.t_end, "simulated time [s]: run from rest at the file's configuration");
+  mechanism->add_option("--dt", mech_args.dt, "output interval [s]")->capture_default_str();
+  mechanism->add_option("--rtol", mech_args.rtol, "relative tolerance of both plants (atol = rtol / 100)")->capture_default_str();
+  mechanism->add_option("--max-steps", mech_args.max_steps, "each plant's budget of accepted steps (the run stops past it)")->capture_default_str();
+  mechanism->add_option("--kp", mech_args.kp, "PD on the actuated joints: stiffness per actuator [N m/rad or N/m]")->delimiter(',');
+  mechanism->add_option("--kd", mech_args.kd, "PD damping per actuator [N m s/rad or N s/m]")->delimiter(',');
+  mechanism->add_option("--target-deg", mech_args.target_deg, "PD target per actuator [deg, or m for a prismatic joint]")->delimiter(',');
+  mechanism->add_option("--out", mech_args.out, "output directory of a run (dae.csv, ode.csv, summary.json)");
+  mechanism->add_flag("--force", mech_args.force, "overwrite the outputs of an earlier run");
+  mechanism->add_flag("--json", mech_args.as_json, "print JSON instead of a table");
+
   // a first word that is no command: say so, not "a subcommand is required"
   if (argc > 1 && argv[1][0] != '-') {
     const std::string word = argv[1];
@@ -241,6 +257,7 @@ int main(int argc, char** argv) {
   try {
     if (model->parsed()) return run_model(q_deg, dq, as_json);
     if (gains->parsed()) return run_gains(gains_args);
+    if (mechanism->parsed()) return fivebar::app::run_mechanism_command(mech_args);
     auto given = [](const std::vector<CLI::Option*>& options) {
       return std::any_of(options.begin(), options.end(), [](const CLI::Option* o) { return o->count() > 0; });
     };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 
 #include <Eigen/Dense>
@@ -160,9 +161,10 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   check_ida(IDASVtolerances(mem, options_.rtol, ws_.atol.get()), "IDASVtolerances");
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
-  check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
   check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_))), "IDASetInitStep");
   t_ = t0;
+  steps_before_ = 0;
+  IDAGetNumSteps(mem, &steps_before_);
   unpack(y);
 }
 
@@ -170,12 +172,20 @@ void MechanismDae::advance_to(double t) {
   if (!initialised_) throw std::logic_error("MechanismDae::advance_to before reset");
   if (t <= t_) return;
   void* mem = ws_.ida.get();
+  long done = 0;
+  IDAGetNumSteps(mem, &done);
+  const long left = options_.max_steps - (done - steps_before_);
+  if (left <= 0) throw std::runtime_error("the DAE plant used its budget of " + std::to_string(options_.max_steps) + " steps");
+  check_ida(IDASetMaxNumSteps(mem, left), "IDASetMaxNumSteps");
   check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
   double reached = t_;
   const int flag = IDASolve(mem, t, &reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
   if (flag < 0) {
     const char* name = IDAGetReturnFlagName(flag);
-    const std::string text = std::string("IDA stopped at t = ") + std::to_string(reached) + " s: " + (name ? name : "?");
+    std::ostringstream os;
+    if (flag == IDA_TOO_MUCH_WORK) os << "the DAE plant used its budget of " << options_.max_steps << " steps at t = " << reached << " s";
+    else os << "IDA stopped at t = " << reached << " s: " << (name ? name : "?");
+    const std::string text = os.str();
     free(const_cast<char*>(name));  // NOLINT: C API contract
     unpack(N_VGetArrayPointer(ws_.y.get()));
     t_ = reached;

@@ -26,7 +26,7 @@ namespace fivebar::dae {
 struct MechanismDaeOptions {
   double rtol = 1e-8;       ///< IDA's relative tolerance
   double atol = 1e-10;      ///< absolute tolerance of q and v
-  long max_steps = 1000000; ///< per advance_to
+  long max_steps = 500000;  ///< accepted steps over the whole run; advance_to throws past it
 };
 
 /// Counters of one run.
@@ -80,6 +80,7 @@ class MechanismDae {
   IdaWorkspace ws_;
   bool initialised_ = false;
   double t_ = 0.0;
+  long steps_before_ = 0;  ///< IDA's step count at the last reset
   model::VecX q_, v_, u_, work_;
 };
 

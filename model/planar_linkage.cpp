@@ -170,6 +170,8 @@ PlanarLinkage::PlanarLinkage(LinkageDescription description) : desc_(std::move(d
     if (!is_independent[ix(j)]) dependent_.push_back(j);
   }
   tolerance_ = 1e-12 * std::max(scale, 1.0);
+  length_scale_ = scale;
+  for (const LinkageBody& body : desc_.bodies) mass_scale_ += body.mass;
 }
 
 std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {

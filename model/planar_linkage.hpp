@@ -139,6 +139,12 @@ class PlanarLinkage final : public Mechanism {
   double kinetic_energy(const VecX& q, const VecX& v, MechanismData& d) const override;
   double potential_energy(const VecX& q, MechanismData& d) const override;
 
+  /// The largest distance of a point, a centre of mass or a joint from its
+  /// body's origin [m]: the mechanism's size, for tolerances and limits.
+  double length_scale() const { return length_scale_; }
+  /// The bodies' total mass [kg].
+  double mass_scale() const { return mass_scale_; }
+
   /// A point of body b (or the ground) in the world frame at q [m]: for
   /// drawings and for tests. Evaluates the body poses into d.
   Vec2 point_position(const VecX& q, int body, const Vec2& point, MechanismData& d) const;
@@ -155,6 +161,8 @@ class PlanarLinkage final : public Mechanism {
   std::vector<int> dependent_;
   std::vector<std::string> names_;
   double tolerance_ = 1e-13;
+  double length_scale_ = 0.0;
+  double mass_scale_ = 0.0;
 };
 
 }  // namespace fivebar::model

@@ -1,6 +1,7 @@
 #include "ode/mechanism_ode.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 namespace fivebar::ode {
@@ -41,16 +42,26 @@ void MechanismOde::complete(const double* x) const {
     q_(ind[model::ix(k)]) = x[k];
     v_(ind[model::ix(k)]) = x[ni_ + k];
   }
-  const model::AssemblyReport r = mechanism_.assemble(&q_, *data_);
+  model::AssemblyReport r = mechanism_.assemble(&q_, *data_);
   stats_.newton_iterations += r.iterations;
+  if (r.outcome != model::AssemblyOutcome::ok && anchor_.size() == q_.size()) {
+    for (int j : mechanism_.dependent()) q_(j) = anchor_(j);
+    r = mechanism_.assemble(&q_, *data_);
+    stats_.newton_iterations += r.iterations;
+  }
   if (r.outcome != model::AssemblyOutcome::ok) {
-    throw MechanismStateError("the mechanism cannot be assembled at q_i = " + std::to_string(x[0]) +
-                              (ni_ > 1 ? ", ..." : "") + " (max |phi| = " + std::to_string(r.residual) + ")");
+    std::ostringstream os;
+    os << "Newton cannot assemble the mechanism at q_i = (";
+    for (int k = 0; k < ni_; ++k) os << (k ? ", " : "") << x[k];
+    os << "): max |phi| = " << r.residual << " after " << r.iterations << " iterations";
+    throw MechanismStateError(os.str());
   }
   const double measure = mechanism_.singularity_measure(q_, *data_);
   if (!(measure >= options_.singularity_threshold)) {
-    throw MechanismStateError("the mechanism's singularity measure " + std::to_string(measure) + " is below " +
-                              std::to_string(options_.singularity_threshold));
+    std::ostringstream os;
+    os << "the mechanism's singularity measure " << measure << " is below the threshold " << options_.singularity_threshold
+       << ": the dependent coordinates no longer follow from the independent ones (rho does not exist there)";
+    throw MechanismStateError(os.str());
   }
   if (!mechanism_.complete_velocity(q_, &v_, *data_)) throw MechanismStateError("the dependent block of Phi_q is singular");
 }
@@ -103,7 +114,9 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
     x_(k) = q0(ind[model::ix(k)]);
     x_(ni_ + k) = v0(ind[model::ix(k)]);
   }
+  anchor_.resize(0);
   complete(x_.data());
+  anchor_ = q_;
   q_out_ = q_;
   v_out_ = v_;
   t_ = t0;
@@ -115,8 +128,15 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
 void MechanismOde::advance_to(double t) {
   if (t <= t_) return;
   while (stepper_->current_time() < t) {
+    if (stats_.steps >= options_.max_steps) {
+      std::ostringstream os;
+      os << "the ODE plant used its budget of " << options_.max_steps << " steps at t = " << stepper_->current_time() << " s";
+      throw std::runtime_error(os.str());
+    }
     stepper_->do_step();
     ++stats_.steps;
+    complete(stepper_->current_state());
+    anchor_ = q_;
   }
   stepper_->calc_state(t, x_.data());
   complete(x_.data());

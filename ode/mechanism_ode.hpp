@@ -41,6 +41,8 @@ struct MechanismOdeOptions {
   double atol = 1e-10;
   /// smallest admissible singularity measure (Mechanism::singularity_measure)
   double singularity_threshold = 1e-6;
+  /// accepted steps over the whole run; advance_to throws past it
+  long max_steps = 500000;
 };
 
 struct MechanismOdeStats {
@@ -70,7 +72,10 @@ class MechanismOde final : public OdeFunctions {
   void jacobian(double t, const double* x, double* jac, double* dfdt) const override;
 
  private:
-  /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError)
+  /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError).
+  /// Newton starts from the last evaluation's dependent coordinates, and
+  /// again from the last accepted step's when that fails (a large trial
+  /// step can leave the first start outside Newton's basin).
   void complete(const double* x) const;
 
   const model::Mechanism& mechanism_;
@@ -85,6 +90,7 @@ class MechanismOde final : public OdeFunctions {
   mutable model::MatX kkt_;
   mutable Eigen::PartialPivLU<model::MatX> kkt_lu_;
   mutable MechanismOdeStats stats_;
+  model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, x_;
 };
 

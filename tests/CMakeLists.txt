@@ -119,6 +119,25 @@ fivebar_cli_rejects(validate_refuses_index3_on_the_stiff_start
 fivebar_cli_rejects(simulate_needs_model "model" simulate ${shipped}/free-fall.yaml)
 fivebar_cli_rejects(gains_rejects_non_compensator "gain design applies to output_feedback only" gains ${shipped}/pd-gravity.yaml)
 fivebar_cli_exits(gains_from_scenario 0 gains ${shipped}/paper-fig3.yaml)
+# fivebar mechanism FILE: describe; with --t-end run both general plants and judge (0 / 1 / 2 / 3)
+set(robots ${PROJECT_SOURCE_DIR}/scenarios/robots)
+add_test(NAME cli.mechanism_describes_the_file COMMAND fivebar mechanism ${robots}/four-bar.yaml)
+set_tests_properties(cli.mechanism_describes_the_file PROPERTIES
+  PASS_REGULAR_EXPRESSION "3 coordinates, 2 closure equations, 1 actuators.*theta2 +revolute +actuated +60 deg.*theta4 +revolute +dependent +75.22")
+fivebar_cli_exits(mechanism_passive_run_passes 0 mechanism ${robots}/slider-crank.yaml --t-end 0.5 --rtol 1e-9 --out ${cli_runs}/mech-slider --force)
+fivebar_cli_exits(mechanism_pd_run_passes 0 mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30,30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-pd --force)
+# the free five-bar swings into its parallel singularity: the ODE stops there (3), the DAE goes on
+fivebar_cli_exits(mechanism_free_five_bar_stops_the_ode_at_the_singularity 3 mechanism ${robots}/five-bar.yaml --t-end 1.5 --out ${cli_runs}/mech-singular --force)
+# at rtol 1e-4 the ODE's Newton leaves Andrews' branch: its energy check fails (1)
+fivebar_cli_exits(mechanism_loose_tolerance_fails_its_energy_check 1 mechanism ${robots}/andrews.yaml --t-end 0.05 --rtol 1e-4 --out ${cli_runs}/mech-loose --force)
+fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "--kp needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)
+fivebar_cli_rejects(mechanism_run_needs_out "--t-end needs --out" mechanism ${robots}/four-bar.yaml --t-end 1)
+add_test(NAME cli.mechanism_bad_file_names_line_and_key
+  COMMAND sh -c "printf 'kind: linkage\\nbodies:\\n  - {name: a, mas: 1, inertia: 1}\\n' > ${cli_runs}/bad-mechanism.yaml && ${expect_exit} 2 'bad-mechanism.yaml:3:15: bodies.0..mas: unknown key .mas. .did you mean .mass..' -- $<TARGET_FILE:fivebar> mechanism ${cli_runs}/bad-mechanism.yaml")
+add_test(NAME cli.mechanism_run_writes_columns_named_after_the_coordinates
+  COMMAND sh -c "$<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.1 --out ${cli_runs}/mech-columns --force >/dev/null && head -1 ${cli_runs}/mech-columns/dae.csv")
+set_tests_properties(cli.mechanism_run_writes_columns_named_after_the_coordinates PROPERTIES
+  PASS_REGULAR_EXPRESSION "^t,q_theta2,q_theta3,q_theta4,v_theta2,v_theta3,v_theta4,u_theta2,energy,closure,velocity_closure")
 # --force: a second run into the same directory is refused without it
 add_test(NAME cli.validate_refuses_overwrite
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice --force >/dev/null && ${expect_exit} 2 'already holds a run.*--force' -- $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice")

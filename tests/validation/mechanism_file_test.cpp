@@ -16,6 +16,7 @@
 #include "support/andrews.hpp"
 #include "support/eigen_compare.hpp"
 #include "validation/mechanism_file.hpp"
+#include "validation/mechanism_run.hpp"
 #include "validation/scenario.hpp"
 
 namespace fivebar::validation {
@@ -180,6 +181,29 @@ TEST(MechanismFile, OtherActuationGivesTheSameMotionThroughOtherIndependentCoord
   EXPECT_TRUE(matrices_near(a.q(), b.q(), 1e-7));
   EXPECT_TRUE(matrices_near(a.v(), b.v(), 1e-6));
   EXPECT_GT((a.q() - proximal.configuration).cwiseAbs().maxCoeff(), 0.1);  // it swung
+}
+
+TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
+  // the free swing from q^i reaches links 3 and 4 collinear at t = 1.03 s:
+  // the reduced ODE stops there (rho does not exist), the GGL DAE holds the
+  // closure through the crossing and beyond
+  const MechanismFile f = parse_mechanism_file(robot("five-bar.yaml"));
+  MechanismRunOptions o;
+  o.t_end = 1.5;
+  int crossings = 0;
+  double last = 0.0;
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant != "dae") return;
+    const double s = std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3));
+    if (last != 0.0 && s * last < 0.0) ++crossings;
+    last = s;
+  });
+  EXPECT_EQ(r.ode_status, "singular") << r.ode_reason;
+  EXPECT_NEAR(r.ode_t, 1.03, 0.01);
+  EXPECT_EQ(r.dae_status, "complete") << r.dae_reason;
+  EXPECT_GE(crossings, 1);
+  for (const MechanismCheck& c : r.checks) EXPECT_NE(c.status, "fail") << c.name << " " << c.value << " > " << c.limit;
+  EXPECT_EQ(r.verdict, "aborted");
 }
 
 struct BadFile {

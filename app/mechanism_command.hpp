@@ -1,0 +1,26 @@
+#pragma once
+/// `fivebar mechanism FILE`: a mechanism file (docs/mechanisms.md) read,
+/// checked and described at its configuration; with --t-end, run on both
+/// general plants side by side and judged.
+
+#include <string>
+#include <vector>
+
+namespace fivebar::app {
+
+struct MechanismArgs {
+  std::string file;
+  double t_end = 0.0;  ///< 0: describe only
+  double dt = 1e-3;
+  double rtol = 1e-8;
+  long max_steps = 200000;
+  std::vector<double> kp, kd, target_deg;
+  std::string out;
+  bool force = false;
+  bool as_json = false;
+};
+
+/// Exit codes as for validate (docs/cli.md).
+int run_mechanism_command(const MechanismArgs& args);
+
+}  // namespace fivebar::app

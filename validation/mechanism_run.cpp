@@ -1,0 +1,180 @@
+#include "validation/mechanism_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "dae/mechanism_dae.hpp"
+#include "ode/mechanism_ode.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+using model::VecX;
+
+model::MechanismInput make_input(const model::Mechanism& m, const std::optional<MechanismPd>& pd) {
+  if (!pd) return {};
+  const std::vector<int> actuated(m.independent().begin(), m.independent().begin() + m.nu());
+  return [pd = *pd, actuated](double, const VecX& q, const VecX& v, VecX* u) {
+    for (std::size_t k = 0; k < actuated.size(); ++k) {
+      const int j = actuated[k];
+      (*u)(static_cast<Eigen::Index>(k)) = pd.kp[k] * (pd.target[k] - q(j)) - pd.kd[k] * v(j);
+    }
+  };
+}
+
+/// Fills the row's derived fields at (q, v).
+void complete_row(const model::Mechanism& m, const model::MechanismInput& input, model::MechanismData& d, MechanismRow* r) {
+  r->u = VecX::Zero(m.nu());
+  if (input) input(r->t, r->q, r->v, &r->u);
+  r->energy = m.kinetic_energy(r->q, r->v, d) + m.potential_energy(r->q, d);
+  m.calc_constraint(r->q, d);
+  r->closure = m.nc() > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
+  r->velocity_closure = m.nc() > 0 ? (d.phi_q * r->v).cwiseAbs().maxCoeff() : 0.0;
+}
+
+MechanismCheck check(const std::string& name, const std::string& label, double value, double limit) {
+  MechanismCheck c;
+  c.name = name;
+  c.label = label;
+  c.value = value;
+  c.limit = limit;
+  c.status = value <= limit ? "pass" : "fail";
+  return c;
+}
+
+}  // namespace
+
+void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& o) {
+  if (!(std::isfinite(o.t_end) && o.t_end > 0.0)) throw std::invalid_argument("--t-end must be a positive number of seconds");
+  if (!(std::isfinite(o.output_dt) && o.output_dt > 0.0)) throw std::invalid_argument("--dt must be a positive number of seconds");
+  if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("--t-end / --dt exceeds 1e7 rows");
+  if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("--rtol must be within [1e-13, 1e-3]");
+  if (o.max_steps < 1) throw std::invalid_argument("--max-steps must be >= 1");
+  if (!o.pd) return;
+  const auto nu = static_cast<std::size_t>(file.mechanism->nu());
+  if (nu == 0) throw std::invalid_argument("--kp/--kd/--target: the mechanism has no actuated joint");
+  for (const auto& [name, list] : {std::pair{"--kp", &o.pd->kp}, {"--kd", &o.pd->kd}, {"--target-deg", &o.pd->target}}) {
+    if (list->size() != nu) {
+      throw std::invalid_argument(std::string(name) + " needs " + std::to_string(nu) + " values, one per actuated joint; got " +
+                                  std::to_string(list->size()));
+    }
+    for (double x : *list) {
+      if (!std::isfinite(x)) throw std::invalid_argument(std::string(name) + ": every value must be finite");
+    }
+  }
+}
+
+MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& o,
+                                 const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
+  validate_mechanism_run(file, o);
+  const model::Mechanism& m = *file.mechanism;
+  const model::MechanismInput input = make_input(m, o.pd);
+  const bool conservative = !o.pd && std::all_of(file.mechanism->description().springs.begin(),
+                                                 file.mechanism->description().springs.end(),
+                                                 [](const model::LinkageSpring& s) { return s.damping == 0.0; });
+  const VecX q0 = file.configuration;
+  const VecX v0 = VecX::Zero(m.nq());
+  dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps}, input);
+  ode::MechanismOdeOptions oo;
+  oo.rtol = o.rtol;
+  oo.atol = o.rtol / 100.0;
+  oo.max_steps = o.max_steps;
+  ode::MechanismOde ode(m, oo, input);
+  dae.reset(0.0, q0, v0);
+  ode.reset(0.0, q0, v0);
+  auto data = m.make_data();
+  MechanismRunResult r;
+  const double e0 = m.kinetic_energy(q0, v0, *data) + m.potential_energy(q0, *data);
+  double peak_kinetic = 0.0, drift = 0.0, velocity_drift = 0.0, gap = 0.0, energy_dae = 0.0, energy_ode = 0.0;
+  double q_scale = 1.0;
+  const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
+  bool dae_on = true, ode_on = true;
+  for (long k = 0; k <= rows; ++k) {
+    const double t = static_cast<double>(k) * o.output_dt;
+    MechanismRow a, b;
+    if (dae_on) {
+      try {
+        dae.advance_to(t);
+        a.t = t;
+        a.q = dae.q();
+        a.v = dae.v();
+        complete_row(m, input, *data, &a);
+        r.dae_t = t;
+      } catch (const std::exception& e) {
+        dae_on = false;
+        r.dae_status = "solver_failure";
+        r.dae_reason = e.what();
+      }
+    }
+    if (ode_on) {
+      try {
+        ode.advance_to(t);
+        b.t = t;
+        b.q = ode.q();
+        b.v = ode.v();
+        complete_row(m, input, *data, &b);
+        r.ode_t = t;
+      } catch (const ode::MechanismStateError& e) {
+        ode_on = false;
+        r.ode_status = "singular";
+        r.ode_reason = e.what();
+      } catch (const std::exception& e) {
+        ode_on = false;
+        r.ode_status = "solver_failure";
+        r.ode_reason = e.what();
+      }
+    }
+    if (!dae_on && !ode_on) break;
+    if (dae_on) {
+      on_row("dae", a);
+      drift = std::max(drift, a.closure);
+      velocity_drift = std::max(velocity_drift, a.velocity_closure);
+      energy_dae = std::max(energy_dae, std::abs(a.energy - e0));
+      peak_kinetic = std::max(peak_kinetic, m.kinetic_energy(a.q, a.v, *data));
+      q_scale = std::max(q_scale, a.q.cwiseAbs().maxCoeff());
+    }
+    if (ode_on) {
+      on_row("ode", b);
+      energy_ode = std::max(energy_ode, std::abs(b.energy - e0));
+    }
+    if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());
+    ++r.rows;
+  }
+  // Limits from the tolerance, each 10 to 100 times above the largest value
+  // the shipped mechanisms measure at rtol 1e-8 and 1e-10 (docs/mechanisms.md):
+  // the DAE holds phi to its Newton tolerance, Phi_q v to its error test,
+  // and the plants' agreement and the energy to a global error of up to
+  // some 100 rtol of their scale.
+  const double size = file.mechanism->length_scale();
+  r.checks.push_back(check("max_constraint_drift_position", "DAE closure max |phi|", drift, 10.0 * o.rtol * size));
+  // a speed scale: the bodies' mean speed at the kinetic energy's peak, at least size / 1 s
+  const double v_scale = std::max(std::sqrt(2.0 * peak_kinetic / file.mechanism->mass_scale()), size);
+  r.checks.push_back(check("max_constraint_drift_velocity", "DAE velocity closure max |Phi_q v|", velocity_drift,
+                           100.0 * o.rtol * v_scale));
+  r.checks.push_back(check("max_model_disagreement_q", "DAE vs ODE coordinates", gap, 1e4 * o.rtol * q_scale));
+  const double e_scale = std::max(peak_kinetic, 1e-12);
+  for (const auto& [name, value] : {std::pair{"energy_balance_dae", energy_dae}, {"energy_balance_ode", energy_ode}}) {
+    MechanismCheck c = check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
+                                       " energy max |E - E0| / max T", value / e_scale, 1e3 * o.rtol);
+    if (!conservative) {
+      c.status = "not_checked";
+      c.note = o.pd ? "the PD law does work the plants do not integrate" : "the dampers dissipate work the plants do not integrate";
+    }
+    r.checks.push_back(c);
+  }
+  const bool failed = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.status == "fail"; });
+  const bool complete = r.dae_status == "complete" && r.ode_status == "complete";
+  // a check of a plant that stopped read only the rows before its stop
+  const bool dae_stopped = r.dae_status != "complete", ode_stopped = r.ode_status != "complete";
+  for (MechanismCheck& c : r.checks) {
+    const bool ode_check = c.name == "energy_balance_ode";
+    const bool both = c.name == "max_model_disagreement_q";
+    const bool stopped = both ? (dae_stopped || ode_stopped) : ode_check ? ode_stopped : dae_stopped;
+    if (stopped && c.status != "not_checked") c.note = "on the rows before the stop";
+  }
+  r.verdict = failed ? "fail" : complete ? "pass" : "aborted";
+  return r;
+}
+
+}  // namespace fivebar::validation

@@ -1,0 +1,69 @@
+#pragma once
+/// A run of a mechanism file on both general plants side by side
+/// (docs/mechanisms.md, "fivebar mechanism"): the DAE (MechanismDae) and the
+/// reduced ODE (MechanismOde) from rest at the file's configuration, passive
+/// or under a joint PD law on the actuated coordinates, judged by the
+/// checks a five-bar run has (closure drift, agreement of the plants,
+/// energy) with limits set from the tolerance.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/mechanism.hpp"
+#include "validation/mechanism_file.hpp"
+
+namespace fivebar::validation {
+
+/// u = kp (target - q_a) - kd v_a on the actuated coordinates, one gain
+/// and target per actuator [N m/rad, N m s/rad, rad] (N/m, N s/m, m for a
+/// prismatic joint).
+struct MechanismPd {
+  std::vector<double> kp, kd, target;
+};
+
+struct MechanismRunOptions {
+  double t_end = 1.0;       ///< [s]
+  double output_dt = 1e-3;  ///< [s]
+  double rtol = 1e-8;       ///< both plants; atol = rtol / 100
+  long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, solver_failure, past it)
+  std::optional<MechanismPd> pd;
+};
+
+/// One output row of one plant.
+struct MechanismRow {
+  double t = 0.0;
+  model::VecX q, v, u;
+  double energy = 0.0;        ///< T + V [J]
+  double closure = 0.0;       ///< max |phi| [m or rad]
+  double velocity_closure = 0.0;  ///< max |Phi_q v|
+};
+
+struct MechanismCheck {
+  std::string name, label;
+  double value = 0.0, limit = 0.0;
+  std::string status;  ///< pass | fail | not_checked
+  std::string note;
+};
+
+struct MechanismRunResult {
+  /// complete | solver_failure | singular (each plant)
+  std::string dae_status = "complete", ode_status = "complete";
+  std::string dae_reason, ode_reason;
+  double dae_t = 0.0, ode_t = 0.0;  ///< last output time reached [s]
+  long rows = 0;
+  std::vector<MechanismCheck> checks;
+  std::string verdict;  ///< pass | fail | aborted
+};
+
+/// Refuses options the run cannot use (std::invalid_argument naming the
+/// option): t_end, output_dt, rtol, a PD with the wrong number of entries.
+void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& options);
+
+/// Runs both plants to t_end, handing each row to on_row (plant "dae" or
+/// "ode") as it is produced, and judges the run.
+MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& options,
+                                 const std::function<void(const std::string& plant, const MechanismRow&)>& on_row);
+
+}  // namespace fivebar::validation
