@@ -1,5 +1,6 @@
 #include "model/mechanism.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fivebar::model {
@@ -91,6 +92,25 @@ bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) cons
   const std::vector<int>& dep = dependent();
   for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
   return true;
+}
+
+double Mechanism::factor_dependent_block(MechanismData& d) const {
+  if (nc() == 0) return 1.0;
+  gather_dependent_block(d);
+  double norms = 1.0;
+  for (int k = 0; k < nc(); ++k) norms *= d.dependent_block.col(k).norm();
+  d.lu.compute(d.dependent_block);
+  if (!(norms > 0.0) || !(d.lu.rcond() > 1e-13)) return 0.0;
+  return std::min(1.0, std::abs(d.lu.determinant()) / norms);
+}
+
+void Mechanism::complete_velocity_factored(VecX* v, MechanismData& d) const {
+  if (nc() == 0) return;
+  d.rhs.setZero();
+  for (int i : independent()) d.rhs += d.phi_q.col(i) * (*v)(i);
+  d.step.noalias() = d.lu.solve(d.rhs);
+  const std::vector<int>& dep = dependent();
+  for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
 }
 
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out) {

@@ -136,6 +136,15 @@ class Mechanism {
   /// Phi_d is singular.
   bool complete_velocity(const VecX& q, VecX* v, MechanismData& d) const;
 
+  /// From the d.phi_q already evaluated (after assemble(), whose last
+  /// evaluation is at its result): factors the dependent block into d.lu
+  /// and returns the singularity measure (the base class's ratio; 0 when
+  /// the block is singular). The ODE plant's one factorisation per
+  /// evaluation.
+  double factor_dependent_block(MechanismData& d) const;
+  /// Dependent velocities of *v from d.lu as factor_dependent_block left it.
+  void complete_velocity_factored(VecX* v, MechanismData& d) const;
+
  protected:
   /// Fills d.dependent_block from d.phi_q.
   void gather_dependent_block(MechanismData& d) const;

@@ -28,6 +28,16 @@ struct LinkageData final : MechanismData {
 
 LinkageData& cast(MechanismData& d) { return static_cast<LinkageData&>(d); }
 
+/// rows (r, r + 1) of *out += u * row k of m, column by column (no temporary)
+template <typename Out>
+void add_outer(Out& out, Eigen::Index r, const Vec2& u, const MatX& m, Eigen::Index k) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    const double a = m(k, j);
+    out(r, j) += u.x() * a;
+    out(r + 1, j) += u.y() * a;
+  }
+}
+
 /// A point of a body, evaluated from the data's poses.
 struct PointEval {
   Vec2 position = Vec2::Zero();
@@ -224,14 +234,15 @@ void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, c
       d.origin_jac.middleRows(2 * c, 2).setZero();
     } else {
       d.angle_jac.row(c) = d.angle_jac.row(p);
-      d.origin_jac.middleRows(2 * c, 2) = d.origin_jac.middleRows(2 * p, 2) + perp(arm_p) * d.angle_jac.row(p);
+      d.origin_jac.middleRows(2 * c, 2) = d.origin_jac.middleRows(2 * p, 2);
+      add_outer(d.origin_jac, 2 * c, perp(arm_p), d.angle_jac, p);
     }
     if (revolute) {
       d.angle_jac(c, j) += 1.0;
     } else {
       d.origin_jac.middleRows(2 * c, 2).col(j) += rotate(cp, sp, joint.axis);
     }
-    d.origin_jac.middleRows(2 * c, 2) -= perp(arm_c) * d.angle_jac.row(c);
+    add_outer(d.origin_jac, 2 * c, -perp(arm_c), d.angle_jac, c);
     if (v == nullptr) continue;
     // rates and the accelerations at a = 0 (every theta is linear in q, so
     // its second derivative at a = 0 is zero)
@@ -256,7 +267,8 @@ PointEval eval_point(int body, const Vec2& r, const LinkageData& d, Eigen::Matri
   }
   const Vec2 arm = rotate(d.cos_angle(body), d.sin_angle(body), r);
   e.position = Vec2(d.origin.col(body)) + arm;
-  jac = d.origin_jac.middleRows(2 * body, 2) + perp(arm) * d.angle_jac.row(body);
+  jac = d.origin_jac.middleRows(2 * body, 2);
+  add_outer(jac, 0, perp(arm), d.angle_jac, body);
   if (with_rates) e.acc0 = Vec2(d.origin_acc0.col(body)) - d.rate(body) * d.rate(body) * arm;
   return e;
 }
@@ -281,7 +293,7 @@ void calc_closures(const LinkageDescription& desc, const VecX* v, LinkageData& d
       const Vec2 gap = b.position - a.position;
       d.phi(row) = n.dot(gap);
       d.phi(row + 1) = body_angle(c.body_b, d) - ta - c.angle_offset;
-      d.phi_q.row(row) = n.transpose() * (d.point_jac_b - d.point_jac);
+      d.phi_q.row(row) = n.x() * (d.point_jac_b.row(0) - d.point_jac.row(0)) + n.y() * (d.point_jac_b.row(1) - d.point_jac.row(1));
       d.phi_q.row(row + 1).setZero();
       if (c.body_a != kGround) {
         d.phi_q.row(row) += perp(n).dot(gap) * d.angle_jac.row(c.body_a);

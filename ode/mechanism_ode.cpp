@@ -56,14 +56,15 @@ void MechanismOde::complete(const double* x) const {
     os << "): max |phi| = " << r.residual << " after " << r.iterations << " iterations";
     throw MechanismStateError(os.str());
   }
-  const double measure = mechanism_.singularity_measure(q_, *data_);
+  // assemble() ended with phi_q at q_: one factorisation for the measure and the rates
+  const double measure = mechanism_.factor_dependent_block(*data_);
   if (!(measure >= options_.singularity_threshold)) {
     std::ostringstream os;
     os << "the mechanism's singularity measure " << measure << " is below the threshold " << options_.singularity_threshold
        << ": the dependent coordinates no longer follow from the independent ones (rho does not exist there)";
     throw MechanismStateError(os.str());
   }
-  if (!mechanism_.complete_velocity(q_, &v_, *data_)) throw MechanismStateError("the dependent block of Phi_q is singular");
+  mechanism_.complete_velocity_factored(&v_, *data_);
 }
 
 void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
