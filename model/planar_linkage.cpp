@@ -44,6 +44,19 @@ struct PointEval {
   Vec2 acc0 = Vec2::Zero();  ///< acceleration at a = 0
 };
 
+/// A prismatic element's axis, made a unit vector (a zero or non-finite one is refused).
+void normalise_axis(LinkageJointType type, Vec2* axis, const std::string& path) {
+  if (type != LinkageJointType::prismatic) return;
+  const double norm = axis->norm();
+  if (!(std::isfinite(norm) && norm > 0.0)) throw LinkageError(path + ".axis", "must be a non-zero direction");
+  *axis /= norm;
+}
+
+/// Points and an angle offset of a joint or closure, which must be finite.
+void require_finite(const Vec2& a, const Vec2& b, double offset, const std::string& path) {
+  if (!a.allFinite() || !b.allFinite() || !std::isfinite(offset)) throw LinkageError(path, "points and angle offset must be finite");
+}
+
 void require_body(int body, int bodies, bool ground_allowed, const std::string& path) {
   if (body == kGround && ground_allowed) return;
   if (body < 0 || body >= bodies) throw LinkageError(path, "names no body");
@@ -87,14 +100,8 @@ PlanarLinkage::PlanarLinkage(LinkageDescription description) : desc_(std::move(d
                                               "': a second path to a body is a closure, not a tree joint");
     }
     joint_of_body_[ix(joint.child)] = static_cast<int>(j);
-    if (!joint.parent_point.allFinite() || !joint.child_point.allFinite() || !std::isfinite(joint.angle_offset)) {
-      throw LinkageError(path, "points and angle offset must be finite");
-    }
-    if (joint.type == LinkageJointType::prismatic) {
-      const double norm = joint.axis.norm();
-      if (!(std::isfinite(norm) && norm > 0.0)) throw LinkageError(path + ".axis", "must be a non-zero direction");
-      joint.axis /= norm;
-    }
+    require_finite(joint.parent_point, joint.child_point, joint.angle_offset, path);
+    normalise_axis(joint.type, &joint.axis, path);
     extend(joint.parent_point);
     extend(joint.child_point);
     names_.push_back(joint.name);
@@ -127,14 +134,8 @@ PlanarLinkage::PlanarLinkage(LinkageDescription description) : desc_(std::move(d
     require_body(c.body_a, nb, true, path + ".body_a");
     require_body(c.body_b, nb, true, path + ".body_b");
     if (c.body_a == c.body_b) throw LinkageError(path, "closes a body on itself");
-    if (!c.point_a.allFinite() || !c.point_b.allFinite() || !std::isfinite(c.angle_offset)) {
-      throw LinkageError(path, "points and angle offset must be finite");
-    }
-    if (c.type == LinkageJointType::prismatic) {
-      const double norm = c.axis.norm();
-      if (!(std::isfinite(norm) && norm > 0.0)) throw LinkageError(path + ".axis", "must be a non-zero direction");
-      c.axis /= norm;
-    }
+    require_finite(c.point_a, c.point_b, c.angle_offset, path);
+    normalise_axis(c.type, &c.axis, path);
     extend(c.point_a);
     extend(c.point_b);
     nc_ += 2;
@@ -148,7 +149,7 @@ PlanarLinkage::PlanarLinkage(LinkageDescription description) : desc_(std::move(d
     if (!(std::isfinite(s.stiffness) && s.stiffness >= 0.0)) throw LinkageError(path + ".stiffness", "must be finite and >= 0");
     if (!(std::isfinite(s.rest_length) && s.rest_length >= 0.0)) throw LinkageError(path + ".rest_length", "must be finite and >= 0");
     if (!(std::isfinite(s.damping) && s.damping >= 0.0)) throw LinkageError(path + ".damping", "must be finite and >= 0");
-    if (!s.point_a.allFinite() || !s.point_b.allFinite()) throw LinkageError(path, "points must be finite");
+    require_finite(s.point_a, s.point_b, 0.0, path);
     extend(s.point_a);
     extend(s.point_b);
   }

@@ -93,38 +93,28 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
     MechanismRow a, b;
-    if (dae_on) {
+    // one plant to t: its row, or its stop (status, reason) and off
+    auto advance = [&](auto& plant, bool* on, MechanismRow* row, double* reached, std::string* status, std::string* reason) {
+      if (!*on) return;
       try {
-        dae.advance_to(t);
-        a.t = t;
-        a.q = dae.q();
-        a.v = dae.v();
-        complete_row(m, input, *data, &a);
-        r.dae_t = t;
+        plant.advance_to(t);
+        row->t = t;
+        row->q = plant.q();
+        row->v = plant.v();
+        complete_row(m, input, *data, row);
+        *reached = t;
+      } catch (const ode::MechanismStateError& e) {  // the ODE's: Newton lost the branch, or the singularity
+        *on = false;
+        *status = "singular";
+        *reason = e.what();
       } catch (const std::exception& e) {
-        dae_on = false;
-        r.dae_status = "solver_failure";
-        r.dae_reason = e.what();
+        *on = false;
+        *status = "solver_failure";
+        *reason = e.what();
       }
-    }
-    if (ode_on) {
-      try {
-        ode.advance_to(t);
-        b.t = t;
-        b.q = ode.q();
-        b.v = ode.v();
-        complete_row(m, input, *data, &b);
-        r.ode_t = t;
-      } catch (const ode::MechanismStateError& e) {
-        ode_on = false;
-        r.ode_status = "singular";
-        r.ode_reason = e.what();
-      } catch (const std::exception& e) {
-        ode_on = false;
-        r.ode_status = "solver_failure";
-        r.ode_reason = e.what();
-      }
-    }
+    };
+    advance(dae, &dae_on, &a, &r.dae_t, &r.dae_status, &r.dae_reason);
+    advance(ode, &ode_on, &b, &r.ode_t, &r.ode_status, &r.ode_reason);
     if (!dae_on && !ode_on) break;
     if (dae_on) {
       on_row("dae", a);

@@ -22,22 +22,16 @@ TEST(MechanismDae, AndrewsReachesThePublishedReferenceStateAtThreeHundredthsOfAS
   const model::VecX q0 = Eigen::Map<const model::VecX>(a::q0.data(), 7);
   plant.reset(0.0, q0, model::VecX::Zero(7));
   plant.advance_to(0.03);
-  // The targets at rtol 1e-10: angles to 1e-8 relative and rates to
-  // 1e-6, each relative to the component's own size (at least 1 rad and
-  // 1 rad/s: gamma ends at 0.04 rad, where a relative measure means nothing).
-  const double angles = a::worst_relative(plant.q(), a::q_ref, 1.0);
-  const double rates = a::worst_relative(plant.v(), a::v_ref, 1.0);
-  EXPECT_LE(angles, 1e-8);
-  EXPECT_LE(rates, 1e-6);
-  // T + V (V with the drive's -mom beta) is conserved; at rtol 1e-10 over
-  // ~2.5 turns of the crank, 1e-7 of its 1.4 J bounds what the steps leave
-  auto data = linkage.make_data();
-  const double e = linkage.kinetic_energy(plant.q(), plant.v(), *data) + linkage.potential_energy(plant.q(), *data) +
-                   a::mom * a::q0[0];
-  EXPECT_NEAR(e, a::energy, 1e-7 * a::energy);
-  RecordProperty("angles_relative", std::to_string(angles));
-  RecordProperty("rates_relative", std::to_string(rates));
-  RecordProperty("energy_error", std::to_string(e - a::energy));
+  // the targets at rtol 1e-10: angles to 1e-8 relative and rates to
+  // 1e-6; the invariant T + V (V with the drive's -mom beta) to 1e-7 of its
+  // 1.4 J, which bounds what the steps leave over ~2.5 turns of the crank
+  const a::ReferenceGap gap = a::reference_gap(linkage, plant.q(), plant.v());
+  EXPECT_LE(gap.angles, 1e-8);
+  EXPECT_LE(gap.rates, 1e-6);
+  EXPECT_NEAR(gap.energy, 0.0, 1e-7 * a::energy);
+  RecordProperty("angles_relative", std::to_string(gap.angles));
+  RecordProperty("rates_relative", std::to_string(gap.rates));
+  RecordProperty("energy_error", std::to_string(gap.energy));
   RecordProperty("steps", std::to_string(plant.stats().steps));
 }
 

@@ -23,17 +23,13 @@ void expect_reference(DenseStepperKind kind) {
   plant.reset(0.0, q0, model::VecX::Zero(7));
   plant.advance_to(0.03);
   // targets as for the DAE plant (tests/dae/mechanism_dae_test.cpp)
-  const double angles = a::worst_relative(plant.q(), a::q_ref, 1.0);
-  const double rates = a::worst_relative(plant.v(), a::v_ref, 1.0);
-  EXPECT_LE(angles, 1e-8);
-  EXPECT_LE(rates, 1e-6);
-  auto data = linkage.make_data();
-  const double e = linkage.kinetic_energy(plant.q(), plant.v(), *data) + linkage.potential_energy(plant.q(), *data) +
-                   a::mom * a::q0[0];
-  EXPECT_NEAR(e, a::energy, 1e-7 * a::energy);
-  ::testing::Test::RecordProperty("angles_relative", std::to_string(angles));
-  ::testing::Test::RecordProperty("rates_relative", std::to_string(rates));
-  ::testing::Test::RecordProperty("energy_error", std::to_string(e - a::energy));
+  const a::ReferenceGap gap = a::reference_gap(linkage, plant.q(), plant.v());
+  EXPECT_LE(gap.angles, 1e-8);
+  EXPECT_LE(gap.rates, 1e-6);
+  EXPECT_NEAR(gap.energy, 0.0, 1e-7 * a::energy);
+  ::testing::Test::RecordProperty("angles_relative", std::to_string(gap.angles));
+  ::testing::Test::RecordProperty("rates_relative", std::to_string(gap.rates));
+  ::testing::Test::RecordProperty("energy_error", std::to_string(gap.energy));
   ::testing::Test::RecordProperty("steps", std::to_string(plant.stats().steps));
 }
 

@@ -145,9 +145,12 @@ inline model::LinkageDescription linkage() {
   return m;
 }
 
-}  // namespace fivebar::testing::andrews
 
-namespace fivebar::testing::andrews {
+struct ReferenceGap {
+  double angles = 0.0;  ///< worst_relative of q, floor 1 rad
+  double rates = 0.0;   ///< worst_relative of v, floor 1 rad/s
+  double energy = 0.0;  ///< the invariant at (q, v) minus its published value [J]
+};
 
 /// The largest relative deviation of x from ref over the seven components,
 /// each relative to max(|ref_i|, floor).
@@ -158,6 +161,15 @@ inline double worst_relative(const Eigen::VectorXd& x, const std::array<double, 
     worst = std::max(worst, std::abs(x(i) - r) / std::max(std::abs(r), floor));
   }
   return worst;
+}
+
+/// How far a plant's (q, v) at t = 0.03 s is from the reference.
+inline ReferenceGap reference_gap(const model::Mechanism& m, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+  // each component relative to its own size, at least 1 rad and 1 rad/s:
+  // gamma ends at 0.04 rad, where a relative measure means nothing
+  auto data = m.make_data();
+  return {worst_relative(q, q_ref, 1.0), worst_relative(v, v_ref, 1.0),
+          m.kinetic_energy(q, v, *data) + m.potential_energy(q, *data) + mom * q0[0] - energy};
 }
 
 }  // namespace fivebar::testing::andrews
