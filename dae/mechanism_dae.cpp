@@ -41,8 +41,7 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
       ws_(2 * mechanism.nq() + 2 * mechanism.nc(), false),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
-      u_(VecX::Zero(mechanism.nu())),
-      work_(VecX::Zero(nq_)) {
+      u_(VecX::Zero(mechanism.nu())) {
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismDaeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismDaeOptions::atol must be > 0");
   if (options_.max_steps < 1) throw std::invalid_argument("MechanismDaeOptions::max_steps must be >= 1");
@@ -122,12 +121,11 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   const double velocity = nc_ > 0 ? (d.phi_q * v_).cwiseAbs().maxCoeff() : 0.0;
   // consistent within round-off of the mechanism's size
   const double limit = 1e-9 * std::max(1.0, d.phi_q.cwiseAbs().maxCoeff()) * std::max(1.0, v_.cwiseAbs().maxCoeff());
-  if (!(closure <= limit)) {
-    throw std::invalid_argument("MechanismDae::reset: the start is not assembled (max |phi| = " + std::to_string(closure) + ")");
-  }
-  if (!(velocity <= limit)) {
-    throw std::invalid_argument("MechanismDae::reset: the start's velocity leaves the constraint (max |Phi_q v| = " +
-                                std::to_string(velocity) + ")");
+  if (!(closure <= limit) || !(velocity <= limit)) {
+    std::ostringstream os;
+    os << "MechanismDae::reset: the start is not consistent: max |phi| = " << closure << ", max |Phi_q v| = " << velocity
+       << " (limit " << limit << "; assemble() and complete_velocity() make a start consistent)";
+    throw std::invalid_argument(os.str());
   }
   const VecX x = acceleration_level(t0, q0, v0);
   double* y = N_VGetArrayPointer(ws_.y.get());

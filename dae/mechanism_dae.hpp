@@ -81,7 +81,7 @@ class MechanismDae {
   bool initialised_ = false;
   double t_ = 0.0;
   long steps_before_ = 0;  ///< IDA's step count at the last reset
-  model::VecX q_, v_, u_, work_;
+  model::VecX q_, v_, u_;
 };
 
 }  // namespace fivebar::dae

@@ -23,7 +23,6 @@ struct LinkageData final : MechanismData {
   MatX angle_jac;     ///< nb x nq, d theta_b / dq (rows of 0 and 1)
   MatX origin_jac;    ///< 2 nb x nq, d o_b / dq
   Eigen::Matrix<double, 2, Eigen::Dynamic> point_jac, point_jac_b;  ///< 2 x nq scratch
-  VecX row;           ///< 1 x nq scratch
 };
 
 LinkageData& cast(MechanismData& d) { return static_cast<LinkageData&>(d); }
@@ -200,7 +199,6 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
   d->origin_jac = MatX::Zero(2 * nb, n);
   d->point_jac = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
   d->point_jac_b = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
-  d->row = VecX::Zero(n);
   for (int k = 0; k < nu(); ++k) d->actuation(desc_.actuated[ix(k)], k) = 1.0;
   return d;
 }
