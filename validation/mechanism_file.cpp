@@ -64,7 +64,8 @@ class MechanismReader {
   }
 
  private:
-  /// root[key], a list (or undefined when absent and not required)
+  /// root[key], a list of at most kMaxLinkageItems (or undefined when
+  /// absent and not required)
   YAML::Node list(const char* key, bool required) {
     const YAML::Node l = root_[key];
     if (!l) {
@@ -72,6 +73,9 @@ class MechanismReader {
       return l;
     }
     if (!l.IsSequence()) r_.fail(l, key, "expected a list");
+    if (l.size() > kMaxLinkageItems) {
+      r_.fail(l, key, std::to_string(l.size()) + " entries exceed the limit of " + std::to_string(kMaxLinkageItems) + " per list");
+    }
     return l;
   }
 

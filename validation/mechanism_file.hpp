@@ -17,12 +17,19 @@
 /// guess and so choose the branch. Every error names the file, line,
 /// column and key path, as scenario errors do (ScenarioError, exit 2).
 
+#include <cstddef>
 #include <memory>
 #include <string>
 
 #include "model/planar_linkage.hpp"
 
 namespace fivebar::validation {
+
+/// The most entries a list of a mechanism file may have (bodies, joints,
+/// closures, springs, torques): the general plants factor dense matrices of
+/// the coordinates' size, so a larger mechanism would take minutes per
+/// evaluation rather than fail.
+inline constexpr std::size_t kMaxLinkageItems = 200;
 
 struct MechanismFile {
   std::string source;  ///< the path or the name given for text

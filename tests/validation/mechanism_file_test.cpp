@@ -206,6 +206,17 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   EXPECT_EQ(r.verdict, "aborted");
 }
 
+TEST(MechanismFile, RefusesListsLongerThanTheLimit) {
+  std::string text = "kind: linkage\nbodies:\n";
+  for (std::size_t i = 0; i <= kMaxLinkageItems; ++i) text += "  - {name: b" + std::to_string(i) + ", mass: 1, inertia: 1}\n";
+  try {
+    parse_mechanism_text(text, "big.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.yaml:3:3: bodies: 201 entries exceed the limit of 200"), std::string::npos) << e.what();
+  }
+}
+
 struct BadFile {
   const char* text;
   const char* where;  ///< "line:column: key path" expected in the message
