@@ -2,6 +2,7 @@
 #include "ode/dense_stepper.hpp"
 
 #include <algorithm>
+#include <type_traits>
 #include <utility>
 
 #include <boost/numeric/ublas/lu.hpp>
@@ -10,9 +11,9 @@
 
 #include "ode/lu_kernels.hpp"
 
-// rosenbrock4's LU factorisation and solves, on fivebar's loops for exactly
-// the types rosenbrock4 uses (ode/lu_kernels.hpp says why and what stays
-// the same). Declared before odeint is included, so that every use below
+// rosenbrock4's LU factorisation and solves, and its I / (gamma h) added to
+// -J, on fivebar's loops for exactly the types rosenbrock4 uses
+// (ode/lu_kernels.hpp says why and what stays the same). Declared before odeint is included, so that every use below
 // instantiates these.
 namespace boost::numeric::ublas {
 template <>
@@ -24,6 +25,17 @@ template <>
 void lu_substitute<matrix<double>, std::size_t, unbounded_array<std::size_t>, vector<double>>(
     const matrix<double>& m, const permutation_matrix<std::size_t>& pm, vector<double>& v) {
   fivebar::ode::lu_substitute_in_place(&m.data()[0], &pm.data()[0], m.size1(), &v[0]);
+}
+using ScaledIdentity = matrix_binary_scalar1<const double, identity_matrix<double>, scalar_multiplies<double, double>>;
+// the type of rosenbrock4's `1.0 / gamma / dt * identity_matrix<double>(n)`
+static_assert(std::is_same_v<decltype(1.0 * identity_matrix<double>(1)), ScaledIdentity>);
+template <>
+template <>
+matrix<double>& matrix<double>::operator+= <ScaledIdentity>(const matrix_expression<ScaledIdentity>& ae) {
+  // the expression's entries are c * I_ij: its (0, 0) entry is c
+  if (size1() == 0) return *this;
+  fivebar::ode::add_scaled_identity_in_place(&data()[0], size1(), ae()(0, 0));
+  return *this;
 }
 }  // namespace boost::numeric::ublas
 

@@ -55,4 +55,10 @@ void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::siz
   }
 }
 
+void add_scaled_identity_in_place(double* a, std::size_t n, double c) {
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) a[i * n + j] += c * (i == j ? 1.0 : 0.0);
+  }
+}
+
 }  // namespace fivebar::ode

@@ -1,5 +1,5 @@
 #pragma once
-/// The two linear-algebra kernels of odeint's rosenbrock4, compiled as plain
+/// The linear-algebra kernels of odeint's rosenbrock4, compiled as plain
 /// loops over a row-major array.
 ///
 /// Why: rosenbrock4 factors I / (gamma h) - J and solves with it six times
@@ -28,5 +28,14 @@ std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot);
 
 /// Solves A x = b in place in b, from the factors and pivots of lu_factorize_in_place.
 void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::size_t n, double* b);
+
+/// a += c I for the n x n row-major matrix a: every entry a_ij + c I_ij, as
+/// uBLAS evaluates `m += c * identity_matrix(n)` (rosenbrock4's forming of
+/// I / (gamma h) - J once per step). Why: uBLAS evaluates that expression
+/// through a temporary matrix and sparse-style iterators whose index
+/// arithmetic (an integer division per entry) was 9 % of a basin-L sweep's
+/// time (perf, docs/benchmarks.md); the entries are the same to the bit
+/// (tests/ode/lu_kernels_test.cpp).
+void add_scaled_identity_in_place(double* a, std::size_t n, double c);
 
 }  // namespace fivebar::ode

@@ -97,5 +97,26 @@ TEST(LuKernels, SameBitsAsUblasOnTiesZerosAndSingularMatrices) {
   check({{5, 0, 0, 0, 1e8, 1, 0, 0, -3e8, 2, 7, 0, 0, 0, 0, 1e4}, {1, 2, 3, 4}}, n);
 }
 
+TEST(LuKernels, ScaledIdentitySameBitsAsUblas) {
+  // rosenbrock4's m += c * identity_matrix(n) after m *= -1: entries of
+  // either sign (negative zeros among them, which uBLAS's sum with +0 turns
+  // positive), c over the step sizes of the L = 800 run
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> decade(-6, 8);
+  for (std::size_t n : {1u, 2u, 5u, 9u, 13u}) {
+    for (int trial = 0; trial < 100; ++trial) {
+      std::vector<double> a;
+      for (std::size_t k = 0; k < n * n; ++k) a.push_back(k % 7 == 3 ? -0.0 : mantissa(rng) * std::pow(10.0, decade(rng)));
+      const double c = std::abs(mantissa(rng)) * std::pow(10.0, decade(rng));
+      Matrix m(n, n);
+      std::copy(a.begin(), a.end(), m.data().begin());
+      m += c * ublas::identity_matrix<double>(n);
+      add_scaled_identity_in_place(a.data(), n, c);
+      expect_same_bits(a, std::vector<double>(m.data().begin(), m.data().end()), "I c - J");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fivebar::ode
