@@ -5,6 +5,15 @@
 
 namespace fivebar::model {
 
+namespace {
+/// The normalised determinant (singularity_measure) below which Phi_d
+/// counts as singular for Newton, the velocity completion and the reduced
+/// terms: round-off level, where a block of order-one condition has it of
+/// order one. (Eigen's rcond() estimate, used before, cost a tenth of the
+/// model cross-check in every five-bar run.)
+constexpr double kSingularBlock = 1e-13;
+}  // namespace
+
 void Mechanism::size_data(MechanismData& d) const {
   const int n = nq();
   const int c = nc();
@@ -53,9 +62,7 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
     }
     if (report.residual <= tol) polishing = true;
     if (it == kMaxIterations) break;
-    gather_dependent_block(d);
-    d.lu.compute(d.dependent_block);
-    if (!(d.lu.rcond() > 1e-13)) {
+    if (!(factor_dependent_block(d) > kSingularBlock)) {
       report.outcome = polishing ? AssemblyOutcome::ok : AssemblyOutcome::singular;
       return report;
     }
@@ -70,27 +77,14 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
 double Mechanism::singularity_measure(const VecX& q, MechanismData& d) const {
   if (nc() == 0) return 1.0;
   calc_constraint(q, d);
-  gather_dependent_block(d);
-  double norms = 1.0;
-  for (int k = 0; k < nc(); ++k) norms *= d.dependent_block.col(k).norm();
-  if (!(norms > 0.0)) return 0.0;
-  d.lu.compute(d.dependent_block);
-  const double measure = std::abs(d.lu.determinant()) / norms;
-  return measure > 1.0 ? 1.0 : measure;
+  return factor_dependent_block(d);
 }
 
 bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) const {
   if (nc() == 0) return true;
   calc_constraint(q, d);
-  gather_dependent_block(d);
-  d.lu.compute(d.dependent_block);
-  if (!(d.lu.rcond() > 1e-13)) return false;
-  // Phi_i v_i, with the dependent velocities left out
-  d.rhs.setZero();
-  for (int i : independent()) d.rhs += d.phi_q.col(i) * (*v)(i);
-  d.step.noalias() = d.lu.solve(d.rhs);
-  const std::vector<int>& dep = dependent();
-  for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
+  if (!(factor_dependent_block(d) > kSingularBlock)) return false;
+  complete_velocity_factored(v, d);
   return true;
 }
 
@@ -100,7 +94,7 @@ double Mechanism::factor_dependent_block(MechanismData& d) const {
   double norms = 1.0;
   for (int k = 0; k < nc(); ++k) norms *= d.dependent_block.col(k).norm();
   d.lu.compute(d.dependent_block);
-  if (!(norms > 0.0) || !(d.lu.rcond() > 1e-13)) return 0.0;
+  if (!(norms > 0.0)) return 0.0;
   return std::min(1.0, std::abs(d.lu.determinant()) / norms);
 }
 
@@ -118,11 +112,7 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
   const std::vector<int>& dep = m.dependent();
   const int ni = static_cast<int>(ind.size());
   m.calc_dynamics(q, v, d);
-  for (int k = 0; k < static_cast<int>(dep.size()); ++k) d.dependent_block.col(k) = d.phi_q.col(dep[ix(k)]);
-  if (!dep.empty()) {
-    d.lu.compute(d.dependent_block);
-    if (!(d.lu.rcond() > 1e-13)) return false;
-  }
+  if (!dep.empty() && !(m.factor_dependent_block(d) > kSingularBlock)) return false;
   out->rho = MatX::Zero(m.nq(), ni);
   out->acc0 = VecX::Zero(m.nq());
   for (int k = 0; k < ni; ++k) {

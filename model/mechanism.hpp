@@ -139,8 +139,8 @@ class Mechanism {
   /// From the d.phi_q already evaluated (after assemble(), whose last
   /// evaluation is at its result): factors the dependent block into d.lu
   /// and returns the singularity measure (the base class's ratio; 0 when
-  /// the block is singular). The ODE plant's one factorisation per
-  /// evaluation.
+  /// a column vanishes). The ODE plant's one factorisation per evaluation;
+  /// the base class's measure, velocity completion and Newton use it too.
   double factor_dependent_block(MechanismData& d) const;
   /// Dependent velocities of *v from d.lu as factor_dependent_block left it.
   void complete_velocity_factored(VecX* v, MechanismData& d) const;

@@ -113,6 +113,19 @@ class PlantLoop {
 
   bool stopped() const { return stopped_; }
 
+  /// The plant's counters, step peaks and (auto) stepper into the run, once
+  /// at its end (they were read after every row: a tenth of a row's cost).
+  void finish() {
+    run_->stats = plant_->stats();
+    run_->step_peaks = plant_->step_peaks();
+    if constexpr (std::is_same_v<Plant, ode::OdePlant>) {
+      if (!plant_->stepper_choice().empty()) {  // auto: the stepper running at the end, and why
+        run_->method = ode::to_string(plant_->options().stepper);
+        run_->method_choice = plant_->stepper_choice();
+      }
+    }
+  }
+
  private:
   controller::Measurement measure() const {
     const auto s = plant_->sample();
@@ -169,14 +182,6 @@ class PlantLoop {
       run_->status = "model_error";
       run_->reason = e.what();
       stopped_ = true;
-    }
-    run_->stats = plant_->stats();
-    run_->step_peaks = plant_->step_peaks();
-    if constexpr (std::is_same_v<Plant, ode::OdePlant>) {
-      if (!plant_->stepper_choice().empty()) {  // auto: the stepper running now, and why
-        run_->method = ode::to_string(plant_->options().stepper);
-        run_->method_choice = plant_->stepper_choice();
-      }
     }
     return !stopped_;
   }
@@ -426,6 +431,9 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
       running = false;
     }
   }
+  if (dae_loop) dae_loop->finish();
+  if (ode_loop) ode_loop->finish();
+  if (replay_loop) replay_loop->finish();
   // lockstep: a plant still running where the other stopped did not complete
   for (auto [run, other] : {std::pair{&r.dae, &r.ode}, std::pair{&r.ode, &r.dae}}) {
     if (run->status == "complete" && other->status != "complete" && other->status != "not_run") {
