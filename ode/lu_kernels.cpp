@@ -56,8 +56,14 @@ void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::siz
 }
 
 void add_scaled_identity_in_place(double* a, std::size_t n, double c) {
+  // c I_ij is c * 1 on the diagonal and c * 0 off it (+0 for c > 0, which
+  // turns a -0 entry into +0, as uBLAS's sum does)
+  const double on = c * 1.0, off = c * 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = 0; j < n; ++j) a[i * n + j] += c * (i == j ? 1.0 : 0.0);
+    double* row = a + i * n;
+    for (std::size_t j = 0; j < i; ++j) row[j] += off;
+    row[i] += on;
+    for (std::size_t j = i + 1; j < n; ++j) row[j] += off;
   }
 }
 
