@@ -127,12 +127,13 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version_text());
   app.footer(
       "Exit codes (docs/cli.md):\n"
-      "  0  done; for validate, the verdict is pass\n"
+      "  0  done; for validate and mechanism, the verdict is pass\n"
       "  1  validate: a check failed (simulation or controller verdict), also in a run that stopped early;\n"
-      "     sweep: a sample's simulation verdict failed\n"
-      "  2  bad input, found before anything runs: options, scenario file, --out\n"
+      "     mechanism: a check failed; sweep: a sample's simulation verdict failed\n"
+      "  2  bad input, found before anything runs: options, scenario or mechanism file, --out\n"
       "  3  the run stopped early with no check failed (singularity, solver failure, divergence,\n"
-      "     SIGINT/SIGTERM, --timeout, simulation.max_steps), or its files could not be written;\n"
+      "     SIGINT/SIGTERM, --timeout, simulation.max_steps; for mechanism also Newton losing the\n"
+      "     branch or the step budget), or its files could not be written;\n"
       "     sweep: interrupted (the samples on disk are kept; --resume continues)\n"
       "  130, 143  a second SIGINT or SIGTERM ended the program at once");
 

@@ -1,6 +1,8 @@
 #include "app/mechanism_command.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <numbers>
@@ -9,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/exit_codes.hpp"
+#include "report/mechanism_report.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/mechanism_run.hpp"
 #include "validation/run_directory.hpp"
@@ -92,11 +95,63 @@ std::string csv_row(const validation::MechanismRow& r) {
   return os.str();
 }
 
+/// The linkage's drawing over a run (linkage.json, docs/mechanisms.md): the
+/// outline's world points at every stride-th row of one plant and at its
+/// last row, for the report's animation.
+class FrameRecorder {
+ public:
+  FrameRecorder(const model::PlanarLinkage& m, long expected_rows)
+      : m_(m), outline_(model::linkage_outline(m.description())), data_(m.make_data()),
+        stride_(std::max(1L, (expected_rows + kFrames - 1) / kFrames)) {}
+
+  void add(const validation::MechanismRow& r) {
+    if (rows_++ % stride_ == 0) {
+      frames_.push_back(frame(r));
+      last_in_ = true;
+    } else {
+      last_ = r;
+      last_in_ = false;
+    }
+  }
+  long rows() const { return rows_; }
+
+  json to_json(const std::string& plant) {
+    if (!last_in_) frames_.push_back(frame(last_));
+    last_in_ = true;
+    json bodies = json::array();
+    for (std::size_t b = 0; b < outline_.bodies.size(); ++b) {
+      bodies.push_back({{"name", m_.description().bodies[b].name}, {"points", outline_.bodies[b].size()}});
+    }
+    json ground = json::array();
+    for (const Vec2& p : outline_.ground) ground.push_back({p(0), p(1)});
+    return {{"plant", plant}, {"bodies", bodies}, {"ground", ground}, {"frames", frames_}};
+  }
+
+ private:
+  static constexpr long kFrames = 400;
+  json frame(const validation::MechanismRow& r) {
+    json f = json::array({r.t});
+    for (const std::vector<Vec2>& body : m_.outline_positions(r.q, outline_, *data_)) {
+      for (const Vec2& p : body) f.push_back(p(0)), f.push_back(p(1));
+    }
+    return f;
+  }
+  const model::PlanarLinkage& m_;
+  model::LinkageOutline outline_;
+  std::unique_ptr<model::MechanismData> data_;
+  long stride_;
+  long rows_ = 0;
+  json frames_ = json::array();
+  validation::MechanismRow last_;
+  bool last_in_ = true;
+};
+
 }  // namespace
 
 int run_mechanism_command(const MechanismArgs& args) {
   const MechanismFile f = validation::parse_mechanism_file(args.file);
   json summary = describe(f);
+  summary["kind"] = "mechanism";
   if (args.t_end <= 0.0) {
     if (!args.out.empty()) throw std::invalid_argument("--out needs --t-end (a run to write)");
     if (args.as_json) std::cout << summary.dump(2) << "\n";
@@ -123,11 +178,20 @@ int run_mechanism_command(const MechanismArgs& args) {
   const std::string header = csv_header(f);
   dae_csv.write(header);
   ode_csv.write(header);
+  const long expected_rows = std::lround(o.t_end / o.output_dt) + 1;
+  FrameRecorder dae_frames(*f.mechanism, expected_rows), ode_frames(*f.mechanism, expected_rows);
   const validation::MechanismRunResult r = validation::run_mechanism(f, o, [&](const std::string& plant, const validation::MechanismRow& row) {
-    (plant == "dae" ? dae_csv : ode_csv).write(csv_row(row));
+    const bool dae = plant == "dae";
+    (dae ? dae_csv : ode_csv).write(csv_row(row));
+    (dae ? dae_frames : ode_frames).add(row);
   });
   dae_csv.close();
   ode_csv.close();
+  // the drawing follows the plant that got further (the DAE on a tie)
+  const bool dae_drawn = dae_frames.rows() >= ode_frames.rows();
+  validation::OutputFile drawing(dir.staging() / "linkage.json");
+  drawing.write((dae_drawn ? dae_frames.to_json("dae") : ode_frames.to_json("ode")).dump() + "\n");
+  drawing.close();
   summary["run"] = {{"id", dir.run_id()}, {"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows}};
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
@@ -140,6 +204,7 @@ int run_mechanism_command(const MechanismArgs& args) {
   validation::OutputFile s(dir.staging() / "summary.json");
   s.write(summary.dump(2) + "\n");
   s.close();
+  report::write_mechanism_report(dir.staging());
   dir.commit();
   if (args.as_json) {
     std::cout << summary.dump(2) << "\n";
@@ -151,7 +216,7 @@ int run_mechanism_command(const MechanismArgs& args) {
     }
     if (r.dae_status != "complete") std::cout << "  DAE stopped at t = " << r.dae_t << " s: " << r.dae_reason << "\n";
     if (r.ode_status != "complete") std::cout << "  ODE stopped at t = " << r.ode_t << " s: " << r.ode_reason << "\n";
-    std::cout << "verdict: " << r.verdict << " (" << args.out << ")\n";
+    std::cout << "verdict: " << r.verdict << " (" << (std::filesystem::path(args.out) / "report.html").string() << ")\n";
   }
   if (r.verdict == "fail") return kExitVerificationFailed;
   return r.verdict == "pass" ? kExitOk : kExitAborted;

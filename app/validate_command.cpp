@@ -21,6 +21,7 @@
 
 #include "app/exit_codes.hpp"
 #include "app/stop_signals.hpp"
+#include "report/mechanism_report.hpp"
 #include "report/report.hpp"
 #include "report/sweep_report.hpp"
 #include "report/figures.hpp"
@@ -252,9 +253,10 @@ int run_simulate(const ValidateArgs& args) {
 }
 
 int run_report(const std::string& dir) {
-  // a sweep's directory has its own page
+  // a sweep's directory and a mechanism run's have their own pages
   const std::filesystem::path page = std::filesystem::exists(std::filesystem::path(dir) / "sweep.json") ? report::write_sweep_report(dir)
-                                                                                                         : report::write_report(dir);
+                                     : report::is_mechanism_run(dir)                                  ? report::write_mechanism_report(dir)
+                                                                                                      : report::write_report(dir);
   std::cout << page.string() << "\n";
   return kExitOk;
 }

@@ -378,6 +378,44 @@ double PlanarLinkage::potential_energy(const VecX& q, MechanismData& md) const {
   return e;
 }
 
+LinkageOutline linkage_outline(const LinkageDescription& description) {
+  LinkageOutline o;
+  o.bodies.resize(description.bodies.size());
+  auto add = [&](int body, const Vec2& point) {
+    std::vector<Vec2>& list = body == kGround ? o.ground : o.bodies[ix(body)];
+    for (const Vec2& p : list) {
+      if ((p - point).norm() <= 1e-12 * std::max(1.0, point.norm())) return;
+    }
+    list.push_back(point);
+  };
+  for (const LinkageJoint& j : description.joints) {
+    add(j.child, j.child_point);
+    add(j.parent, j.parent_point);
+  }
+  for (const LinkageClosure& c : description.closures) {
+    add(c.body_a, c.point_a);
+    add(c.body_b, c.point_b);
+  }
+  for (const LinkageSpring& s : description.springs) {
+    add(s.body_a, s.point_a);
+    add(s.body_b, s.point_b);
+  }
+  for (std::size_t b = 0; b < o.bodies.size(); ++b) {
+    if (o.bodies[b].size() < 2) add(static_cast<int>(b), description.bodies[b].com);
+  }
+  return o;
+}
+
+std::vector<std::vector<Vec2>> PlanarLinkage::outline_positions(const VecX& q, const LinkageOutline& outline, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, nullptr, d);
+  std::vector<std::vector<Vec2>> world(outline.bodies.size());
+  for (std::size_t b = 0; b < outline.bodies.size(); ++b) {
+    for (const Vec2& p : outline.bodies[b]) world[b].push_back(eval_point(static_cast<int>(b), p, d, d.point_jac, false).position);
+  }
+  return world;
+}
+
 Vec2 PlanarLinkage::point_position(const VecX& q, int body, const Vec2& point, MechanismData& md) const {
   LinkageData& d = cast(md);
   calc_poses(desc_, order_, q, nullptr, d);

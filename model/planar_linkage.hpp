@@ -116,6 +116,18 @@ class LinkageError : public std::invalid_argument {
   std::string path_;
 };
 
+/// What a drawing of a linkage connects (the mechanism report): per body,
+/// the body-frame points its tree joints, closures and springs attach at,
+/// in that order and without repeats, and its centre of mass where that
+/// leaves fewer than two points (a slider block is drawn as a segment); the
+/// ground's attachment points apart.
+struct LinkageOutline {
+  std::vector<std::vector<Vec2>> bodies;  ///< one list per body, in body order
+  std::vector<Vec2> ground;
+};
+
+LinkageOutline linkage_outline(const LinkageDescription& description);
+
 class PlanarLinkage final : public Mechanism {
  public:
   /// Checks the description (throws LinkageError): masses, the tree (every
@@ -148,6 +160,9 @@ class PlanarLinkage final : public Mechanism {
   /// A point of body b (or the ground) in the world frame at q [m]: for
   /// drawings and for tests. Evaluates the body poses into d.
   Vec2 point_position(const VecX& q, int body, const Vec2& point, MechanismData& d) const;
+  /// The outline's body points in the world frame at q, one list per body,
+  /// from one evaluation of the poses [m].
+  std::vector<std::vector<Vec2>> outline_positions(const VecX& q, const LinkageOutline& outline, MechanismData& d) const;
 
  protected:
   double assembly_tolerance() const override { return tolerance_; }

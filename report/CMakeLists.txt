@@ -1,4 +1,4 @@
-add_library(fivebar_report run_files.cpp figures.cpp report.cpp text.cpp sweep_report.cpp)
+add_library(fivebar_report run_files.cpp figures.cpp report.cpp text.cpp sweep_report.cpp mechanism_report.cpp)
 add_library(fivebar::report ALIAS fivebar_report)
 target_link_libraries(fivebar_report
   PUBLIC fivebar_model nlohmann_json::nlohmann_json

@@ -33,9 +33,10 @@ std::vector<std::size_t> thinned(std::size_t n, std::size_t max_points) {
   return idx;
 }
 
-/// The rows with t <= t_max, thinned to at most about max_points.
+}  // namespace
+
 Series make_series(std::string label, const std::vector<double>& t, const std::vector<double>& y, int colour, bool dashed,
-                   std::size_t max_points, double t_max = INFINITY) {
+                   std::size_t max_points, double t_max) {
   Series s{std::move(label), {}, {}, colour, dashed};
   std::size_t n = std::min(t.size(), y.size());
   while (n > 0 && t[n - 1] > t_max) --n;
@@ -45,6 +46,8 @@ Series make_series(std::string label, const std::vector<double>& t, const std::v
   }
   return s;
 }
+
+namespace {
 
 /// "set yrange [lo:hi]" of y_extent, or "set autoscale y" when it has none.
 std::string y_range(const FigureSpec& f) {

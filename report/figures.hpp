@@ -56,6 +56,11 @@ struct FigureSpec {
   double y_range_from_t = -INFINITY;
 };
 
+/// The rows with t <= t_max of the series (t, y), thinned to at most about
+/// max_points (an even stride, the last row always kept).
+Series make_series(std::string label, const std::vector<double>& t, const std::vector<double>& y, int colour, bool dashed,
+                   std::size_t max_points, double t_max = INFINITY);
+
 /// The figures a run's files support: joint angles of both models, their
 /// difference (log), constraint drift (log), torques (with limits), the
 /// observer's velocity estimates (compensator runs only) and the energy

@@ -13,4 +13,14 @@ std::string escape_xml(const std::string& s);
 /// v printed with a printf format for one double ("%.3g" by default).
 std::string format_number(double v, const char* format = "%.3g");
 
+/// The style sheet of the run pages (report.html of a five-bar run and of
+/// a mechanism run): the contents of their <style> element.
+std::string page_style();
+
+/// The linkage animation's player in JavaScript, for a page script that has
+/// defined `frames`, `slider`, `button`, `label`, `body` and `show(k)`: Play
+/// and Pause (a frame every 40 ms), the slider, the first frame shown and
+/// body's data-animation="ready" at the end.
+std::string linkage_player_script();
+
 }  // namespace fivebar::report

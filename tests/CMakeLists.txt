@@ -134,6 +134,10 @@ fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "--kp needs 2 values,
 fivebar_cli_rejects(mechanism_run_needs_out "--t-end needs --out" mechanism ${robots}/four-bar.yaml --t-end 1)
 add_test(NAME cli.mechanism_bad_file_names_line_and_key
   COMMAND sh -c "printf 'kind: linkage\\nbodies:\\n  - {name: a, mas: 1, inertia: 1}\\n' > ${cli_runs}/bad-mechanism.yaml && ${expect_exit} 2 'bad-mechanism.yaml:3:15: bodies.0..mas: unknown key .mas. .did you mean .mass..' -- $<TARGET_FILE:fivebar> mechanism ${cli_runs}/bad-mechanism.yaml")
+add_test(NAME cli.report_writes_a_mechanism_runs_page_again
+  COMMAND sh -c "$<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.1 --out ${cli_runs}/mech-report --force | tail -1 && rm ${cli_runs}/mech-report/report.html && $<TARGET_FILE:fivebar> report ${cli_runs}/mech-report && grep -c 'PASS: four-bar' ${cli_runs}/mech-report/report.html")
+set_tests_properties(cli.report_writes_a_mechanism_runs_page_again PROPERTIES
+  PASS_REGULAR_EXPRESSION "verdict: pass \\([^)]*mech-report/report.html\\)\n[^\n]*mech-report/report.html\n1\n")
 add_test(NAME cli.mechanism_run_writes_columns_named_after_the_coordinates
   COMMAND sh -c "$<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.1 --out ${cli_runs}/mech-columns --force >/dev/null && head -1 ${cli_runs}/mech-columns/dae.csv")
 set_tests_properties(cli.mechanism_run_writes_columns_named_after_the_coordinates PROPERTIES

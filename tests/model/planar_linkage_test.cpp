@@ -313,6 +313,42 @@ TEST(PlanarLinkage, SingularityMeasureIsOneForOrthogonalAndZeroForParallelColumn
   EXPECT_NEAR(linkage.singularity_measure(q, *d), 1.0, 1e-15);
 }
 
+TEST(PlanarLinkage, OutlineConnectsEveryAttachmentPointAndDrawsAOnePointBodyToItsCentreOfMass) {
+  // A pendulum (one joint: its only point is the pivot) hanging from a
+  // slider on a horizontal rail, with a spring from the ground to the slider.
+  LinkageDescription d;
+  d.bodies = {{"slider", 1.0, Vec2(0.0, 0.0), 0.01}, {"bob", 0.5, Vec2(0.0, -0.4), 0.02}};
+  LinkageJoint rail;
+  rail.name = "x", rail.type = LinkageJointType::prismatic, rail.parent = kGround, rail.child = 0;
+  rail.parent_point = Vec2(0.1, 0.2);
+  LinkageJoint swing;
+  swing.name = "phi", swing.parent = 0, swing.child = 1, swing.parent_point = Vec2(0.05, 0.0);
+  d.joints = {rail, swing};
+  d.springs = {{"return", kGround, Vec2(-0.3, 0.2), 0, Vec2(0.0, 0.0), 10.0, 0.2, 0.0}};
+  d.free = {0, 1};
+  const LinkageOutline o = linkage_outline(d);
+  ASSERT_EQ(o.bodies.size(), 2U);
+  // the slider: its rail point, the pivot it carries (the spring's end repeats the rail point)
+  ASSERT_EQ(o.bodies[0].size(), 2U);
+  EXPECT_EQ(o.bodies[0][0], Vec2(0.0, 0.0));
+  EXPECT_EQ(o.bodies[0][1], Vec2(0.05, 0.0));
+  // the bob: its pivot, then its centre of mass
+  ASSERT_EQ(o.bodies[1].size(), 2U);
+  EXPECT_EQ(o.bodies[1][1], Vec2(0.0, -0.4));
+  ASSERT_EQ(o.ground.size(), 2U);
+  EXPECT_EQ(o.ground[1], Vec2(-0.3, 0.2));
+  // world positions: the slider at the rail point + x along the axis, the
+  // bob's centre of mass 0.4 m from the pivot at angle phi from straight down
+  const PlanarLinkage m(d);
+  auto data = m.make_data();
+  VecX q(2);
+  q << 0.25, 0.3;
+  const std::vector<std::vector<Vec2>> w = m.outline_positions(q, o, *data);
+  EXPECT_NEAR((w[0][0] - Vec2(0.35, 0.2)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((w[1][0] - Vec2(0.40, 0.2)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((w[1][1] - Vec2(0.40 + 0.4 * std::sin(0.3), 0.2 - 0.4 * std::cos(0.3))).norm(), 0.0, 1e-15);
+}
+
 struct BadCase {
   const char* what;
   void (*spoil)(LinkageDescription&);

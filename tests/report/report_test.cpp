@@ -19,7 +19,9 @@
 #include <libxml/xpathInternals.h>
 #include <png.h>
 
+#include "app/mechanism_command.hpp"
 #include "report/figures.hpp"
+#include "report/mechanism_report.hpp"
 #include "report/report.hpp"
 #include "report/run_files.hpp"
 #include "report/sweep_report.hpp"
@@ -151,6 +153,111 @@ TEST(ReportPage, AnimationFramesAreClosedLinkagesOfTheRealLinkLengths) {
     EXPECT_NEAR(std::hypot(f[1].get<double>(), f[2].get<double>()), p.links[0].length, 2e-6);
     EXPECT_NEAR(std::hypot(f[3].get<double>() - p.base_distance, f[4].get<double>()), p.links[1].length, 2e-6);
   }
+}
+
+// --- a mechanism run's page ---------------------------------------------------
+
+/// `fivebar mechanism` on a shipped linkage for t_end seconds into a fresh directory.
+fs::path mechanism_run(const std::string& name, const std::string& robot, double t_end, bool pd = false) {
+  app::MechanismArgs a;
+  a.file = std::string(FIVEBAR_SCENARIO_DIR) + "/robots/" + robot;
+  a.t_end = t_end;
+  a.out = fresh_dir(name).string();
+  a.force = true;
+  if (pd) a.kp = {30, 30}, a.kd = {3, 3}, a.target_deg = {100, 110};
+  EXPECT_EQ(app::run_mechanism_command(a), 0);
+  return a.out;
+}
+
+TEST(MechanismPage, IsWellFormedAndHoldsTheChecksTheCoordinatesAndTheFigures) {
+  const fs::path dir = mechanism_run("mechanism-page", "four-bar.yaml", 0.2);
+  ASSERT_TRUE(fs::exists(dir / "report.html"));
+  EXPECT_TRUE(is_mechanism_run(dir));
+  EXPECT_FALSE(is_mechanism_run(compensator_run("not-a-mechanism")));
+  const MechanismRunFiles run = read_mechanism_run(dir);
+  const Xml xml(slurp(dir / "report.html"));
+  ASSERT_TRUE(xml.ok()) << "report.html is not well-formed XML";
+  EXPECT_THAT(xml.text("//h:header[@id='verdict']/h:h1"), HasSubstr("PASS: four-bar"));
+  EXPECT_EQ(xml.count("//h:p[@id='figures-notice']"), 0) << xml.text("//h:p[@id='figures-notice']");
+  // a row per check under the header row, a row per coordinate, a row per plant
+  EXPECT_EQ(xml.count("//h:table[@id='checks-table']/h:tr"), static_cast<int>(run.summary["checks"].size()) + 1);
+  EXPECT_EQ(xml.count("//h:table[@id='coordinates-table']/h:tr"), 4);
+  EXPECT_EQ(xml.count("//h:table[@id='plants-table']/h:tr"), 3);
+  const std::vector<FigureSpec> specs = mechanism_figure_specs(run);
+  std::vector<std::string> ids;
+  for (const FigureSpec& f : specs) ids.push_back(f.id);
+  // revolute coordinates only, and no inputs on a passive run
+  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "difference", "closure", "energy"));
+  EXPECT_EQ(specs[0].series.size(), 6U);  // three coordinates, two plants
+  for (const std::string& id : ids) EXPECT_EQ(xml.count("//h:figure[@id='fig-" + id + "']/s:svg"), 1) << id;
+  EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg//s:polygon[@id='body-2']"), 1);
+  for (const char* file : {"summary.json", "dae.csv", "ode.csv", "linkage.json"}) {
+    EXPECT_EQ(xml.count(std::string("//h:footer//h:a[@href='") + file + "']"), 1) << file;
+  }
+  // `fivebar report DIR` makes the same page again from the files
+  const std::string first = slurp(dir / "report.html");
+  write_mechanism_report(dir);
+  EXPECT_EQ(slurp(dir / "report.html"), first);
+}
+
+TEST(MechanismPage, AnimationFramesAreTheFourBarOfTheFileClosed) {
+  // An independent check of the drawing against the file's geometry: the
+  // crank, the coupler and the rocker keep their lengths (0.1, 0.35, 0.25
+  // m), the crank and the rocker turn about the ground pivots (0, 0) and
+  // (0.3, 0), the coupler's end meets the rocker's (the closure pin B;
+  // the DAE keeps |phi| near 1e-10 m), and each frame's crank angle is the
+  // one dae.csv holds at its time. Coordinates below 1 m are written with 6
+  // significant digits: a length or a distance is off by at most 2e-6 m.
+  const fs::path dir = mechanism_run("mechanism-frames", "four-bar.yaml", 0.5);
+  const MechanismRunFiles run = read_mechanism_run(dir);
+  const nlohmann::json data = nlohmann::json::parse(Xml(slurp(dir / "report.html")).text("//h:script[@id='linkage-data']"));
+  EXPECT_EQ(data["sizes"], nlohmann::json::parse("[2,2,2]"));
+  ASSERT_GE(data["frames"].size(), 100U);
+  const Table full = parse_csv(slurp(dir / "dae.csv"), "dae.csv");
+  for (const nlohmann::json& f : data["frames"]) {
+    auto x = [&](int k) { return f[static_cast<std::size_t>(1 + 2 * k)].get<double>(); };
+    auto y = [&](int k) { return f[static_cast<std::size_t>(2 + 2 * k)].get<double>(); };
+    EXPECT_NEAR(std::hypot(x(0), y(0)), 0.0, 2e-6);                   // the crank's pivot
+    EXPECT_NEAR(std::hypot(x(1) - x(0), y(1) - y(0)), 0.1, 2e-6);     // crank
+    EXPECT_NEAR(std::hypot(x(2) - x(1), y(2) - y(1)), 0.0, 2e-6);     // the crank pin
+    EXPECT_NEAR(std::hypot(x(3) - x(2), y(3) - y(2)), 0.35, 2e-6);    // coupler
+    EXPECT_NEAR(std::hypot(x(4) - 0.3, y(4)), 0.0, 2e-6);             // the rocker's pivot
+    EXPECT_NEAR(std::hypot(x(5) - x(4), y(5) - y(4)), 0.25, 2e-6);    // rocker
+    EXPECT_NEAR(std::hypot(x(5) - x(3), y(5) - y(3)), 0.0, 2e-6);     // pin B closed
+    const auto row = static_cast<std::size_t>(std::lround(f[0].get<double>() / 1e-3));
+    ASSERT_LT(row, full.rows());
+    const double theta2 = full["q_theta2"][row];
+    EXPECT_NEAR(x(1), 0.1 * std::cos(theta2), 2e-6);
+    EXPECT_NEAR(y(1), 0.1 * std::sin(theta2), 2e-6);
+  }
+  EXPECT_NEAR(data["frames"].back()[0].get<double>(), 0.5, 1e-12);  // the last row is always drawn
+}
+
+TEST(MechanismPage, APdRunShowsTheInputsAndAMissingFileIsNamed) {
+  const fs::path dir = mechanism_run("mechanism-pd", "five-bar.yaml", 0.2, true);
+  const MechanismRunFiles run = read_mechanism_run(dir);
+  std::vector<std::string> ids;
+  for (const FigureSpec& f : mechanism_figure_specs(run)) ids.push_back(f.id);
+  EXPECT_THAT(ids, ::testing::Contains("inputs"));
+  fs::remove(dir / "linkage.json");
+  EXPECT_THAT([&] { read_mechanism_run(dir); }, ::testing::ThrowsMessage<RunFilesError>(HasSubstr("linkage.json: cannot be read")));
+}
+
+TEST(MechanismPage, RunsInABrowserWithoutErrors) {
+  const fs::path dir = mechanism_run("mechanism-browser", "slider-crank.yaml", 0.2);
+  const fs::path work = fresh_dir("chromium-mechanism");
+  const std::string chromium = std::string(FIVEBAR_CHROMIUM) +
+                               " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking"
+                               " --disable-component-update --disable-sync --disable-extensions --enable-logging=stderr --v=0"
+                               " --user-data-dir=" + (work / "profile").string() + " ";
+  const std::string url = "file://" + fs::absolute(dir / "report.html").string();
+  ASSERT_EQ(std::system(("timeout 120 " + chromium + "--dump-dom " + url + " > " + (work / "dom.html").string() + " 2> " +
+                         (work / "dom.log").string()).c_str()), 0)
+      << slurp(work / "dom.log");
+  const std::string dom = slurp(work / "dom.html");
+  EXPECT_THAT(dom, HasSubstr("data-animation=\"ready\""));
+  EXPECT_THAT(dom, ::testing::Not(HasSubstr("data-js-error=")));
+  EXPECT_THAT(slurp(work / "dom.log"), ::testing::Not(HasSubstr(":CONSOLE")));
 }
 
 TEST(ReportPage, WithoutGnuplotSaysSoAndStillShowsTheTables) {
