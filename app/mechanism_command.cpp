@@ -81,7 +81,7 @@ std::string csv_header(const MechanismFile& f) {
   for (const std::string& n : m.coordinate_names()) h += ",q_" + n;
   for (const std::string& n : m.coordinate_names()) h += ",v_" + n;
   for (int k = 0; k < m.nu(); ++k) h += ",u_" + m.coordinate_names()[model::ix(m.independent()[model::ix(k)])];
-  return h + ",energy,closure,velocity_closure\n";
+  return h + ",energy,work,closure,velocity_closure\n";
 }
 
 std::string csv_row(const validation::MechanismRow& r) {
@@ -91,7 +91,7 @@ std::string csv_row(const validation::MechanismRow& r) {
   for (Eigen::Index i = 0; i < r.q.size(); ++i) os << "," << r.q(i);
   for (Eigen::Index i = 0; i < r.v.size(); ++i) os << "," << r.v(i);
   for (Eigen::Index i = 0; i < r.u.size(); ++i) os << "," << r.u(i);
-  os << "," << r.energy << "," << r.closure << "," << r.velocity_closure << "\n";
+  os << "," << r.energy << "," << r.work << "," << r.closure << "," << r.velocity_closure << "\n";
   return os.str();
 }
 

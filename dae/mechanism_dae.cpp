@@ -37,8 +37,9 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
       data_(mechanism.make_data()),
       nq_(mechanism.nq()),
       nc_(mechanism.nc()),
-      size_(2 * mechanism.nq() + 2 * mechanism.nc()),
-      ws_(2 * mechanism.nq() + 2 * mechanism.nc(), false),
+      with_work_(static_cast<bool>(input_) || mechanism.dissipative()),
+      size_(2 * mechanism.nq() + 2 * mechanism.nc() + (with_work_ ? 1 : 0)),
+      ws_(size_, false),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
       u_(VecX::Zero(mechanism.nu())) {
@@ -69,23 +70,16 @@ void MechanismDae::residual(double t, const double* y, const double* yp, double*
   rv.noalias() -= d.phi_q.transpose() * lambda;
   rphi = d.phi;
   rvel.noalias() = d.phi_q * v_;
+  if (with_work_) r[work_index()] = yp[work_index()] - model::calc_nonconservative_power(d, u_, v_);
   if (!Eigen::Map<const VecX>(r, size_).allFinite()) throw std::runtime_error("non-finite residual");
 }
 
 VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v) {
   mechanism_.calc_dynamics(q, v, *data_);
-  const model::MechanismData& d = *data_;
   if (input_) input_(t, q, v, &u_);
-  // [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma]
-  const int n = nq_ + nc_;
-  MatX k = MatX::Zero(n, n);
-  k.topLeftCorner(nq_, nq_) = d.mass;
-  k.topRightCorner(nq_, nc_) = d.phi_q.transpose();
-  k.bottomLeftCorner(nc_, nq_) = d.phi_q;
-  VecX rhs(n);
-  rhs.head(nq_) = -d.bias;
-  if (u_.size() > 0) rhs.head(nq_) += d.actuation * u_;
-  rhs.tail(nc_) = -d.gamma;
+  MatX k;
+  VecX rhs;
+  model::calc_acceleration_system(*data_, u_, &k, &rhs);
   const Eigen::FullPivLU<MatX> lu(k);
   if (!lu.isInvertible()) throw std::invalid_argument("MechanismDae::reset: the start is at a singular configuration");
   return lu.solve(rhs);
@@ -128,6 +122,7 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
     throw std::invalid_argument(os.str());
   }
   const VecX x = acceleration_level(t0, q0, v0);
+  const double power0 = model::calc_nonconservative_power(*data_, u_, v0);
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   double* id = N_VGetArrayPointer(ws_.id.get());
@@ -135,7 +130,7 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   for (int i = 0; i < size_; ++i) {
     y[i] = 0.0;
     yp[i] = 0.0;
-    const bool differential = i < 2 * nq_;
+    const bool differential = i < 2 * nq_ || (with_work_ && i == work_index());
     id[i] = differential ? 1.0 : 0.0;
     atol[i] = differential ? options_.atol : 1.0;
   }
@@ -146,6 +141,7 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
     yp[nq_ + i] = x(i);
   }
   for (int i = 0; i < nc_; ++i) y[2 * nq_ + i] = -x(nq_ + i);
+  if (with_work_) yp[work_index()] = power0;  // W(t0) = 0
   void* mem = ws_.ida.get();
   if (!initialised_) {
     check_ida(IDAInit(mem, &residual_callback, t0, ws_.y.get(), ws_.yp.get()), "IDAInit");
@@ -192,6 +188,8 @@ void MechanismDae::advance_to(double t) {
   t_ = reached;
   unpack(N_VGetArrayPointer(ws_.y.get()));
 }
+
+double MechanismDae::work() const { return with_work_ ? N_VGetArrayPointer(ws_.y.get())[work_index()] : 0.0; }
 
 VecX MechanismDae::lambda() const {
   return Eigen::Map<const VecX>(N_VGetArrayPointer(ws_.y.get()) + 2 * nq_, nc_);

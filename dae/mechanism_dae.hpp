@@ -3,10 +3,16 @@
 /// by IDA in the stabilised index-2 form of Gear, Gupta and Leimkuhler
 /// (docs/mechanisms.md, "The two plants of a mechanism"):
 ///
-///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) ]
+///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) | W ]
 ///     q' = v + Phi_q^T mu
 ///     M(q) v' + h(q, v) = B(q) u + Phi_q^T lambda
 ///     phi(q) = 0,   Phi_q v = 0
+///     W' = (B u) . v - dissipation   (the work for the energy balance,
+///                                     model::calc_nonconservative_power)
+///
+/// W is there only when there is work to integrate (an input, or dampers):
+/// a passive, undamped mechanism keeps E = E0 and its error test is not
+/// changed by a component that stays zero (IDA's norm counts every entry).
 ///
 /// the same formulation the five-bar's DAE plant runs as `ggl`. lambda and
 /// mu are algebraic and left out of the error test. IDA builds its Jacobian
@@ -60,6 +66,8 @@ class MechanismDae {
   const model::VecX& v() const { return v_; }
   /// lambda at time(): the constraint forces' multipliers [N or N m]
   model::VecX lambda() const;
+  /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
+  double work() const;
   MechanismDaeStats stats() const;
 
   /// The residual F(t, y, y') (for IDA's callback; public for tests)
@@ -67,6 +75,7 @@ class MechanismDae {
 
  private:
   void unpack(const double* y);
+  int work_index() const { return 2 * nq_ + 2 * nc_; }
   /// [a; -lambda] from the acceleration-level system at (t, q, v)
   model::VecX acceleration_level(double t, const model::VecX& q, const model::VecX& v);
   /// the first step IDA is given
@@ -76,7 +85,9 @@ class MechanismDae {
   MechanismDaeOptions options_;
   model::MechanismInput input_;
   std::unique_ptr<model::MechanismData> data_;
-  int nq_, nc_, size_;
+  int nq_, nc_;
+  bool with_work_;  ///< W in the state (an input or dampers)
+  int size_;
   IdaWorkspace ws_;
   bool initialised_ = false;
   double t_ = 0.0;

@@ -28,6 +28,7 @@ void FiveBarMechanism::calc_dynamics(const VecX& q, const VecX& v, MechanismData
   d.phi = model::calc_constraint(params_, t);
   d.phi_q = calc_constraint_jacobian(params_, t);
   d.gamma = calc_constraint_bias(params_, t, vf);
+  d.dissipation = 0.0;  // no dampers
 }
 
 void FiveBarMechanism::calc_constraint(const VecX& q, MechanismData& d) const {

@@ -107,6 +107,24 @@ void Mechanism::complete_velocity_factored(VecX* v, MechanismData& d) const {
   for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
 }
 
+double calc_nonconservative_power(const MechanismData& d, const VecX& u, const VecX& v) {
+  const double input = u.size() > 0 ? (d.actuation * u).dot(v) : 0.0;
+  return input - d.dissipation;
+}
+
+void calc_acceleration_system(const MechanismData& d, const VecX& u, MatX* k, VecX* rhs) {
+  const auto nq = d.mass.rows(), nc = d.phi_q.rows();
+  k->resize(nq + nc, nq + nc);
+  k->topLeftCorner(nq, nq) = d.mass;
+  k->topRightCorner(nq, nc) = d.phi_q.transpose();
+  k->bottomLeftCorner(nc, nq) = d.phi_q;
+  k->bottomRightCorner(nc, nc).setZero();
+  rhs->resize(nq + nc);
+  rhs->head(nq) = -d.bias;
+  if (u.size() > 0) rhs->head(nq).noalias() += d.actuation * u;
+  rhs->tail(nc) = -d.gamma;
+}
+
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out) {
   const std::vector<int>& ind = m.independent();
   const std::vector<int>& dep = m.dependent();

@@ -48,6 +48,8 @@ struct MechanismData {
   VecX phi;         ///< phi(q), nc [m or rad]
   MatX phi_q;       ///< Phi_q(q), nc x nq
   VecX gamma;       ///< (d/dt Phi_q) v, nc
+  /// the power the dampers take out at (q, v) [W], >= 0 (h holds their forces)
+  double dissipation = 0.0;
   /// Newton's workspace of assemble() and singularity_measure()
   MatX dependent_block;                ///< Phi_q's dependent columns, nc x nc
   Eigen::PartialPivLU<MatX> lu;        ///< its factors
@@ -88,6 +90,19 @@ struct ReducedMechanismTerms {
 /// dependent block of Phi_q is singular. Evaluates the dynamics into d.
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out);
 
+/// The power of the forces E = T + V does not hold, at the state
+/// calc_dynamics left in d: the inputs' (B u) . v less the dampers'
+/// dissipation [W]. Along a motion dE/dt equals it (the constraint forces
+/// do no work on velocities with Phi_q v = 0), so E - E0 - the integral of
+/// this power is the energy balance both general plants check.
+double calc_nonconservative_power(const MechanismData& d, const VecX& u, const VecX& v);
+
+/// The acceleration-level system at the state calc_dynamics left in d,
+/// with input u: [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
+/// into *k and *rhs (resized to nq + nc). Both general plants solve it (the
+/// ODE plant every evaluation, the DAE plant for its consistent start).
+void calc_acceleration_system(const MechanismData& d, const VecX& u, MatX* k, VecX* rhs);
+
 class Mechanism {
  public:
   virtual ~Mechanism() = default;
@@ -106,11 +121,15 @@ class Mechanism {
   /// A name per coordinate, for columns and messages.
   virtual const std::vector<std::string>& coordinate_names() const = 0;
 
+  /// True when calc_dynamics can report a dissipation (the mechanism has
+  /// dampers): the plants then integrate the work for the energy balance.
+  virtual bool dissipative() const { return false; }
+
   /// A workspace for this mechanism's evaluations.
   virtual std::unique_ptr<MechanismData> make_data() const = 0;
 
   /// Every term of the equations of motion at (q, v): mass, bias,
-  /// actuation, phi, phi_q, gamma.
+  /// actuation, phi, phi_q, gamma, dissipation.
   virtual void calc_dynamics(const VecX& q, const VecX& v, MechanismData& d) const = 0;
   /// phi and phi_q only (what Newton needs).
   virtual void calc_constraint(const VecX& q, MechanismData& d) const = 0;

@@ -318,6 +318,10 @@ void PlanarLinkage::calc_constraint(const VecX& q, MechanismData& md) const {
   calc_closures(desc_, nullptr, d);
 }
 
+bool PlanarLinkage::dissipative() const {
+  return std::any_of(desc_.springs.begin(), desc_.springs.end(), [](const LinkageSpring& s) { return s.damping > 0.0; });
+}
+
 void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& md) const {
   LinkageData& d = cast(md);
   calc_poses(desc_, order_, q, &v, d);
@@ -325,6 +329,7 @@ void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& m
   // M = sum m Jc^T Jc + I Jtheta^T Jtheta;  h = sum m Jc^T (c''(a = 0) + g0 e_y) - Q_applied
   d.mass.setZero();
   d.bias.setZero();
+  d.dissipation = 0.0;
   const Vec2 up(0.0, desc_.gravity);
   for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
     const LinkageBody& body = desc_.bodies[ix(b)];
@@ -343,6 +348,7 @@ void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& m
     const double length_rate = gap.dot(d.point_jac_b * v) / length;
     const double force = s.stiffness * (length - s.rest_length) + s.damping * length_rate;
     d.bias.noalias() += (force / length) * d.point_jac_b.transpose() * gap;
+    d.dissipation += s.damping * length_rate * length_rate;
   }
   for (const LinkageTorque& t : desc_.torques) d.bias(t.joint) -= t.value;
 }

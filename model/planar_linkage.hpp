@@ -145,6 +145,7 @@ class PlanarLinkage final : public Mechanism {
   const std::vector<int>& dependent() const override { return dependent_; }
   const std::vector<std::string>& coordinate_names() const override { return names_; }
 
+  bool dissipative() const override;
   std::unique_ptr<MechanismData> make_data() const override;
   void calc_dynamics(const VecX& q, const VecX& v, MechanismData& d) const override;
   void calc_constraint(const VecX& q, MechanismData& d) const override;

@@ -1,6 +1,7 @@
 #include "ode/mechanism_ode.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -16,24 +17,25 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       ni_(mechanism.nq() - mechanism.nc()),
       nq_(mechanism.nq()),
       nc_(mechanism.nc()),
+      nx_(2 * (mechanism.nq() - mechanism.nc()) + (static_cast<bool>(input_) || mechanism.dissipative() ? 1 : 0)),
       data_(mechanism.make_data()),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
       u_(VecX::Zero(mechanism.nu())),
       rhs_(VecX::Zero(nq_ + nc_)),
       solution_(VecX::Zero(nq_ + nc_)),
-      x_probe_(VecX::Zero(2 * ni_)),
-      f0_(VecX::Zero(2 * ni_)),
-      f1_(VecX::Zero(2 * ni_)),
+      x_probe_(VecX::Zero(nx_)),
+      f0_(VecX::Zero(nx_)),
+      f1_(VecX::Zero(nx_)),
       kkt_(MatX::Zero(nq_ + nc_, nq_ + nc_)),
       kkt_lu_(nq_ + nc_),
       q_out_(VecX::Zero(nq_)),
       v_out_(VecX::Zero(nq_)),
-      x_(VecX::Zero(2 * ni_)) {
+      x_(VecX::Zero(nx_)) {
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismOdeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismOdeOptions::atol must be > 0");
   if (ni_ < 1) throw std::invalid_argument("MechanismOde: the mechanism has no independent coordinate");
-  stepper_ = DenseStepper::make(options_.stepper, options_.atol, options_.rtol, 2 * ni_, this);
+  stepper_ = DenseStepper::make(options_.stepper, options_.atol, options_.rtol, nx_, this);
 }
 
 void MechanismOde::complete(const double* x) const {
@@ -73,13 +75,7 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
   mechanism_.calc_dynamics(q_, v_, *data_);
   const model::MechanismData& d = *data_;
   if (input_) input_(t, q_, v_, &u_);
-  kkt_.topLeftCorner(nq_, nq_) = d.mass;
-  kkt_.topRightCorner(nq_, nc_) = d.phi_q.transpose();
-  kkt_.bottomLeftCorner(nc_, nq_) = d.phi_q;
-  kkt_.bottomRightCorner(nc_, nc_).setZero();
-  rhs_.head(nq_) = -d.bias;
-  if (u_.size() > 0) rhs_.head(nq_).noalias() += d.actuation * u_;
-  rhs_.tail(nc_) = -d.gamma;
+  model::calc_acceleration_system(d, u_, &kkt_, &rhs_);
   kkt_lu_.compute(kkt_);
   solution_.noalias() = kkt_lu_.solve(rhs_);
   const std::vector<int>& ind = mechanism_.independent();
@@ -87,21 +83,28 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     dxdt[k] = x[ni_ + k];
     dxdt[ni_ + k] = solution_(ind[model::ix(k)]);
   }
+  if (nx_ > 2 * ni_) dxdt[2 * ni_] = model::calc_nonconservative_power(d, u_, v_);  // W' = P
 }
 
 void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
-  // forward differences of x', column by column (row-major output)
-  const int n = 2 * ni_;
+  // forward differences of x', column by column (row-major output); x' does
+  // not depend on W (the last entry, where there is one): its column is
+  // zero, without an evaluation
+  const int n = nx_;
+  const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
   rhs(t, x, f0_.data());
-  for (int j = 0; j < n; ++j) {
+  for (int j = 0; j < 2 * ni_; ++j) {
     x_probe_ = Eigen::Map<const VecX>(x, n);
-    const double h = std::sqrt(2.2e-16) * std::max(1.0, std::abs(x[j]));
+    const double h = root_eps * std::max(1.0, std::abs(x[j]));
     x_probe_(j) += h;
     rhs(t, x_probe_.data(), f1_.data());
     for (int i = 0; i < n; ++i) jac[i * n + j] = (f1_(i) - f0_(i)) / h;
   }
+  for (int j = 2 * ni_; j < n; ++j) {
+    for (int i = 0; i < n; ++i) jac[i * n + j] = 0.0;
+  }
   // a time-dependent input would need df/dt; the difference in t covers it
-  const double ht = std::sqrt(2.2e-16) * std::max(1.0, std::abs(t));
+  const double ht = root_eps * std::max(1.0, std::abs(t));
   rhs(t + ht, x, f1_.data());
   for (int i = 0; i < n; ++i) dfdt[i] = (f1_(i) - f0_(i)) / ht;
 }
@@ -115,6 +118,7 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
     x_(k) = q0(ind[model::ix(k)]);
     x_(ni_ + k) = v0(ind[model::ix(k)]);
   }
+  if (nx_ > 2 * ni_) x_(2 * ni_) = 0.0;  // W from t0
   anchor_.resize(0);
   complete(x_.data());
   anchor_ = q_;

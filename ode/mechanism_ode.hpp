@@ -2,12 +2,16 @@
 /// The reduced ODE of any Mechanism (model/mechanism.hpp) by coordinate
 /// partitioning (docs/mechanisms.md, "The two plants of a mechanism"):
 ///
-///   x = [ q_i | v_i ]   (the nq - nc independent coordinates and rates)
+///   x = [ q_i | v_i | W ]   (the nq - nc independent coordinates and rates,
+///       and the work W of the inputs and dampers since the start, only
+///       where there is an input or a damper: odeint's rosenbrock4 measures
+///       its error in an RMS norm over every entry)
 ///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
 ///       sigma, warm-started from the last evaluation: it follows one branch),
 ///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
 ///   a from [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
-///   x' = [ v_i | a_i ].
+///   x' = [ v_i | a_i | P ],  P = (B u) . v - dissipation
+///       (model::calc_nonconservative_power; E - E0 - W is the energy balance).
 ///
 /// Solving the acceleration-level system for all of a is the same as
 /// rho^T M rho a_i = rho^T (B u - h - M rho-dot v_i): both are Lagrange's
@@ -66,6 +70,8 @@ class MechanismOde final : public OdeFunctions {
   /// all nq coordinates and rates at time()
   const model::VecX& q() const { return q_out_; }
   const model::VecX& v() const { return v_out_; }
+  /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
+  double work() const { return nx_ > 2 * ni_ ? x_(2 * ni_) : 0.0; }
   MechanismOdeStats stats() const { return stats_; }
 
   void rhs(double t, const double* x, double* dxdt) const override;
@@ -82,6 +88,7 @@ class MechanismOde final : public OdeFunctions {
   MechanismOdeOptions options_;
   model::MechanismInput input_;
   int ni_, nq_, nc_;
+  int nx_;  ///< the state's size: 2 ni, and W where there is work
   std::unique_ptr<model::MechanismData> data_;
   std::unique_ptr<DenseStepper> stepper_;
   double t_ = 0.0;

@@ -180,18 +180,20 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
     specs.push_back(std::move(f));
   }
 
-  // energy: E(t) - E(0) of each plant
+  // the energy balance: E(t) - E(0) - W(t) of each plant
   {
-    FigureSpec f = make_spec("energy", "Energy of both plants",
-                 "T + V minus its value at the start, per plant. Held by a passive mechanism without dampers (the checks "
-                 "energy_balance_dae and energy_balance_ode); under a PD law or a damper it changes by the work they do, which the run does not "
-                 "integrate (the check is then not made).",
-                 "E(t) - E(0) [J]");
+    FigureSpec f = make_spec("energy", "Energy balance of both plants",
+                             "T + V minus its value at the start minus W, the work the inputs did less what the dampers took out "
+                             "(each plant integrates W with its state), per plant: zero but for integration error. The checks "
+                             "energy_balance_dae and energy_balance_ode judge its largest value relative to max(T, |W|).",
+                             "E - E(0) - W [J]");
     for (const Plant& p : plants) {
       const std::vector<double>& e = (*p.table)["energy"];
-      std::vector<double> de(e);
-      for (double& x : de) x -= e.front();
-      f.series.push_back(make_series(std::string("E - E(0) (") + p.name + ")", (*p.table)["t"], de, p.dashed ? 1 : 0, p.dashed, max_points));
+      const std::vector<double>& w = (*p.table)["work"];
+      std::vector<double> balance(e.size());
+      for (std::size_t k = 0; k < e.size(); ++k) balance[k] = e[k] - e.front() - w[k];
+      f.series.push_back(make_series(std::string("E - E(0) - W (") + p.name + ")", (*p.table)["t"], balance, p.dashed ? 1 : 0, p.dashed,
+                                     max_points));
     }
     specs.push_back(std::move(f));
   }

@@ -141,7 +141,7 @@ set_tests_properties(cli.report_writes_a_mechanism_runs_page_again PROPERTIES
 add_test(NAME cli.mechanism_run_writes_columns_named_after_the_coordinates
   COMMAND sh -c "$<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.1 --out ${cli_runs}/mech-columns --force >/dev/null && head -1 ${cli_runs}/mech-columns/dae.csv")
 set_tests_properties(cli.mechanism_run_writes_columns_named_after_the_coordinates PROPERTIES
-  PASS_REGULAR_EXPRESSION "^t,q_theta2,q_theta3,q_theta4,v_theta2,v_theta3,v_theta4,u_theta2,energy,closure,velocity_closure")
+  PASS_REGULAR_EXPRESSION "^t,q_theta2,q_theta3,q_theta4,v_theta2,v_theta3,v_theta4,u_theta2,energy,work,closure,velocity_closure")
 # --force: a second run into the same directory is refused without it
 add_test(NAME cli.validate_refuses_overwrite
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice --force >/dev/null && ${expect_exit} 2 'already holds a run.*--force' -- $<TARGET_FILE:fivebar> validate ${shipped}/free-fall.yaml --out ${cli_runs}/twice")

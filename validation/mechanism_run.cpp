@@ -27,7 +27,8 @@ model::MechanismInput make_input(const model::Mechanism& m, const std::optional<
 void complete_row(const model::Mechanism& m, const model::MechanismInput& input, model::MechanismData& d, MechanismRow* r) {
   r->u = VecX::Zero(m.nu());
   if (input) input(r->t, r->q, r->v, &r->u);
-  r->energy = m.kinetic_energy(r->q, r->v, d) + m.potential_energy(r->q, d);
+  r->kinetic = m.kinetic_energy(r->q, r->v, d);
+  r->energy = r->kinetic + m.potential_energy(r->q, d);
   m.calc_constraint(r->q, d);
   r->closure = m.nc() > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
   r->velocity_closure = m.nc() > 0 ? (d.phi_q * r->v).cwiseAbs().maxCoeff() : 0.0;
@@ -70,9 +71,6 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   validate_mechanism_run(file, o);
   const model::Mechanism& m = *file.mechanism;
   const model::MechanismInput input = make_input(m, o.pd);
-  const bool conservative = !o.pd && std::all_of(file.mechanism->description().springs.begin(),
-                                                 file.mechanism->description().springs.end(),
-                                                 [](const model::LinkageSpring& s) { return s.damping == 0.0; });
   const VecX q0 = file.configuration;
   const VecX v0 = VecX::Zero(m.nq());
   dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps}, input);
@@ -86,7 +84,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   auto data = m.make_data();
   MechanismRunResult r;
   const double e0 = m.kinetic_energy(q0, v0, *data) + m.potential_energy(q0, *data);
-  double peak_kinetic = 0.0, drift = 0.0, velocity_drift = 0.0, gap = 0.0, energy_dae = 0.0, energy_ode = 0.0;
+  double peak_kinetic = 0.0, peak_work = 0.0, drift = 0.0, velocity_drift = 0.0, gap = 0.0, energy_dae = 0.0, energy_ode = 0.0;
   double q_scale = 1.0;
   const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
   bool dae_on = true, ode_on = true;
@@ -101,6 +99,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
         row->t = t;
         row->q = plant.q();
         row->v = plant.v();
+        row->work = plant.work();
         complete_row(m, input, *data, row);
         *reached = t;
       } catch (const ode::MechanismStateError& e) {  // the ODE's: Newton lost the branch, or the singularity
@@ -120,13 +119,14 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       on_row("dae", a);
       drift = std::max(drift, a.closure);
       velocity_drift = std::max(velocity_drift, a.velocity_closure);
-      energy_dae = std::max(energy_dae, std::abs(a.energy - e0));
-      peak_kinetic = std::max(peak_kinetic, m.kinetic_energy(a.q, a.v, *data));
+      energy_dae = std::max(energy_dae, std::abs(a.energy - e0 - a.work));
+      peak_kinetic = std::max(peak_kinetic, a.kinetic);
+      peak_work = std::max(peak_work, std::abs(a.work));
       q_scale = std::max(q_scale, a.q.cwiseAbs().maxCoeff());
     }
     if (ode_on) {
       on_row("ode", b);
-      energy_ode = std::max(energy_ode, std::abs(b.energy - e0));
+      energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
     }
     if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());
     ++r.rows;
@@ -143,15 +143,13 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   r.checks.push_back(check("max_constraint_drift_velocity", "DAE velocity closure max |Phi_q v|", velocity_drift,
                            100.0 * o.rtol * v_scale));
   r.checks.push_back(check("max_model_disagreement_q", "DAE vs ODE coordinates", gap, 1e4 * o.rtol * q_scale));
-  const double e_scale = std::max(peak_kinetic, 1e-12);
+  // the energy balance E(t) - E0 = W(t) (W: the inputs' work less the
+  // dampers' dissipation, integrated by each plant), relative to the
+  // motion's energy scale: the larger of the peak kinetic energy and |W|
+  const double e_scale = std::max({peak_kinetic, peak_work, 1e-12});
   for (const auto& [name, value] : {std::pair{"energy_balance_dae", energy_dae}, {"energy_balance_ode", energy_ode}}) {
-    MechanismCheck c = check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
-                                       " energy max |E - E0| / max T", value / e_scale, 1e3 * o.rtol);
-    if (!conservative) {
-      c.status = "not_checked";
-      c.note = o.pd ? "the PD law does work the plants do not integrate" : "the dampers dissipate work the plants do not integrate";
-    }
-    r.checks.push_back(c);
+    r.checks.push_back(check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
+                                       " energy max |E - E0 - W| / max(T, |W|)", value / e_scale, 1e3 * o.rtol));
   }
   const bool failed = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.status == "fail"; });
   const bool complete = r.dae_status == "complete" && r.ode_status == "complete";
@@ -161,7 +159,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     const bool ode_check = c.name == "energy_balance_ode";
     const bool both = c.name == "max_model_disagreement_q";
     const bool stopped = both ? (dae_stopped || ode_stopped) : ode_check ? ode_stopped : dae_stopped;
-    if (stopped && c.status != "not_checked") c.note = "on the rows before the stop";
+    if (stopped) c.note = "on the rows before the stop";
   }
   r.verdict = failed ? "fail" : complete ? "pass" : "aborted";
   return r;

@@ -3,8 +3,9 @@
 /// (docs/mechanisms.md, "fivebar mechanism"): the DAE (MechanismDae) and the
 /// reduced ODE (MechanismOde) from rest at the file's configuration, passive
 /// or under a joint PD law on the actuated coordinates, judged by the
-/// checks a five-bar run has (closure drift, agreement of the plants,
-/// energy) with limits set from the tolerance.
+/// checks a five-bar run has (closure drift, agreement of the plants, the
+/// energy balance E - E0 = W of each plant) with limits set from the
+/// tolerance.
 
 #include <functional>
 #include <optional>
@@ -36,6 +37,8 @@ struct MechanismRow {
   double t = 0.0;
   model::VecX q, v, u;
   double energy = 0.0;        ///< T + V [J]
+  double kinetic = 0.0;       ///< T [J]
+  double work = 0.0;          ///< W: the inputs' work less the dampers' dissipation since the start [J]
   double closure = 0.0;       ///< max |phi| [m or rad]
   double velocity_closure = 0.0;  ///< max |Phi_q v|
 };
@@ -43,7 +46,7 @@ struct MechanismRow {
 struct MechanismCheck {
   std::string name, label;
   double value = 0.0, limit = 0.0;
-  std::string status;  ///< pass | fail | not_checked
+  std::string status;  ///< pass | fail
   std::string note;
 };
 

@@ -38,8 +38,9 @@ class WriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The files a run writes; a directory holding anything else is never replaced.
-inline constexpr const char* kRunFileNames[] = {"summary.json", "dae.csv", "ode.csv", "report.html"};
+/// The files a run writes (linkage.json: a mechanism run's drawing); a
+/// directory holding anything else is never replaced.
+inline constexpr const char* kRunFileNames[] = {"summary.json", "dae.csv", "ode.csv", "report.html", "linkage.json"};
 
 /// FNV-1a, 64 bits: the digest of a run's files in its record (not a
 /// cryptographic hash: it tells files of different runs apart).

@@ -29,9 +29,9 @@ TEST(MechanismDae, AndrewsReachesThePublishedReferenceStateAtThreeHundredthsOfAS
   EXPECT_LE(gap.angles, 1e-8);
   EXPECT_LE(gap.rates, 1e-6);
   EXPECT_NEAR(gap.energy, 0.0, 1e-7 * a::energy);
-  RecordProperty("angles_relative", std::to_string(gap.angles));
-  RecordProperty("rates_relative", std::to_string(gap.rates));
-  RecordProperty("energy_error", std::to_string(gap.energy));
+  RecordProperty("angles_relative", a::format(gap.angles));
+  RecordProperty("rates_relative", a::format(gap.rates));
+  RecordProperty("energy_error", a::format(gap.energy));
   RecordProperty("steps", std::to_string(plant.stats().steps));
 }
 

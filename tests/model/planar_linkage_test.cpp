@@ -298,6 +298,52 @@ TEST(PlanarLinkage, TheDamperAddsItsRateTimesTheLengthGradient) {
   const VecX expected = c * grad.dot(v) * grad;  // h gains c l' dl/dq
   undamped.calc_dynamics(q, v, *d0);
   EXPECT_TRUE(matrices_near(VecX(d1->bias - d0->bias), expected, 1e-8));
+  // and takes out the power c l'^2 (the undamped linkage none)
+  damped.calc_dynamics(q, v, *d1);
+  EXPECT_NEAR(d1->dissipation, c * grad.dot(v) * grad.dot(v), 1e-8);
+  EXPECT_EQ(d0->dissipation, 0.0);
+}
+
+TEST(PlanarLinkage, EnergyChangesAtTheNonconservativePowerAlongTheMotion) {
+  // dE/dt = (B u) . v - dissipation on the constraint manifold. E = T + V
+  // by central differences along the motion through an assembled state,
+  // q(+-e) = q +- e v + e^2 a / 2, v(+-e) = v +- e a, with a from the
+  // acceleration-level system. A central difference's error here is
+  // 1.8e3 e^2 (measured: 1.8e-3 at e = 1e-3, 1.8e-5 at 1e-4, 1.8e-7 at
+  // 1e-5); Richardson's combination of e and e/2 cancels it, leaving
+  // O(e^4) and rounding eps E / e ~ 1e-12 at e = 1e-4: checked at 1e-9
+  // of the power's scale.
+  const PlanarLinkage m(element_zoo(3.5));
+  auto d = m.make_data();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  const double e = 1e-4;
+  int checked = 0;
+  for (int k = 0; k < 40; ++k) {
+    VecX q = VecX::Zero(4), v = VecX::Zero(4);
+    q << 0.3 + 0.3 * value(rng), 0.05 + 0.02 * value(rng), -0.4, 1.1;
+    if (m.assemble(&q, *d).outcome != AssemblyOutcome::ok) continue;
+    v(0) = value(rng), v(1) = value(rng);
+    if (!m.complete_velocity(q, &v, *d)) continue;
+    VecX u(1);
+    u << 2.0 * value(rng);
+    m.calc_dynamics(q, v, *d);
+    const double power = calc_nonconservative_power(*d, u, v);
+    MatX k_matrix;
+    VecX rhs;
+    calc_acceleration_system(*d, u, &k_matrix, &rhs);
+    const VecX a = VecX(k_matrix.fullPivLu().solve(rhs)).head(4);
+    auto energy = [&](double s) {
+      const VecX qs = q + s * v + 0.5 * s * s * a, vs = v + s * a;
+      return m.kinetic_energy(qs, vs, *d) + m.potential_energy(qs, *d);
+    };
+    auto central = [&](double s) { return (energy(s) - energy(-s)) / (2 * s); };
+    const double de_dt = (4.0 * central(0.5 * e) - central(e)) / 3.0;  // Richardson: the e^2 term cancels
+    const double scale = std::abs(u(0) * v(0)) + d->dissipation + 1.0;
+    EXPECT_NEAR(de_dt, power, 1e-9 * scale) << "state " << k;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
 }
 
 TEST(PlanarLinkage, SingularityMeasureIsOneForOrthogonalAndZeroForParallelColumns) {

@@ -27,9 +27,9 @@ void expect_reference(DenseStepperKind kind) {
   EXPECT_LE(gap.angles, 1e-8);
   EXPECT_LE(gap.rates, 1e-6);
   EXPECT_NEAR(gap.energy, 0.0, 1e-7 * a::energy);
-  ::testing::Test::RecordProperty("angles_relative", std::to_string(gap.angles));
-  ::testing::Test::RecordProperty("rates_relative", std::to_string(gap.rates));
-  ::testing::Test::RecordProperty("energy_error", std::to_string(gap.energy));
+  ::testing::Test::RecordProperty("angles_relative", a::format(gap.angles));
+  ::testing::Test::RecordProperty("rates_relative", a::format(gap.rates));
+  ::testing::Test::RecordProperty("energy_error", a::format(gap.energy));
   ::testing::Test::RecordProperty("steps", std::to_string(plant.stats().steps));
 }
 

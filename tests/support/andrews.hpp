@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "model/planar_linkage.hpp"
 
@@ -164,6 +166,13 @@ inline double worst_relative(const Eigen::VectorXd& x, const std::array<double, 
 }
 
 /// How far a plant's (q, v) at t = 0.03 s is from the reference.
+/// x with three significant digits, for a test's recorded properties.
+inline std::string format(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
 inline ReferenceGap reference_gap(const model::Mechanism& m, const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   // each component relative to its own size, at least 1 rad and 1 rad/s:
   // gamma ends at 0.04 rad, where a relative measure means nothing

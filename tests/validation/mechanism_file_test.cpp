@@ -8,6 +8,8 @@
 #include <random>
 #include <string>
 
+#include <fstream>
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include "dae/mechanism_dae.hpp"
@@ -24,6 +26,13 @@ namespace {
 
 using model::VecX;
 using testing::matrices_near;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
 
 std::string robot(const std::string& name) { return std::string(FIVEBAR_SCENARIO_DIR) + "/robots/" + name; }
 
@@ -204,6 +213,38 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   EXPECT_GE(crossings, 1);
   for (const MechanismCheck& c : r.checks) EXPECT_NE(c.status, "fail") << c.name << " " << c.value << " > " << c.limit;
   EXPECT_EQ(r.verdict, "aborted");
+}
+
+TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalance) {
+  // The slider-crank with a damper beside its spring, its crank driven to
+  // 90 deg by a PD law: T + V is no longer held, it changes by W (the PD
+  // law's work less the damper's dissipation). Both plants' E - E0 - W stay
+  // at integration error (rtol 1e-9: the limit 1e3 rtol of the scale),
+  // while E - E0 itself moves by a good part of the scale, so the balance
+  // is not held by accident.
+  std::string text = slurp(robot("slider-crank.yaml"));
+  const std::string spring = "stiffness: 200, rest_length: 0.1";
+  text.replace(text.find(spring), spring.size(), spring + ", damping: 4");
+  const MechanismFile f = parse_mechanism_text(text, "damped-slider-crank.yaml");
+  MechanismRunOptions o;
+  o.t_end = 1.0;
+  o.rtol = 1e-9;
+  o.pd = MechanismPd{{0.5}, {0.05}, {std::numbers::pi / 2}};
+  double largest_change = 0.0, largest_work = 0.0, e0 = std::nan("");
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant != "dae") return;
+    if (std::isnan(e0)) e0 = row.energy;
+    largest_change = std::max(largest_change, std::abs(row.energy - e0));
+    largest_work = std::max(largest_work, std::abs(row.work));
+  });
+  ASSERT_EQ(r.verdict, "pass");
+  for (const MechanismCheck& c : r.checks) {
+    if (c.name.rfind("energy_balance", 0) != 0) continue;
+    EXPECT_EQ(c.status, "pass") << c.name;
+    EXPECT_LT(c.value, 1e-6) << c.name;  // 1e3 rtol
+  }
+  EXPECT_GT(largest_work, 1e-2);
+  EXPECT_GT(largest_change, 1e-2);
 }
 
 TEST(MechanismFile, RefusesListsLongerThanTheLimit) {
