@@ -56,7 +56,7 @@ void MechanismOde::complete(const double* x) const {
     os << "Newton cannot assemble the mechanism at q_i = (";
     for (int k = 0; k < ni_; ++k) os << (k ? ", " : "") << x[k];
     os << "): max |phi| = " << r.residual << " after " << r.iterations << " iterations";
-    throw MechanismStateError(os.str());
+    throw MechanismStateError(os.str(), false);
   }
   // assemble() ended with phi_q at q_: one factorisation for the measure and the rates
   const double measure = mechanism_.factor_dependent_block(*data_);
@@ -64,7 +64,7 @@ void MechanismOde::complete(const double* x) const {
     std::ostringstream os;
     os << "the mechanism's singularity measure " << measure << " is below the threshold " << options_.singularity_threshold
        << ": the dependent coordinates no longer follow from the independent ones (rho does not exist there)";
-    throw MechanismStateError(os.str());
+    throw MechanismStateError(os.str(), true);
   }
   mechanism_.complete_velocity_factored(&v_, *data_);
 }

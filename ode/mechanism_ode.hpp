@@ -25,6 +25,7 @@
 
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/LU>
 
@@ -36,7 +37,13 @@ namespace fivebar::ode {
 /// An evaluation of the reduced ODE at a state the mechanism cannot take.
 class MechanismStateError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  MechanismStateError(const std::string& what, bool singular) : std::runtime_error(what), singular_(singular) {}
+  /// true: the singularity measure fell below the threshold; false: Newton
+  /// could not assemble the dependent coordinates (it lost the branch)
+  bool singular() const { return singular_; }
+
+ private:
+  bool singular_;
 };
 
 struct MechanismOdeOptions {

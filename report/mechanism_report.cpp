@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "report/report.hpp"
 #include "report/text.hpp"
 #include "validation/output.hpp"
 
@@ -409,8 +410,6 @@ class Page {
       for (var i = 0; i < sizes[b]; ++i, at += 2) pts.push(f[at] + ',' + f[at + 1]);
       document.getElementById('body-' + b).setAttribute('points', pts.join(' '));
     }
-    label.textContent = 't = ' + f[0].toFixed(3) + ' s';
-    slider.value = String(k);
   }
 )JS" << linkage_player_script() << R"JS(})();
 )JS" << "//]]></script>\n";
@@ -425,17 +424,9 @@ std::string render_mechanism_report(const MechanismRunFiles& run, const std::vec
 
 fs::path write_mechanism_report(const fs::path& dir, const std::string& gnuplot) {
   const MechanismRunFiles run = read_mechanism_run(dir);
-  try {
-    const std::vector<FigureSpec> specs = mechanism_figure_specs(run);
-    const DrawResult figures = draw_figures(specs, gnuplot);
-    const fs::path page = dir / "report.html";
-    validation::write_file_atomically(page, render_mechanism_report(run, specs, figures));
-    return page;
-  } catch (const json::exception& e) {
-    throw RunFilesError((dir / "summary.json").string() + ": " + e.what());
-  } catch (const RunFilesError& e) {
-    throw RunFilesError(dir.string() + ": " + e.what());
-  }
+  return write_run_page(
+      dir, [&] { return mechanism_figure_specs(run); },
+      [&](const std::vector<FigureSpec>& specs, const DrawResult& figures) { return render_mechanism_report(run, specs, figures); }, gnuplot);
 }
 
 }  // namespace fivebar::report

@@ -518,8 +518,6 @@ class Page {
     setLine('link4', f[3], f[4], f[7], f[8]);
     var e = document.getElementById('effector');
     e.setAttribute('cx', f[5]); e.setAttribute('cy', f[6]);
-    label.textContent = 't = ' + f[0].toFixed(3) + ' s';
-    slider.value = String(k);
   }
   // frames are spaced by motion: Play shows the next one every 40 ms
 )JS" << linkage_player_script() << R"JS(})();
@@ -535,11 +533,19 @@ std::string render_report(const RunFiles& run, const std::vector<FigureSpec>& sp
 
 std::filesystem::path write_report(const std::filesystem::path& dir, const std::string& gnuplot) {
   const RunFiles run = read_run(dir);
+  return write_run_page(
+      dir, [&] { return figure_specs(run); },
+      [&](const std::vector<FigureSpec>& specs, const DrawResult& figures) { return render_report(run, specs, figures); }, gnuplot);
+}
+
+std::filesystem::path write_run_page(const std::filesystem::path& dir, const std::function<std::vector<FigureSpec>()>& specs_of,
+                                     const std::function<std::string(const std::vector<FigureSpec>&, const DrawResult&)>& render,
+                                     const std::string& gnuplot) {
   try {
-    const std::vector<FigureSpec> specs = figure_specs(run);
+    const std::vector<FigureSpec> specs = specs_of();
     const DrawResult figures = draw_figures(specs, gnuplot);
     const std::filesystem::path page = dir / "report.html";
-    validation::write_file_atomically(page, render_report(run, specs, figures));
+    validation::write_file_atomically(page, render(specs, figures));
     return page;
   } catch (const nlohmann::json::exception& e) {
     // an entry missing from summary.json or of the wrong type

@@ -41,7 +41,13 @@ std::string page_style() {
 }
 
 std::string linkage_player_script() {
-  return R"JS(  var timer = null, current = 0;
+  return R"JS(  // frame k drawn, its time on the clock, the slider at it
+  function display(k) {
+    show(k);
+    label.textContent = 't = ' + frames[k][0].toFixed(3) + ' s';
+    slider.value = String(k);
+  }
+  var timer = null, current = 0;
   function stop() {
     if (timer !== null) window.clearInterval(timer);
     timer = null;
@@ -49,7 +55,7 @@ std::string linkage_player_script() {
   }
   function tick() {
     current = Math.min(frames.length - 1, current + 1);
-    show(current);
+    display(current);
     if (current + 1 >= frames.length) stop();
   }
   button.addEventListener('click', function () {
@@ -59,8 +65,8 @@ std::string linkage_player_script() {
     button.textContent = 'Pause';
     timer = window.setInterval(tick, 40);
   });
-  slider.addEventListener('input', function () { stop(); show(Number(slider.value)); });
-  show(0);
+  slider.addEventListener('input', function () { stop(); display(Number(slider.value)); });
+  display(0);
   body.setAttribute('data-animation', 'ready');
 )JS";
 }

@@ -18,9 +18,10 @@ std::string format_number(double v, const char* format = "%.3g");
 std::string page_style();
 
 /// The linkage animation's player in JavaScript, for a page script that has
-/// defined `frames`, `slider`, `button`, `label`, `body` and `show(k)`: Play
-/// and Pause (a frame every 40 ms), the slider, the first frame shown and
-/// body's data-animation="ready" at the end.
+/// defined `frames` (each frame's time first), `slider`, `button`, `label`,
+/// `body` and `show(k)` (draws frame k): Play and Pause (a frame every 40
+/// ms), the slider, the clock, the first frame shown and body's
+/// data-animation="ready" at the end.
 std::string linkage_player_script();
 
 }  // namespace fivebar::report

@@ -40,7 +40,7 @@ class MechanismReader {
 
   MechanismFile read(const std::string& source) {
     r_.require_map(root_, "", {"kind", "gravity", "bodies", "joints", "closures", "springs", "torques", "actuated", "free",
-                               "configuration"});
+                               "configuration", "singularity_threshold"});
     if (!root_["kind"]) r_.fail(root_, "", "missing 'kind' (a mechanism file says kind: linkage)");
     if (r_.text(root_["kind"], "kind") != "linkage") r_.fail(root_["kind"], "kind", "expected 'linkage'");
     model::LinkageDescription d;
@@ -60,6 +60,10 @@ class MechanismReader {
       r_.fail(node_at(root_, e.path()), e.path(), std::string(e.what()).substr(e.path().size() + 2));
     }
     read_configuration(&file);
+    if (const YAML::Node t = root_["singularity_threshold"]) {
+      file.singularity_threshold = r_.positive(t, "singularity_threshold");
+      if (file.singularity_threshold >= 1.0) r_.fail(t, "singularity_threshold", "must be below 1 (the measure lies in [0, 1])");
+    }
     return file;
   }
 

@@ -38,6 +38,9 @@ struct MechanismFile {
   model::VecX configuration;
   /// Newton's iterations and final max |phi| there
   model::AssemblyReport assembly;
+  /// the reduced ODE's smallest admissible singularity measure (the file's
+  /// `singularity_threshold`, default that of MechanismOdeOptions)
+  double singularity_threshold = 1e-6;
 };
 
 /// Reads and checks a mechanism file. Throws ScenarioError.

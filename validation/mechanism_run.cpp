@@ -78,6 +78,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   oo.rtol = o.rtol;
   oo.atol = o.rtol / 100.0;
   oo.max_steps = o.max_steps;
+  oo.singularity_threshold = file.singularity_threshold;
   ode::MechanismOde ode(m, oo, input);
   dae.reset(0.0, q0, v0);
   ode.reset(0.0, q0, v0);
@@ -102,9 +103,9 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
         row->work = plant.work();
         complete_row(m, input, *data, row);
         *reached = t;
-      } catch (const ode::MechanismStateError& e) {  // the ODE's: Newton lost the branch, or the singularity
+      } catch (const ode::MechanismStateError& e) {  // the ODE's: the singularity, or Newton lost the branch
         *on = false;
-        *status = "singular";
+        *status = e.singular() ? "singular" : "assembly_failure";
         *reason = e.what();
       } catch (const std::exception& e) {
         *on = false;

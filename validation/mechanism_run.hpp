@@ -51,7 +51,9 @@ struct MechanismCheck {
 };
 
 struct MechanismRunResult {
-  /// complete | solver_failure | singular (each plant)
+  /// complete | solver_failure | singular | assembly_failure (each plant;
+  /// the last two the ODE's: below the singularity threshold, Newton lost
+  /// the branch)
   std::string dae_status = "complete", ode_status = "complete";
   std::string dae_reason, ode_reason;
   double dae_t = 0.0, ode_t = 0.0;  ///< last output time reached [s]

@@ -2,6 +2,7 @@
 // Andrews' squeezing mechanism (IVP test set, PSIDE at 1e-14) and its
 // energy invariant.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "dae/mechanism_dae.hpp"
@@ -40,7 +41,14 @@ TEST(MechanismDae, RefusesAStartThatIsNotAssembled) {
   MechanismDae plant(linkage, MechanismDaeOptions{});
   model::VecX q0 = Eigen::Map<const model::VecX>(a::q0.data(), 7);
   q0(2) += 1e-3;
-  EXPECT_THROW(plant.reset(0.0, q0, model::VecX::Zero(7)), std::invalid_argument);
+  // a closure off by about 1e-3 rad x the arm lengths: named, with the limit
+  EXPECT_THAT([&] { plant.reset(0.0, q0, model::VecX::Zero(7)); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::AllOf(
+                  ::testing::HasSubstr("the start is not consistent: max |phi| = "), ::testing::HasSubstr("(limit 1e-09"))));
+  // the same start assembled is taken
+  auto d = linkage.make_data();
+  ASSERT_EQ(linkage.assemble(&q0, *d).outcome, model::AssemblyOutcome::ok);
+  EXPECT_NO_THROW(plant.reset(0.0, q0, model::VecX::Zero(7)));
 }
 
 }  // namespace

@@ -224,9 +224,9 @@ TEST(PlanarLinkage, TermsMatchFiniteDifferencesOfPhiEnergyAndPotential) {
   std::uniform_real_distribution<double> value(-1.5, 1.5);
   const int n = 4;
   // central differences, step h: error ~ h^2 |f'''| / 6 + eps |f| / h;
-  // h = 1e-5 gives ~1e-10 on these O(1) terms, checked at 1e-7 of their scale
+  // h = 1e-5 gives ~1e-10 on these O(1) terms, checked at 1e-9 of their scale
   const double h = 1e-5;
-  const double tol = 1e-7;
+  const double tol = 1e-9;
   for (int k = 0; k < 50; ++k) {
     VecX q(n), v(n);
     for (int i = 0; i < n; ++i) {

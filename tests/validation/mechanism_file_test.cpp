@@ -247,6 +247,43 @@ TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalan
   EXPECT_GT(largest_change, 1e-2);
 }
 
+TEST(MechanismFile, TheSingularityThresholdOfTheFileStopsTheOdeWhereItSays) {
+  // the free five-bar's measure |sin(q1 + q3 - q2 - q4)| falls from 0.52
+  // at t = 0.99 s to 0 at 1.03 s (0.013 per 1 ms output step there): with
+  // a threshold of 0.3 the ODE stops before the default's 1.03 s, where
+  // the measure passes 0.3 (the DAE's rows show it), its last row within
+  // two output steps of the crossing
+  std::string text = slurp(robot("five-bar.yaml"));
+  text += "singularity_threshold: 0.3\n";
+  const MechanismFile f = parse_mechanism_text(text, "five-bar-0.3.yaml");
+  EXPECT_EQ(f.singularity_threshold, 0.3);
+  MechanismRunOptions o;
+  o.t_end = 1.5;
+  double measure_at_stop = -1.0;
+  MechanismRunResult r;
+  std::vector<std::pair<double, double>> dae_measure;
+  r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant == "dae") dae_measure.emplace_back(row.t, std::abs(std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3))));
+  });
+  EXPECT_EQ(r.ode_status, "singular") << r.ode_reason;
+  EXPECT_LE(r.ode_t, 1.02 + 1e-12);
+  for (const auto& [t, m] : dae_measure) {
+    if (t <= r.ode_t) measure_at_stop = m;
+  }
+  // the last ODE row is before the crossing of 0.3, the next output time after it
+  EXPECT_GE(measure_at_stop, 0.3);
+  EXPECT_LT(measure_at_stop, 0.3 + 2 * 0.013);
+  // out of range: refused at its line with the key
+  for (const char* bad : {"singularity_threshold: 0\n", "singularity_threshold: 1.5\n"}) {
+    try {
+      parse_mechanism_text(slurp(robot("five-bar.yaml")) + bad, "bad.yaml");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(": singularity_threshold: "), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(MechanismFile, RefusesListsLongerThanTheLimit) {
   std::string text = "kind: linkage\nbodies:\n";
   for (std::size_t i = 0; i <= kMaxLinkageItems; ++i) text += "  - {name: b" + std::to_string(i) + ", mass: 1, inertia: 1}\n";
