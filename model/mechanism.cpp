@@ -9,7 +9,7 @@ namespace {
 /// The normalised determinant (singularity_measure) below which Phi_d
 /// counts as singular for Newton, the velocity completion and the reduced
 /// terms: round-off level, where a block of order-one condition has it of
-/// order one. (Eigen's rcond() estimate, used before, cost a tenth of the
+/// order one. (Eigen's rcond() estimate, used before, cost a third of the
 /// model cross-check in every five-bar run.)
 constexpr double kSingularBlock = 1e-13;
 }  // namespace
