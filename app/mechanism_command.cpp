@@ -14,6 +14,7 @@
 #include "report/mechanism_report.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/mechanism_run.hpp"
+#include "validation/output.hpp"
 #include "validation/run_directory.hpp"
 
 namespace fivebar::app {
@@ -106,17 +107,18 @@ class FrameRecorder {
 
   void add(const validation::MechanismRow& r) {
     if (rows_++ % stride_ == 0) {
-      frames_.push_back(frame(r));
+      frames_.push_back(frame(r.t, r.q));
       last_in_ = true;
     } else {
-      last_ = r;
+      last_t_ = r.t;  // only what a frame needs: the row's time and coordinates
+      last_q_ = r.q;
       last_in_ = false;
     }
   }
   long rows() const { return rows_; }
 
   json to_json(const std::string& plant) {
-    if (!last_in_) frames_.push_back(frame(last_));
+    if (!last_in_) frames_.push_back(frame(last_t_, last_q_));
     last_in_ = true;
     json bodies = json::array();
     for (std::size_t b = 0; b < outline_.bodies.size(); ++b) {
@@ -129,9 +131,9 @@ class FrameRecorder {
 
  private:
   static constexpr long kFrames = 400;
-  json frame(const validation::MechanismRow& r) {
-    json f = json::array({r.t});
-    for (const std::vector<Vec2>& body : m_.outline_positions(r.q, outline_, *data_)) {
+  json frame(double t, const model::VecX& q) {
+    json f = json::array({t});
+    for (const std::vector<Vec2>& body : m_.outline_positions(q, outline_, *data_)) {
       for (const Vec2& p : body) f.push_back(p(0)), f.push_back(p(1));
     }
     return f;
@@ -142,7 +144,8 @@ class FrameRecorder {
   long stride_;
   long rows_ = 0;
   json frames_ = json::array();
-  validation::MechanismRow last_;
+  double last_t_ = 0.0;
+  model::VecX last_q_;
   bool last_in_ = true;
 };
 
@@ -192,7 +195,12 @@ int run_mechanism_command(const MechanismArgs& args) {
   validation::OutputFile drawing(dir.staging() / "linkage.json");
   drawing.write((dae_drawn ? dae_frames.to_json("dae") : ode_frames.to_json("ode")).dump() + "\n");
   drawing.close();
-  summary["run"] = {{"id", dir.run_id()}, {"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows}};
+  // the files' sizes and digests, so that `fivebar report` can tell a file of another run
+  validation::RunRecord record{dir.run_id(), {{"dae.csv", dae_frames.rows(), dae_csv.bytes(), dae_csv.digest()},
+                                              {"ode.csv", ode_frames.rows(), ode_csv.bytes(), ode_csv.digest()},
+                                              {"linkage.json", 0, drawing.bytes(), drawing.digest()}}};
+  summary["run"] = validation::run_record_json(record);
+  summary["run"].update({{"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows}});
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
   json checks = json::array();

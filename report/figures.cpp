@@ -495,4 +495,24 @@ DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string&
   return result;
 }
 
+std::string figure_section(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
+  std::ostringstream o;
+  o << "<section id=\"figures\">\n<h2>Figures</h2>\n";
+  if (!figures.notice.empty()) o << "<p class=\"notice\" id=\"figures-notice\">" << escape_xml(figures.notice) << "</p>\n";
+  for (const FigureSpec& spec : specs) {
+    const auto it = std::find_if(figures.figures.begin(), figures.figures.end(), [&](const Figure& f) { return f.spec.id == spec.id; });
+    o << "<figure id=\"fig-" << escape_xml(spec.id) << "\">\n<h3>" << escape_xml(spec.title) << "</h3>\n";
+    if (it != figures.figures.end()) {
+      o << it->svg << "\n";
+    } else if (figures.notice.empty()) {
+      o << "<p class=\"notice\">Nothing to draw: every value is zero, which a log axis cannot show.</p>\n";
+    } else {
+      o << "<p class=\"notice\">Figure missing (see above).</p>\n";
+    }
+    o << "<figcaption>" << escape_xml(spec.caption) << "</figcaption>\n</figure>\n";
+  }
+  o << "</section>\n";
+  return o.str();
+}
+
 }  // namespace fivebar::report

@@ -102,4 +102,9 @@ std::string gnuplot_command();
 /// result's notice carries the reason and figures stays empty.
 DrawResult draw_figures(const std::vector<FigureSpec>& specs, const std::string& gnuplot = gnuplot_command());
 
+/// A run page's figures section: <section id="figures">, the drawing's
+/// notice if any, then per spec <figure id="fig-ID"> with its title, the
+/// SVG (or a notice saying why it is missing) and its caption.
+std::string figure_section(const std::vector<FigureSpec>& specs, const DrawResult& figures);
+
 }  // namespace fivebar::report

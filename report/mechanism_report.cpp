@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include "report/report.hpp"
 #include "report/text.hpp"
 #include "validation/output.hpp"
+#include "validation/run_directory.hpp"
 
 namespace fivebar::report {
 namespace {
@@ -20,22 +20,6 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string esc(const std::string& s) { return escape_xml(s); }
 std::string num(double v, const char* fmt = "%.3g") { return format_number(v, fmt); }
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunFilesError(path.string() + ": cannot be read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-json read_json(const fs::path& path) {
-  try {
-    return json::parse(read_text(path));
-  } catch (const json::parse_error& e) {
-    throw RunFilesError(path.string() + ": not valid JSON: " + e.what());
-  }
-}
 
 struct Coordinate {
   std::string name, role;
@@ -83,7 +67,7 @@ bool is_mechanism_run(const fs::path& dir) {
   const fs::path summary = dir / "summary.json";
   if (!fs::exists(summary)) return false;
   try {
-    const json j = json::parse(read_text(summary));
+    const json j = json::parse(read_text_file(summary));
     return j.is_object() && j.value("kind", "") == "mechanism";
   } catch (const std::exception&) {
     return false;  // not this kind: the caller's reader says what is wrong
@@ -94,18 +78,30 @@ MechanismRunFiles read_mechanism_run(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw RunFilesError(dir.string() + ": no such directory");
   MechanismRunFiles r;
   r.dir = dir;
-  r.summary = read_json(dir / "summary.json");
+  const fs::path summary = dir / "summary.json";
+  r.summary = read_json_file(summary);
   for (const char* key : {"kind", "coordinates", "run", "plants", "checks", "verdict"}) {
-    if (!r.summary.contains(key)) throw RunFilesError((dir / "summary.json").string() + ": no '" + key + "' entry; not a mechanism run");
+    if (!r.summary.contains(key)) throw RunFilesError(summary.string() + ": no '" + key + "' entry; not a mechanism run");
   }
+  // each file must be the one this run wrote (its size and digest in the
+  // run record; a run from before the record is read as it is)
+  const json& run = r.summary.at("run");
+  FileRecord record{run.contains("files") ? &run.at("files") : nullptr, summary, run.value("id", std::string("?")), "fivebar mechanism"};
   RowPlan plan;
-  const long rows = r.summary.at("run").value("rows", 0L);
+  const long rows = run.value("rows", 0L);
   plan.stride = static_cast<std::size_t>(std::max(1L, (rows + static_cast<long>(kReportRows) - 1) / static_cast<long>(kReportRows)));
-  r.dae = parse_csv(read_text(dir / "dae.csv"), (dir / "dae.csv").string(), plan);
-  r.ode = parse_csv(read_text(dir / "ode.csv"), (dir / "ode.csv").string(), plan);
-  r.drawing = read_json(dir / "linkage.json");
+  r.dae = read_csv_file(dir / "dae.csv", plan, record);
+  r.ode = read_csv_file(dir / "ode.csv", plan, record);
+  const fs::path drawing = dir / "linkage.json";
+  const std::string text = read_text_file(drawing);
+  record.check("linkage.json", drawing, text.size(), validation::fnv1a64(text));
+  try {
+    r.drawing = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw RunFilesError(drawing.string() + ": not valid JSON: " + e.what());
+  }
   for (const char* key : {"bodies", "ground", "frames"}) {
-    if (!r.drawing.contains(key)) throw RunFilesError((dir / "linkage.json").string() + ": no '" + key + "' entry");
+    if (!r.drawing.contains(key)) throw RunFilesError(drawing.string() + ": no '" + key + "' entry");
   }
   return r;
 }
@@ -226,11 +222,11 @@ class Page {
   explicit Page(const MechanismRunFiles& run) : run_(run), s_(run.summary) {}
 
   std::string render(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
-    head();
+    o_ << page_head("fivebar mechanism report: " + name());
     verdict();
     mechanism();
     plants();
-    figure_section(specs, figures);
+    o_ << figure_section(specs, figures);
     linkage();
     o_ << "<footer><p>Made by <code>fivebar mechanism</code> (or <code>fivebar report</code>) from "
           "<a href=\"summary.json\">summary.json</a>, <a href=\"dae.csv\">dae.csv</a>, <a href=\"ode.csv\">ode.csv</a> and "
@@ -248,20 +244,9 @@ class Page {
 
   std::string name() const { return fs::path(s_.at("file").get<std::string>()).stem().string(); }
 
-  void head() {
-    o_ << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
-       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n"
-       << "<title>fivebar mechanism report: " << esc(name()) << "</title>\n<style>\n"
-       << page_style()
-       << "</style>\n</head>\n<body>\n";
-  }
-
   void verdict() {
-    const std::string v = s_.at("verdict").get<std::string>();
-    std::string upper = v;
-    std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
     const json& run = s_.at("run");
-    o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(name()) << "</h1>\n"
+    o_ << verdict_heading(s_.at("verdict").get<std::string>(), name())
        << "<p>Both general plants from rest at the file's configuration to t = " << num(run.at("t_end").get<double>(), "%g")
        << " s, rtol " << num(run.at("rtol").get<double>(), "%g") << ", a row every " << num(run.at("output_dt").get<double>(), "%g")
        << " s. <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early.</p>\n"
@@ -304,22 +289,6 @@ class Page {
          << esc(j.value("reason", "")) << "</td></tr>\n";
     }
     o_ << "</table>\n</section>\n";
-  }
-
-  void figure_section(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
-    o_ << "<section id=\"figures\">\n<h2>Figures</h2>\n";
-    if (!figures.notice.empty()) o_ << "<p class=\"notice\" id=\"figures-notice\">" << esc(figures.notice) << "</p>\n";
-    for (const FigureSpec& spec : specs) {
-      o_ << "<figure id=\"fig-" << esc(spec.id) << "\">\n";
-      const auto it = std::find_if(figures.figures.begin(), figures.figures.end(), [&](const Figure& f) { return f.spec.id == spec.id; });
-      if (it != figures.figures.end()) {
-        o_ << it->svg << "\n";
-      } else {
-        o_ << "<p class=\"notice\">Figure missing (see above).</p>\n";
-      }
-      o_ << "<figcaption><b>" << esc(spec.title) << ".</b> " << esc(spec.caption) << "</figcaption>\n</figure>\n";
-    }
-    o_ << "</section>\n";
   }
 
   void linkage() {

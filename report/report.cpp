@@ -116,11 +116,11 @@ class Page {
   explicit Page(const RunFiles& run) : run_(run), s_(run.summary), sc_(s_.at("scenario")) {}
 
   std::string render(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
-    head();
+    o_ << page_head("fivebar report: " + sc_.at("name").get<std::string>());
     verdict();
     scenario();
     metrics();
-    figure_section(specs, figures);
+    o_ << figure_section(specs, figures);
     linkage();
     solver();
     o_ << "<footer><p>Made by <code>fivebar report</code> from <a href=\"summary.json\">summary.json</a>, "
@@ -145,20 +145,9 @@ class Page {
     return "pass";
   }
 
-  void head() {
-    o_ << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
-       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n"
-       << "<title>fivebar report: " << esc(sc_.at("name").get<std::string>()) << "</title>\n<style>\n"
-       << page_style()
-       << "</style>\n</head>\n<body>\n";
-  }
-
   void verdict() {
     const std::string v = s_.at("verdict").get<std::string>();
-    std::string upper = v;
-    std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-    o_ << "<header id=\"verdict\" class=\"verdict " << esc(v) << "\">\n<h1>" << esc(upper) << ": " << esc(sc_.at("name").get<std::string>())
-       << "</h1>\n";
+    o_ << verdict_heading(v, sc_.at("name").get<std::string>());
     const double t_end = sc_.at("simulation").at("t_end").get<double>();
     if (s_.contains("simulation_verdict")) {
       o_ << "<p id=\"verdicts\">Simulation (can the run be trusted): <b>" << esc(s_.at("simulation_verdict").get<std::string>())
@@ -336,24 +325,6 @@ class Page {
 
   static std::string worst(const std::string& a, const std::string& b) { return a == "fail" || b == "fail" ? "fail" : "pass"; }
   static std::string settle(const json& v) { return v.is_number() ? num(v.get<double>(), "%.4g") : "never"; }
-
-  void figure_section(const std::vector<FigureSpec>& specs, const DrawResult& figures) {
-    o_ << "<section id=\"figures\">\n<h2>Figures</h2>\n";
-    if (!figures.notice.empty()) o_ << "<p class=\"notice\" id=\"figures-notice\">" << esc(figures.notice) << "</p>\n";
-    for (const FigureSpec& spec : specs) {
-      const auto it = std::find_if(figures.figures.begin(), figures.figures.end(), [&](const Figure& f) { return f.spec.id == spec.id; });
-      o_ << "<figure id=\"fig-" << spec.id << "\">\n<h3>" << esc(spec.title) << "</h3>\n";
-      if (it != figures.figures.end()) {
-        o_ << it->svg << "\n";
-      } else if (figures.notice.empty()) {
-        o_ << "<p class=\"notice\">Nothing to draw: every value is zero, which a log axis cannot show.</p>\n";
-      } else {
-        o_ << "<p class=\"notice\">Figure missing (see above).</p>\n";
-      }
-      o_ << "<figcaption>" << esc(spec.caption) << "</figcaption>\n</figure>\n";
-    }
-    o_ << "</section>\n";
-  }
 
   void linkage() {
     const Table& t = run_.dae.rows() > 0 ? run_.dae : run_.ode;

@@ -15,14 +15,6 @@
 namespace fivebar::report {
 namespace {
 
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunFilesError(path.string() + ": cannot be read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
 std::vector<std::string_view> split(std::string_view line) {
   std::vector<std::string_view> cells;
   std::size_t start = 0;
@@ -156,6 +148,50 @@ class CsvReader {
 
 }  // namespace
 
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunFilesError(path.string() + ": cannot be read");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+nlohmann::json read_json_file(const std::filesystem::path& path) {
+  try {
+    return nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw RunFilesError(path.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+void FileRecord::check(const std::string& name, const std::filesystem::path& path, std::uint64_t bytes, const std::string& digest) const {
+  if (!files || !files->contains(name)) return;
+  const nlohmann::json& f = files->at(name);
+  if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != digest) {
+    throw RunFilesError(path.string() + " is not the file of the run in " + summary.string() + " (run " + run_id +
+                        "): its size or digest differs from the record, so the directory mixes files of different runs; run `" +
+                        rerun + "` again");
+  }
+}
+
+Table read_csv_file(const std::filesystem::path& path, const RowPlan& plan, const FileRecord& record) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunFilesError(path.string() + ": cannot be read");
+  CsvReader reader(path.string(), plan);
+  std::uint64_t bytes = 0;
+  validation::Fnv1a64 hash;
+  std::string line;
+  while (std::getline(in, line)) {
+    const bool newline = !in.eof();
+    hash.add(line);
+    if (newline) hash.add("\n");
+    bytes += line.size() + (newline ? 1 : 0);
+    reader.line(line);
+  }
+  record.check(path.filename().string(), path, bytes, hash.hex());
+  return reader.finish();
+}
+
 Table parse_csv(const std::string& text, const std::string& what, const RowPlan& plan) {
   CsvReader reader(what, plan);
   std::istringstream in(text);
@@ -173,18 +209,18 @@ RunFiles read_run(const std::filesystem::path& dir) {
   }
   RunFiles r;
   r.dir = dir;
-  try {
-    r.summary = nlohmann::json::parse(slurp(summary));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw RunFilesError(summary.string() + ": not valid JSON: " + e.what());
-  }
+  r.summary = read_json_file(summary);
   for (const char* key : {"scenario", "metrics", "solver", "verdict"}) {
     if (!r.summary.contains(key)) throw RunFilesError(summary.string() + ": no '" + key + "' entry; not a fivebar summary");
   }
   // Every file must be the one this summary's run wrote: its size and
   // digest are recorded there. A summary from before the record is read as it is.
-  const nlohmann::json* files = nullptr;
-  if (r.summary.contains("run") && r.summary["run"].is_object() && r.summary["run"].contains("files")) files = &r.summary["run"]["files"];
+  FileRecord record{nullptr, summary, "?", "fivebar validate"};
+  if (r.summary.contains("run") && r.summary["run"].is_object() && r.summary["run"].contains("files")) {
+    record.files = &r.summary["run"]["files"];
+    record.run_id = r.summary["run"].value("id", std::string("?"));
+  }
+  const nlohmann::json* files = record.files;
   // one plan for both files, so that their kept rows share output times
   RowPlan plan;
   try {
@@ -202,35 +238,10 @@ RunFiles read_run(const std::filesystem::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw RunFilesError(summary.string() + ": " + e.what());
   }
-  auto read_csv = [&](const char* name) {
-    const std::filesystem::path path = dir / name;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw RunFilesError(path.string() + ": cannot be read");
-    CsvReader reader(path.string(), plan);
-    std::uint64_t bytes = 0;
-    validation::Fnv1a64 hash;
-    std::string line;
-    while (std::getline(in, line)) {
-      const bool newline = !in.eof();
-      hash.add(line);
-      if (newline) hash.add("\n");
-      bytes += line.size() + (newline ? 1 : 0);
-      reader.line(line);
-    }
-    if (files) {
-      const nlohmann::json& f = files->at(name);
-      if (f.value("bytes", std::uint64_t{0}) != bytes || f.value("fnv1a64", std::string()) != hash.hex()) {
-        throw RunFilesError(path.string() + " is not the file of the run in " + summary.string() + " (run " +
-                            r.summary["run"].value("id", std::string("?")) + "): its size or digest differs from the record, "
-                            "so the directory mixes files of different runs; run `fivebar validate` again");
-      }
-    }
-    return reader.finish();
-  };
   // a run record names the files the run wrote: `fivebar simulate` writes
   // one plant's, and the other stays an empty table
   for (const auto& [name, table] : {std::pair{"dae.csv", &r.dae}, std::pair{"ode.csv", &r.ode}}) {
-    if (!files || files->contains(name)) *table = read_csv(name);
+    if (!files || files->contains(name)) *table = read_csv_file(dir / name, plan, record);
   }
   if (r.dae.names.empty() && r.ode.names.empty()) throw RunFilesError(summary.string() + ": its run record lists no plant's file");
   return r;

@@ -4,6 +4,7 @@
 /// report is made from these files alone, so `fivebar report DIR` and
 /// `fivebar validate` produce the same page.
 
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -64,6 +65,30 @@ inline constexpr const char* kEnergyIntervalColumn = "energy_interval";
 /// Parses CSV text with a header line of column names and numeric cells.
 /// `what` names the source in error messages ("DIR/dae.csv").
 Table parse_csv(const std::string& text, const std::string& what, const RowPlan& plan = {});
+
+/// The whole of a small file (summary.json, linkage.json). Throws
+/// RunFilesError naming the path when it cannot be read.
+std::string read_text_file(const std::filesystem::path& path);
+/// The same parsed as JSON; RunFilesError naming the path when it is not.
+nlohmann::json read_json_file(const std::filesystem::path& path);
+
+/// The record of the files a run wrote, as summary.json's "run" entry holds
+/// it (validation::run_record_json: {"id", "files": {name: {rows, bytes,
+/// fnv1a64}}}), for checking that a file is the one the run wrote.
+struct FileRecord {
+  /// the run entry's "files" object, or null for a summary from before the record
+  const nlohmann::json* files = nullptr;
+  std::filesystem::path summary;  ///< the summary.json holding it, for messages
+  std::string run_id;
+  std::string rerun;  ///< the command that remakes the run ("fivebar validate")
+  /// Throws RunFilesError when `name` has an entry whose size or digest
+  /// differs from (bytes, digest): the directory mixes runs' files.
+  void check(const std::string& name, const std::filesystem::path& path, std::uint64_t bytes, const std::string& digest) const;
+};
+
+/// Reads the CSV at path in one streamed pass (folds over every row, rows
+/// kept by plan) and checks it against the record. Throws RunFilesError.
+Table read_csv_file(const std::filesystem::path& path, const RowPlan& plan, const FileRecord& record);
 
 /// Rows kept per file by read_run, at most about this many (plus as many
 /// again in the start-of-run zoom): the figures draw 1500 points a series.

@@ -1,5 +1,8 @@
 #include "report/text.hpp"
 
+#include <algorithm>
+#include <cctype>
+
 #include <cstdio>
 
 namespace fivebar::report {
@@ -38,6 +41,19 @@ std::string page_style() {
          ".notice{background:#fff8e1;border:1px solid #f9a825;padding:.6em .8em}\n"
          "#linkage-svg{width:100%;max-width:640px;height:auto;border:1px solid #ddd;background:#fff}\n"
          ".controls{display:flex;gap:1em;align-items:center;margin:.4em 0}.controls input{flex:1;max-width:480px}\n";
+}
+
+std::string page_head(const std::string& title) {
+  return "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n<title>" +
+         escape_xml(title) + "</title>\n<style>\n" + page_style() + "</style>\n</head>\n<body>\n";
+}
+
+std::string verdict_heading(const std::string& verdict, const std::string& name) {
+  std::string upper = verdict;
+  std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+  return "<header id=\"verdict\" class=\"verdict " + escape_xml(verdict) + "\">\n<h1>" + escape_xml(upper) + ": " + escape_xml(name) +
+         "</h1>\n";
 }
 
 std::string linkage_player_script() {

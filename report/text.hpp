@@ -17,6 +17,14 @@ std::string format_number(double v, const char* format = "%.3g");
 /// a mechanism run): the contents of their <style> element.
 std::string page_style();
 
+/// A run page from its doctype to <body>: the title and page_style().
+std::string page_head(const std::string& title);
+
+/// The opening of a run page's verdict banner, <header id="verdict"
+/// class="verdict V"> and its heading "V: NAME" (V in capitals); the caller
+/// writes the rest and closes the header.
+std::string verdict_heading(const std::string& verdict, const std::string& name);
+
 /// The linkage animation's player in JavaScript, for a page script that has
 /// defined `frames` (each frame's time first), `slider`, `button`, `label`,
 /// `body` and `show(k)` (draws frame k): Play and Pause (a frame every 40

@@ -243,6 +243,43 @@ TEST(MechanismPage, APdRunShowsTheInputsAndAMissingFileIsNamed) {
   EXPECT_THAT([&] { read_mechanism_run(dir); }, ::testing::ThrowsMessage<RunFilesError>(HasSubstr("linkage.json: cannot be read")));
 }
 
+TEST(MechanismPage, WithoutGnuplotEveryFigureSaysWhyAndTheRestIsThere) {
+  const fs::path dir = mechanism_run("mechanism-no-gnuplot", "four-bar.yaml", 0.1);
+  const MechanismRunFiles run = read_mechanism_run(dir);
+  const Xml xml(slurp(write_mechanism_report(dir, "/nonexistent/gnuplot")));
+  ASSERT_TRUE(xml.ok());
+  EXPECT_THAT(xml.text("//h:p[@id='figures-notice']"), HasSubstr("gnuplot was not found"));
+  for (const FigureSpec& f : mechanism_figure_specs(run)) {
+    EXPECT_EQ(xml.count("//h:figure[@id='fig-" + f.id + "']/s:svg"), 0) << f.id;
+    EXPECT_THAT(xml.text("//h:figure[@id='fig-" + f.id + "']/h:p"), HasSubstr("Figure missing")) << f.id;
+  }
+  // the verdict, the tables and the drawing need no gnuplot
+  EXPECT_THAT(xml.text("//h:header[@id='verdict']/h:h1"), HasSubstr("PASS: four-bar"));
+  EXPECT_EQ(xml.count("//h:table[@id='checks-table']/h:tr"), static_cast<int>(run.summary["checks"].size()) + 1);
+  EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg//s:polygon[@id='body-2']"), 1);
+}
+
+TEST(MechanismPage, AFileOfAnotherRunIsRefusedByItsRecordedDigest) {
+  // Two runs of the same mechanism to different ends: their CSVs share the
+  // header and the first rows, so only the record tells them apart.
+  const fs::path a = mechanism_run("mechanism-mixed-a", "four-bar.yaml", 0.1);
+  const fs::path b = mechanism_run("mechanism-mixed-b", "four-bar.yaml", 0.12);
+  const nlohmann::json files = nlohmann::json::parse(slurp(a / "summary.json"))["run"]["files"];
+  for (const char* name : {"dae.csv", "ode.csv", "linkage.json"}) {
+    EXPECT_EQ(files[name]["bytes"].get<std::uintmax_t>(), fs::file_size(a / name)) << name;
+  }
+  EXPECT_EQ(files["dae.csv"]["rows"].get<long>(), 101);
+  for (const char* name : {"ode.csv", "linkage.json"}) {
+    const fs::path mixed = fresh_dir(std::string("mechanism-mixed-") + name);
+    fs::copy(a, mixed, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    fs::copy_file(b / name, mixed / name, fs::copy_options::overwrite_existing);
+    EXPECT_THAT([&] { write_mechanism_report(mixed); },
+                ::testing::ThrowsMessage<RunFilesError>(::testing::AllOf(HasSubstr(name), HasSubstr("mixes files of different runs"),
+                                                                        HasSubstr("fivebar mechanism"))))
+        << name;
+  }
+}
+
 TEST(MechanismPage, RunsInABrowserWithoutErrors) {
   const fs::path dir = mechanism_run("mechanism-browser", "slider-crank.yaml", 0.2);
   const fs::path work = fresh_dir("chromium-mechanism");

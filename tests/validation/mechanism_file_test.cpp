@@ -219,7 +219,7 @@ TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalan
   // The slider-crank with a damper beside its spring, its crank driven to
   // 90 deg by a PD law: T + V is no longer held, it changes by W (the PD
   // law's work less the damper's dissipation). Both plants' E - E0 - W stay
-  // at integration error (rtol 1e-9: the limit 1e3 rtol of the scale),
+  // at integration error (rtol 1e-9; the run's limit is 1e3 rtol of the scale),
   // while E - E0 itself moves by a good part of the scale, so the balance
   // is not held by accident.
   std::string text = slurp(robot("slider-crank.yaml"));
@@ -241,7 +241,9 @@ TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalan
   for (const MechanismCheck& c : r.checks) {
     if (c.name.rfind("energy_balance", 0) != 0) continue;
     EXPECT_EQ(c.status, "pass") << c.name;
-    EXPECT_LT(c.value, 1e-6) << c.name;  // 1e3 rtol
+    // at integration error: 100 rtol (measured 2.8e-9 on the DAE, 5e-10 on
+    // the ODE), ten times inside the run's own limit of 1e3 rtol
+    EXPECT_LT(c.value, 100 * o.rtol) << c.name;
   }
   EXPECT_GT(largest_work, 1e-2);
   EXPECT_GT(largest_change, 1e-2);
