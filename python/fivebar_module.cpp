@@ -11,13 +11,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "controller/controller.hpp"
 #include "model/reduced_dynamics.hpp"
+#include "report/mechanism_report.hpp"
 #include "report/report.hpp"
+#include "validation/mechanism_output.hpp"
 #include "validation/output.hpp"
 #include "validation/run_directory.hpp"
 #include "validation/runner.hpp"
@@ -218,6 +223,76 @@ py::dict check_dict(const validation::Check& c) {
   return d;
 }
 
+/// One plant's rows of a mechanism run, column by column (copied out of the
+/// run as it goes: the run hands each row over once).
+struct MechanismRows {
+  std::string plant, status, reason;
+  double t_reached = 0.0;
+  py::ssize_t nq = 0, nu = 0;
+  std::vector<double> t, q, v, u, energy, kinetic, work, closure, velocity_closure;
+  void add(const validation::MechanismRow& r) {
+    t.push_back(r.t);
+    q.insert(q.end(), r.q.data(), r.q.data() + r.q.size());
+    v.insert(v.end(), r.v.data(), r.v.data() + r.v.size());
+    u.insert(u.end(), r.u.data(), r.u.data() + r.u.size());
+    energy.push_back(r.energy), kinetic.push_back(r.kinetic), work.push_back(r.work);
+    closure.push_back(r.closure), velocity_closure.push_back(r.velocity_closure);
+  }
+  /// a column (width 0) or a block of width columns as a fresh numpy array
+  py::array_t<double> array(const std::vector<double>& data, py::ssize_t width) const {
+    const auto n = static_cast<py::ssize_t>(t.size());
+    py::array_t<double> a = width == 0 ? py::array_t<double>(n) : py::array_t<double>({n, width});
+    std::copy(data.begin(), data.end(), a.mutable_data());
+    return a;
+  }
+};
+
+struct MechanismRunPy {
+  validation::MechanismRunResult result;
+  nlohmann::json summary;
+  std::vector<std::string> coordinates, actuated;
+  MechanismRows dae, ode;
+};
+
+/// Runs file with the options (and the PD law when kp is given), writing the
+/// run directory (with report.html) when out is not empty; the GIL is
+/// released while it integrates.
+std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& file, double t_end, double output_dt, double rtol,
+                                              long max_steps, const std::optional<std::vector<double>>& kp,
+                                              const std::optional<std::vector<double>>& kd,
+                                              const std::optional<std::vector<double>>& target, const std::string& out, bool force,
+                                              bool with_report) {
+  validation::MechanismRunOptions o;
+  o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
+  if (kp || kd || target) o.pd = validation::MechanismPd{kp.value_or(std::vector<double>{}), kd.value_or(std::vector<double>{}),
+                                                         target.value_or(std::vector<double>{})};
+  auto r = std::make_shared<MechanismRunPy>();
+  const model::PlanarLinkage& m = *file.mechanism;
+  r->coordinates = m.coordinate_names();
+  for (int k = 0; k < m.nu(); ++k) r->actuated.push_back(m.coordinate_names()[model::ix(m.independent()[model::ix(k)])]);
+  for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu();
+  r->dae.plant = "dae", r->ode.plant = "ode";
+  auto collect = [&](const std::string& plant, const validation::MechanismRow& row) { (plant == "dae" ? r->dae : r->ode).add(row); };
+  {
+    py::gil_scoped_release release;
+    if (out.empty()) {
+      validation::validate_mechanism_run(file, o);
+      r->result = validation::run_mechanism(file, o, collect);
+      r->summary = validation::make_mechanism_summary(file, o, r->result);
+    } else {
+      auto finish = [&](const std::filesystem::path& staging) {
+        if (with_report) report::write_mechanism_report(staging);
+      };
+      validation::MechanismOutputs written = validation::write_mechanism_run(file, o, out, force, finish, collect);
+      r->result = std::move(written.result);
+      r->summary = std::move(written.summary);
+    }
+  }
+  r->dae.status = r->result.dae_status, r->dae.reason = r->result.dae_reason, r->dae.t_reached = r->result.dae_t;
+  r->ode.status = r->result.ode_status, r->ode.reason = r->result.ode_reason, r->ode.t_reached = r->result.ode_t;
+  return r;
+}
+
 }  // namespace
 }  // namespace fivebar::python
 
@@ -292,6 +367,68 @@ names the key that is wrong.)")
   m.def("_parse_scenario_text", &validation::parse_scenario_text, "text"_a, "source"_a);
   m.def("_load_scenario", &validation::parse_scenario_file, "path"_a);
   m.def("_validate", &validate, "scenario"_a, "controller"_a, "plants"_a);
+
+  py::class_<validation::MechanismFile, std::shared_ptr<validation::MechanismFile>>(m, "Mechanism",
+                                                                                   "A mechanism file read and assembled (docs/mechanisms.md)")
+      .def_readonly("source", &validation::MechanismFile::source)
+      .def_readonly("singularity_threshold", &validation::MechanismFile::singularity_threshold)
+      .def_property_readonly("nq", [](const validation::MechanismFile& f) { return f.mechanism->nq(); })
+      .def_property_readonly("nc", [](const validation::MechanismFile& f) { return f.mechanism->nc(); })
+      .def_property_readonly("nu", [](const validation::MechanismFile& f) { return f.mechanism->nu(); })
+      .def_property_readonly("coordinates", [](const validation::MechanismFile& f) { return f.mechanism->coordinate_names(); })
+      .def_property_readonly("configuration", [](const validation::MechanismFile& f) {
+        return to_array(std::span<const double>(f.configuration.data(), static_cast<std::size_t>(f.configuration.size())));
+      })
+      .def_property_readonly("description", [](const validation::MechanismFile& f) { return json_to_python(validation::describe_mechanism(f)); })
+      .def("__repr__", [](const validation::MechanismFile& f) {
+        return "<fivebar.Mechanism '" + f.source + "': " + std::to_string(f.mechanism->nq()) + " coordinates, " +
+               std::to_string(f.mechanism->nc()) + " closure equations, " + std::to_string(f.mechanism->nu()) + " actuators>";
+      });
+  m.def("_load_mechanism", [](const std::string& path) { return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_file(path)); },
+        "path"_a);
+  m.def("_parse_mechanism_text", [](const std::string& text, const std::string& source) {
+    return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
+  }, "text"_a, "source"_a);
+  m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "kp"_a, "kd"_a, "target"_a,
+        "out"_a, "force"_a, "report"_a);
+
+  py::class_<MechanismRows>(m, "MechanismPlantRun")
+      .def_readonly("plant", &MechanismRows::plant)
+      .def_readonly("status", &MechanismRows::status)
+      .def_readonly("reason", &MechanismRows::reason)
+      .def_readonly("t_reached", &MechanismRows::t_reached)
+      .def_property_readonly("row_count", [](const MechanismRows& r) { return r.t.size(); })
+      .def_property_readonly("t", [](const MechanismRows& r) { return r.array(r.t, 0); })
+      .def_property_readonly("q", [](const MechanismRows& r) { return r.array(r.q, r.nq); })
+      .def_property_readonly("v", [](const MechanismRows& r) { return r.array(r.v, r.nq); })
+      .def_property_readonly("u", [](const MechanismRows& r) { return r.array(r.u, r.nu); })
+      .def_property_readonly("energy", [](const MechanismRows& r) { return r.array(r.energy, 0); })
+      .def_property_readonly("kinetic", [](const MechanismRows& r) { return r.array(r.kinetic, 0); })
+      .def_property_readonly("work", [](const MechanismRows& r) { return r.array(r.work, 0); })
+      .def_property_readonly("closure", [](const MechanismRows& r) { return r.array(r.closure, 0); })
+      .def_property_readonly("velocity_closure", [](const MechanismRows& r) { return r.array(r.velocity_closure, 0); })
+      .def("__repr__", [](const MechanismRows& r) {
+        return "<fivebar.MechanismPlantRun " + r.plant + ": " + r.status + ", " + std::to_string(r.t.size()) + " rows>";
+      });
+
+  py::class_<MechanismRunPy, std::shared_ptr<MechanismRunPy>>(m, "MechanismRun")
+      .def_property_readonly("verdict", [](const MechanismRunPy& r) { return r.result.verdict; })
+      .def_readonly("coordinates", &MechanismRunPy::coordinates)
+      .def_readonly("actuated", &MechanismRunPy::actuated)
+      .def_property_readonly("dae", [](const MechanismRunPy& r) -> const MechanismRows& { return r.dae; }, py::return_value_policy::reference_internal)
+      .def_property_readonly("ode", [](const MechanismRunPy& r) -> const MechanismRows& { return r.ode; }, py::return_value_policy::reference_internal)
+      .def_property_readonly("checks", [](const MechanismRunPy& r) { return json_to_python(r.summary.at("checks")); })
+      .def_property_readonly("failed_checks", [](const MechanismRunPy& r) {
+        nlohmann::json failed = nlohmann::json::array();
+        for (const nlohmann::json& c : r.summary.at("checks")) {
+          if (c.at("status") == "fail") failed.push_back(c);
+        }
+        return json_to_python(failed);
+      })
+      .def_property_readonly("summary", [](const MechanismRunPy& r) { return json_to_python(r.summary); }, "summary.json's content, as a dict")
+      .def("__repr__", [](const MechanismRunPy& r) {
+        return "<fivebar.MechanismRun '" + r.summary.value("file", std::string()) + "': " + r.result.verdict + ">";
+      });
 
   py::class_<PlantRun>(m, "PlantRun")
       .def_readonly("plant", &PlantRun::plant)

@@ -47,15 +47,15 @@ MechanismCheck check(const std::string& name, const std::string& label, double v
 }  // namespace
 
 void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& o) {
-  if (!(std::isfinite(o.t_end) && o.t_end > 0.0)) throw std::invalid_argument("--t-end must be a positive number of seconds");
-  if (!(std::isfinite(o.output_dt) && o.output_dt > 0.0)) throw std::invalid_argument("--dt must be a positive number of seconds");
-  if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("--t-end / --dt exceeds 1e7 rows");
-  if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("--rtol must be within [1e-13, 1e-3]");
-  if (o.max_steps < 1) throw std::invalid_argument("--max-steps must be >= 1");
+  if (!(std::isfinite(o.t_end) && o.t_end > 0.0)) throw std::invalid_argument("t_end (--t-end) must be a positive number of seconds");
+  if (!(std::isfinite(o.output_dt) && o.output_dt > 0.0)) throw std::invalid_argument("output_dt (--dt) must be a positive number of seconds");
+  if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("t_end / output_dt (--t-end / --dt) exceeds 1e7 rows");
+  if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("rtol (--rtol) must be within [1e-13, 1e-3]");
+  if (o.max_steps < 1) throw std::invalid_argument("max_steps (--max-steps) must be >= 1");
   if (!o.pd) return;
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
-  if (nu == 0) throw std::invalid_argument("--kp/--kd/--target: the mechanism has no actuated joint");
-  for (const auto& [name, list] : {std::pair{"--kp", &o.pd->kp}, {"--kd", &o.pd->kd}, {"--target-deg", &o.pd->target}}) {
+  if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
+  for (const auto& [name, list] : {std::pair{"kp (--kp)", &o.pd->kp}, {"kd (--kd)", &o.pd->kd}, {"target (--target-deg)", &o.pd->target}}) {
     if (list->size() != nu) {
       throw std::invalid_argument(std::string(name) + " needs " + std::to_string(nu) + " values, one per actuated joint; got " +
                                   std::to_string(list->size()));

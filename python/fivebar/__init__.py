@@ -21,10 +21,11 @@ import os as _os
 import numpy as _np
 
 from . import _core
-from ._core import ControllerError, PlantRun, Result, Scenario
+from ._core import ControllerError, Mechanism, MechanismPlantRun, MechanismRun, PlantRun, Result, Scenario
 
 __version__ = _core.__version__
-__all__ = ["Controller", "ControllerError", "PlantRun", "Result", "Scenario", "load_scenario", "validate"]
+__all__ = ["Controller", "ControllerError", "Mechanism", "MechanismPlantRun", "MechanismRun", "PlantRun", "Result", "Scenario",
+           "load_mechanism", "load_scenario", "run_mechanism", "validate"]
 
 
 def load_scenario(path):
@@ -130,3 +131,61 @@ def _write(self, out_dir, *, force=False, report=True):
 
 Result.write = _write
 del _write
+
+
+def load_mechanism(path):
+    """Reads a mechanism file (YAML, `kind: linkage`, docs/mechanisms.md)
+    and assembles it at its configuration; returns a fivebar.Mechanism.
+
+    Raises ValueError naming the file, line and key of a bad entry (or a
+    closure that cannot be assembled), TypeError when path is not a str or
+    os.PathLike.
+    """
+    if not isinstance(path, (str, _os.PathLike)):
+        raise TypeError(f"load_mechanism: path must be a str or os.PathLike, got {type(path).__name__}")
+    return _core._load_mechanism(_os.fspath(path))
+
+
+def _gains(name, value):
+    # kp, kd, target: None or a sequence of finite numbers (one per actuator; the run checks the count)
+    if value is None:
+        return None
+    try:
+        values = [float(x) for x in _np.atleast_1d(_np.asarray(value, dtype=float))]
+    except (TypeError, ValueError):
+        raise TypeError(f"run_mechanism: {name} must be a sequence of numbers, got {value!r}") from None
+    return values
+
+
+def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, kp=None, kd=None, target=None,
+                  out=None, force=False, report=True):
+    """Runs a mechanism on both general plants (IDA on the constrained DAE,
+    odeint on the reduced ODE) from rest at its configuration to t_end [s],
+    and judges the run as `fivebar mechanism` does; returns a
+    fivebar.MechanismRun.
+
+    mechanism: a fivebar.Mechanism or the path of a mechanism file.
+    Passive (u = 0) unless kp, kd and target are given: the joint PD law
+    u = kp (target - q_a) - kd v_a on the actuated coordinates, one value
+    per actuator, targets in radians (metres for a prismatic joint).
+    out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
+    and (report=True) report.html into, all together or not at all; a
+    directory holding a run raises FileExistsError unless force. The GIL is
+    released while the plants integrate; the run cannot be interrupted, so
+    bound it with t_end and max_steps (each plant's accepted steps).
+    Raises ValueError naming a bad option.
+    """
+    if isinstance(mechanism, (str, _os.PathLike)):
+        mechanism = load_mechanism(mechanism)
+    if not isinstance(mechanism, Mechanism):
+        raise TypeError(f"run_mechanism: mechanism must be a fivebar.Mechanism or a path, got {type(mechanism).__name__}")
+    for name, value in (("t_end", t_end), ("output_dt", output_dt), ("rtol", rtol)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, _np.floating, _np.integer)):
+            raise TypeError(f"run_mechanism: {name} must be a number, got {type(value).__name__}")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, _np.integer)):
+        raise TypeError(f"run_mechanism: max_steps must be an int, got {type(max_steps).__name__}")
+    if out is not None and not isinstance(out, (str, _os.PathLike)):
+        raise TypeError(f"run_mechanism: out must be a str, os.PathLike or None, got {type(out).__name__}")
+    return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), _gains("kp", kp),
+                                _gains("kd", kd), _gains("target", target), "" if out is None else _os.fspath(out),
+                                bool(force), bool(report))

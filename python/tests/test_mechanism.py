@@ -1,0 +1,162 @@
+"""fivebar.load_mechanism and fivebar.run_mechanism against independent routes.
+
+The four-bar of scenarios/robots/four-bar.yaml is checked with its own
+geometry and mass data written out again here (crank 0.1 m about (0, 0),
+coupler 0.35 m pinned at the crank's end, its angle relative to the crank,
+rocker 0.25 m about (0.3, 0); uniform bars), not with the code's closure or
+energy routines. Runs are short (0.2 to 0.3 s).
+"""
+
+import json
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import fivebar
+
+ROBOTS = pathlib.Path(os.environ.get("FIVEBAR_SCENARIO_DIR", pathlib.Path(__file__).parents[2] / "scenarios")) / "robots"
+FOUR_BAR = ROBOTS / "four-bar.yaml"
+
+# the file's data: mass [kg], COM along the bar [m], inertia about the COM [kg m^2]
+CRANK, COUPLER, ROCKER = (0.1, 0.05, 8.333e-5), (0.3, 0.175, 3.0625e-3), (0.2, 0.125, 1.0417e-3)
+G = 9.81
+
+
+def e(angle):
+    return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+
+
+def e_perp(angle):
+    return np.stack([-np.sin(angle), np.cos(angle)], axis=-1)
+
+
+def four_bar_points(q):
+    """Crank tip A, the coupler's far end and the rocker's tip, (n, 2) each."""
+    t2, t3, t4 = q[:, 0], q[:, 1], q[:, 2]
+    a = 0.1 * e(t2)
+    return a, a + 0.35 * e(t2 + t3), np.array([0.3, 0.0]) + 0.25 * e(t4)
+
+
+def four_bar_energies(q, v):
+    """T and V of the four-bar from its angles and rates, by rigid-body
+    kinematics: the crank and the rocker turn about their fixed pivots, the
+    coupler's COM moves with the crank's tip plus its own turn."""
+    t2, t3, t4 = q[:, 0], q[:, 1], q[:, 2]
+    w2, w3, w4 = v[:, 0], v[:, 0] + v[:, 1], v[:, 2]
+    phi3 = t2 + t3
+    (m1, c1, i1), (m2, c2, i2), (m3, c3, i3) = CRANK, COUPLER, ROCKER
+    v_com2 = 0.1 * w2[:, None] * e_perp(t2) + c2 * w3[:, None] * e_perp(phi3)
+    kinetic = 0.5 * (i1 + m1 * c1**2) * w2**2 + 0.5 * m2 * np.sum(v_com2**2, axis=1) + 0.5 * i2 * w3**2
+    kinetic += 0.5 * (i3 + m3 * c3**2) * w4**2
+    y1 = c1 * np.sin(t2)
+    y2 = 0.1 * np.sin(t2) + c2 * np.sin(phi3)
+    y3 = c3 * np.sin(t4)
+    return kinetic, G * (m1 * y1 + m2 * y2 + m3 * y3)
+
+
+@pytest.fixture(scope="module")
+def passive():
+    return fivebar.run_mechanism(fivebar.load_mechanism(FOUR_BAR), 0.3)
+
+
+def test_a_mechanism_file_is_read_and_assembled():
+    m = fivebar.load_mechanism(FOUR_BAR)
+    assert (m.nq, m.nc, m.nu) == (3, 2, 1)
+    assert m.coordinates == ["theta2", "theta3", "theta4"]
+    # the configuration closes the loop by the file's own geometry
+    a, coupler_end, rocker_end = four_bar_points(m.configuration[None, :])
+    assert np.linalg.norm(coupler_end - rocker_end) < 1e-12
+    assert m.configuration[0] == pytest.approx(np.radians(60), abs=1e-15)
+    assert m.description["coordinates"][0]["role"] == "actuated"
+
+
+def test_both_plants_keep_the_four_bar_closed_and_agree(passive):
+    # closure: the DAE holds phi to its integration error (~rtol x the link
+    # lengths, 1e-9 m at rtol 1e-8), the ODE assembles it by Newton at every
+    # row; 1e-7 m leaves a factor of 100
+    assert passive.verdict == "pass", passive.failed_checks
+    assert passive.dae.status == passive.ode.status == "complete"
+    for run in (passive.dae, passive.ode):
+        assert run.q.shape == (301, 3) and run.v.shape == (301, 3) and run.u.shape == (301, 1)
+        _, coupler_end, rocker_end = four_bar_points(run.q)
+        assert np.max(np.linalg.norm(coupler_end - rocker_end, axis=1)) < 1e-7
+    # the free swing moves the crank by far more than the plants' difference
+    assert np.ptp(passive.dae.q[:, 0]) > 0.1
+    assert np.max(np.abs(passive.dae.q - passive.ode.q)) < 1e-6
+
+
+def test_the_energy_columns_are_the_rigid_body_energies_and_are_conserved(passive):
+    for run in (passive.dae, passive.ode):
+        kinetic, potential = four_bar_energies(run.q, run.v)
+        scale = np.max(np.abs(potential - potential[0])) + np.max(kinetic)
+        # same state, two formulas: to round-off (the file's inertias are
+        # the ones written here)
+        assert np.max(np.abs(run.kinetic - kinetic)) < 1e-12 * scale
+        code_potential = run.energy - run.kinetic
+        assert np.max(np.abs((code_potential - code_potential[0]) - (potential - potential[0]))) < 1e-12 * scale
+        # passive and undamped: T + V holds to integration error (1e3 rtol of the scale, the run's own limit)
+        total = kinetic + potential
+        assert np.max(np.abs(total - total[0])) < 1e3 * 1e-8 * scale
+        assert np.all(run.u == 0.0) and np.all(run.work == 0.0)
+
+
+def test_a_pd_run_applies_the_documented_law_and_balances_its_work():
+    kp, kd, target = 0.5, 0.05, np.pi / 2
+    r = fivebar.run_mechanism(FOUR_BAR, 0.3, kp=[kp], kd=[kd], target=[target])
+    assert r.actuated == ["theta2"]
+    for run in (r.dae, r.ode):
+        u = kp * (target - run.q[:, 0]) - kd * run.v[:, 0]
+        assert np.max(np.abs(run.u[:, 0] - u)) < 1e-12 * np.max(np.abs(u))
+        # W is the integral of u v_2 (the only input): by Simpson's rule on
+        # the 1 ms rows, at every other row. The rule's error (h^4 terms) and
+        # the plants' (rtol 1e-8) come to 1.3e-8 of W here (the trapezoidal
+        # rule's h^2 error would be 2e-5): 1e-7 of W
+        power = run.u[:, 0] * run.v[:, 0]
+        h = run.t[1] - run.t[0]
+        w = np.concatenate([[0.0], np.cumsum(h / 3 * (power[0:-2:2] + 4 * power[1:-1:2] + power[2::2]))])
+        assert np.max(np.abs(run.work[::2] - w)) < 1e-7 * np.max(np.abs(w))
+        assert np.max(np.abs(w)) > 1e-3
+    assert r.verdict == "pass", r.failed_checks
+
+
+def test_out_writes_the_run_directory_with_its_report(tmp_path):
+    out = tmp_path / "four-bar"
+    r = fivebar.run_mechanism(FOUR_BAR, 0.2, out=out)
+    for name in ("summary.json", "dae.csv", "ode.csv", "linkage.json", "report.html"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary == r.summary
+    assert summary["kind"] == "mechanism" and summary["run"]["files"]["dae.csv"]["rows"] == 201
+    assert [c["name"] for c in r.checks] == [c["name"] for c in summary["checks"]]
+    dae = np.loadtxt(out / "dae.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(dae[:, 1:4], r.dae.q)  # 17 digits: the file holds the rows exactly
+    with pytest.raises(FileExistsError):
+        fivebar.run_mechanism(FOUR_BAR, 0.2, out=out)
+    fivebar.run_mechanism(FOUR_BAR, 0.1, out=out, force=True, report=False)
+    assert not (out / "report.html").exists()
+
+
+def test_bad_arguments_raise_errors_naming_them(tmp_path):
+    m = fivebar.load_mechanism(FOUR_BAR)
+    with pytest.raises(ValueError, match="t_end"):
+        fivebar.run_mechanism(m, -1.0)
+    with pytest.raises(ValueError, match="rtol"):
+        fivebar.run_mechanism(m, 0.1, rtol=0.5)
+    with pytest.raises(ValueError, match=r"kp \(--kp\) needs 1 values"):
+        fivebar.run_mechanism(m, 0.1, kp=[1, 2], kd=[1], target=[0])
+    with pytest.raises(ValueError, match="kd"):
+        fivebar.run_mechanism(m, 0.1, kp=[1])
+    with pytest.raises(TypeError, match="kp"):
+        fivebar.run_mechanism(m, 0.1, kp=["one"], kd=[1], target=[0])
+    with pytest.raises(TypeError, match="mechanism"):
+        fivebar.run_mechanism(42, 0.1)
+    with pytest.raises(TypeError, match="t_end"):
+        fivebar.run_mechanism(m, "1")
+    with pytest.raises(ValueError, match="nonexistent.yaml"):
+        fivebar.load_mechanism(tmp_path / "nonexistent.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(FOUR_BAR.read_text().replace("mass: 0.3", "mass: -0.3"))
+    with pytest.raises(ValueError, match=r"bad.yaml:\d+"):
+        fivebar.load_mechanism(bad)
