@@ -54,6 +54,7 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.output_dt = args.dt;
   o.rtol = args.rtol;
   o.max_steps = args.max_steps;
+  o.formulation = dae::parse_formulation(args.formulation);
   if (!args.kp.empty() || !args.kd.empty() || !args.target_deg.empty()) {
     validation::MechanismPd pd{args.kp, args.kd, args.target_deg};
     // targets in degrees for revolute joints, metres for prismatic ones

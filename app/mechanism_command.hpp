@@ -14,6 +14,7 @@ struct MechanismArgs {
   double dt = 1e-3;
   double rtol = 1e-8;
   long max_steps = 200000;
+  std::string formulation = "ggl";  ///< the DAE plant's form
   std::vector<double> kp, kd, target_deg;
   std::string out;
   bool force = false;

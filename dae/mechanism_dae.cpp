@@ -37,8 +37,9 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
       data_(mechanism.make_data()),
       nq_(mechanism.nq()),
       nc_(mechanism.nc()),
+      ggl_(options.formulation == Formulation::ggl),
       with_work_(static_cast<bool>(input_) || mechanism.dissipative()),
-      size_(2 * mechanism.nq() + 2 * mechanism.nc() + (with_work_ ? 1 : 0)),
+      size_(2 * mechanism.nq() + (ggl_ ? 2 : 1) * mechanism.nc() + (with_work_ ? 1 : 0)),
       ws_(size_, false),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
@@ -59,17 +60,30 @@ void MechanismDae::residual(double t, const double* y, const double* yp, double*
   unpack(y);
   mechanism_.calc_dynamics(q_, v_, *data_);
   if (input_) input_(t, q_, v_, &u_);
-  const Eigen::Map<const VecX> qp(yp, nq_), vp(yp + nq_, nq_), lambda(y + 2 * nq_, nc_), mu(y + 2 * nq_ + nc_, nc_);
-  Eigen::Map<VecX> rq(r, nq_), rv(r + nq_, nq_), rphi(r + 2 * nq_, nc_), rvel(r + 2 * nq_ + nc_, nc_);
+  const Eigen::Map<const VecX> qp(yp, nq_), vp(yp + nq_, nq_), lambda(y + 2 * nq_, nc_);
+  Eigen::Map<VecX> rq(r, nq_), rv(r + nq_, nq_), rc(r + 2 * nq_, nc_);
   const model::MechanismData& d = *data_;
   rq = qp - v_;
-  rq.noalias() -= d.phi_q.transpose() * mu;
   rv = d.bias;
   rv.noalias() += d.mass * vp;
   if (u_.size() > 0) rv.noalias() -= d.actuation * u_;
   rv.noalias() -= d.phi_q.transpose() * lambda;
-  rphi = d.phi;
-  rvel.noalias() = d.phi_q * v_;
+  switch (options_.formulation) {
+    case Formulation::ggl: {
+      const Eigen::Map<const VecX> mu(y + mu_index(), nc_);
+      rq.noalias() -= d.phi_q.transpose() * mu;
+      rc = d.phi;
+      Eigen::Map<VecX>(r + mu_index(), nc_).noalias() = d.phi_q * v_;
+      break;
+    }
+    case Formulation::index1:  // d^2 phi / dt^2 = Phi_q v' + gamma = 0
+      rc = d.gamma;
+      rc.noalias() += d.phi_q * vp;
+      break;
+    case Formulation::index3:
+      rc = d.phi;
+      break;
+  }
   if (with_work_) r[work_index()] = yp[work_index()] - model::calc_nonconservative_power(d, u_, v_);
   if (!Eigen::Map<const VecX>(r, size_).allFinite()) throw std::runtime_error("non-finite residual");
 }
@@ -130,9 +144,13 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   for (int i = 0; i < size_; ++i) {
     y[i] = 0.0;
     yp[i] = 0.0;
-    const bool differential = i < 2 * nq_ || (with_work_ && i == work_index());
-    id[i] = differential ? 1.0 : 0.0;
-    atol[i] = differential ? options_.atol : 1.0;
+    // the error test sees q, v and W; in the index-3 form the velocities
+    // are index-2 variables whose local error estimate means as little as
+    // lambda's, so they leave it too (IDASetSuppressAlg reads id, and
+    // nothing else here does: IDACalcIC is never called)
+    const bool tested = i < (options_.formulation == Formulation::index3 ? nq_ : 2 * nq_) || (with_work_ && i == work_index());
+    id[i] = tested ? 1.0 : 0.0;
+    atol[i] = tested ? options_.atol : 1.0;
   }
   for (int i = 0; i < nq_; ++i) {
     y[i] = q0(i);

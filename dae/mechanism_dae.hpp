@@ -1,6 +1,6 @@
 #pragma once
 /// The constrained model of any Mechanism (model/mechanism.hpp) integrated
-/// by IDA in the stabilised index-2 form of Gear, Gupta and Leimkuhler
+/// by IDA, by default in the stabilised index-2 form of Gear, Gupta and Leimkuhler
 /// (docs/mechanisms.md, "The two plants of a mechanism"):
 ///
 ///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) | W ]
@@ -15,7 +15,10 @@
 /// changed by a component that stays zero (IDA's norm counts every entry).
 ///
 /// the same formulation the five-bar's DAE plant runs as `ggl`. lambda and
-/// mu are algebraic and left out of the error test. IDA builds its Jacobian
+/// mu are algebraic and left out of the error test. MechanismDaeOptions::
+/// formulation selects index1 (mu gone, the constraint rows Phi_q v' +
+/// gamma = 0) or index3 (mu gone, the constraint rows phi = 0, v out of the
+/// error test as in the five-bar's index3). IDA builds its Jacobian
 /// by differences of the residual (the mechanism gives no derivatives of M
 /// and h); SUNDIALS' dense LU solves with it.
 ///
@@ -24,6 +27,7 @@
 
 #include <string>
 
+#include "dae/options.hpp"
 #include "dae/sundials.hpp"
 #include "model/mechanism.hpp"
 
@@ -33,6 +37,10 @@ struct MechanismDaeOptions {
   double rtol = 1e-8;       ///< IDA's relative tolerance
   double atol = 1e-10;      ///< absolute tolerance of q and v
   long max_steps = 500000;  ///< accepted steps over the whole run; advance_to throws past it
+  /// ggl (the default: phi and Phi_q v held), index1 (Phi_q v' + gamma = 0:
+  /// the closure drifts) or index3 (phi = 0 alone, v and lambda out of the
+  /// error test); the same forms as the five-bar's DAE plant (docs/dae.md)
+  Formulation formulation = Formulation::ggl;
 };
 
 /// Counters of one run.
@@ -75,7 +83,9 @@ class MechanismDae {
 
  private:
   void unpack(const double* y);
-  int work_index() const { return 2 * nq_ + 2 * nc_; }
+  /// GGL's mu, the second block of multipliers (ggl only)
+  int mu_index() const { return 2 * nq_ + nc_; }
+  int work_index() const { return 2 * nq_ + (ggl_ ? 2 : 1) * nc_; }
   /// [a; -lambda] from the acceleration-level system at (t, q, v)
   model::VecX acceleration_level(double t, const model::VecX& q, const model::VecX& v);
   /// the first step IDA is given
@@ -86,6 +96,7 @@ class MechanismDae {
   model::MechanismInput input_;
   std::unique_ptr<model::MechanismData> data_;
   int nq_, nc_;
+  bool ggl_;        ///< the GGL form (mu in the state)
   bool with_work_;  ///< W in the state (an input or dampers)
   int size_;
   IdaWorkspace ws_;

@@ -282,9 +282,11 @@ class Page {
   void plants() {
     o_ << "<section id=\"plants\">\n<h2>The plants</h2>\n<table id=\"plants-table\">\n<tr><th>plant</th><th>status</th><th>t reached [s]</th>"
           "<th>reason</th></tr>\n";
+    const std::string form = s_.at("run").value("formulation", std::string("ggl"));
+    const std::string dae = "DAE (IDA, " + (form == "ggl" ? std::string("index 2 GGL") : form) + ")";
     for (const char* p : {"dae", "ode"}) {
       const json& j = s_.at("plants").at(p);
-      o_ << "<tr><th>" << (std::string(p) == "dae" ? "DAE (IDA, index 2 GGL)" : "ODE (coordinate partitioning, Odeint)") << "</th><td>"
+      o_ << "<tr><th>" << esc(std::string(p) == "dae" ? dae : "ODE (coordinate partitioning, Odeint)") << "</th><td>"
          << esc(j.at("status").get<std::string>()) << "</td><td class=\"num\">" << num(j.at("t_reached").get<double>(), "%g") << "</td><td>"
          << esc(j.value("reason", "")) << "</td></tr>\n";
     }

@@ -129,7 +129,8 @@ std::string mechanism_csv_header(const MechanismFile& f) {
 
 json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o, const MechanismRunResult& r) {
   json summary = describe_mechanism(f);
-  summary["run"] = {{"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows}};
+  summary["run"] = {{"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows},
+                    {"formulation", dae::to_string(o.formulation)}};
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
   json checks = json::array();

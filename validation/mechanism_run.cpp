@@ -73,7 +73,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   const model::MechanismInput input = make_input(m, o.pd);
   const VecX q0 = file.configuration;
   const VecX v0 = VecX::Zero(m.nq());
-  dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps}, input);
+  dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps, o.formulation}, input);
   ode::MechanismOdeOptions oo;
   oo.rtol = o.rtol;
   oo.atol = o.rtol / 100.0;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dae/options.hpp"
 #include "model/mechanism.hpp"
 #include "validation/mechanism_file.hpp"
 
@@ -29,6 +30,8 @@ struct MechanismRunOptions {
   double output_dt = 1e-3;  ///< [s]
   double rtol = 1e-8;       ///< both plants; atol = rtol / 100
   long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, solver_failure, past it)
+  /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
+  dae::Formulation formulation = dae::Formulation::ggl;
   std::optional<MechanismPd> pd;
 };
 

@@ -157,15 +157,16 @@ def _gains(name, value):
     return values
 
 
-def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, kp=None, kd=None, target=None,
-                  out=None, force=False, report=True):
+def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
+                  target=None, out=None, force=False, report=True):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
     fivebar.MechanismRun.
 
     mechanism: a fivebar.Mechanism or the path of a mechanism file.
-    Passive (u = 0) unless kp, kd and target are given: the joint PD law
+    formulation: the DAE plant's form, "ggl", "index1" or "index3"
+    (docs/mechanisms.md). Passive (u = 0) unless kp, kd and target are given: the joint PD law
     u = kp (target - q_a) - kd v_a on the actuated coordinates, one value
     per actuator, targets in radians (metres for a prismatic joint).
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
@@ -184,8 +185,11 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
             raise TypeError(f"run_mechanism: {name} must be a number, got {type(value).__name__}")
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, _np.integer)):
         raise TypeError(f"run_mechanism: max_steps must be an int, got {type(max_steps).__name__}")
+    if not isinstance(formulation, str):
+        raise TypeError(f"run_mechanism: formulation must be a str, got {type(formulation).__name__}")
     if out is not None and not isinstance(out, (str, _os.PathLike)):
         raise TypeError(f"run_mechanism: out must be a str, os.PathLike or None, got {type(out).__name__}")
-    return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), _gains("kp", kp),
+    return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), formulation,
+                                _gains("kp", kp),
                                 _gains("kd", kd), _gains("target", target), "" if out is None else _os.fspath(out),
                                 bool(force), bool(report))

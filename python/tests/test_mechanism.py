@@ -134,8 +134,9 @@ def test_out_writes_the_run_directory_with_its_report(tmp_path):
     assert np.array_equal(dae[:, 1:4], r.dae.q)  # 17 digits: the file holds the rows exactly
     with pytest.raises(FileExistsError):
         fivebar.run_mechanism(FOUR_BAR, 0.2, out=out)
-    fivebar.run_mechanism(FOUR_BAR, 0.1, out=out, force=True, report=False)
+    again = fivebar.run_mechanism(FOUR_BAR, 0.1, out=out, force=True, report=False, formulation="index3")
     assert not (out / "report.html").exists()
+    assert json.loads((out / "summary.json").read_text())["run"]["formulation"] == again.summary["run"]["formulation"] == "index3"
 
 
 def test_bad_arguments_raise_errors_naming_them(tmp_path):
@@ -150,6 +151,8 @@ def test_bad_arguments_raise_errors_naming_them(tmp_path):
         fivebar.run_mechanism(m, 0.1, kp=[1])
     with pytest.raises(TypeError, match="kp"):
         fivebar.run_mechanism(m, 0.1, kp=["one"], kd=[1], target=[0])
+    with pytest.raises(ValueError, match="unknown DAE formulation 'index2'"):
+        fivebar.run_mechanism(m, 0.1, formulation="index2")
     with pytest.raises(TypeError, match="mechanism"):
         fivebar.run_mechanism(42, 0.1)
     with pytest.raises(TypeError, match="t_end"):

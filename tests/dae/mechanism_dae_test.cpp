@@ -2,6 +2,8 @@
 // Andrews' squeezing mechanism (IVP test set, PSIDE at 1e-14) and its
 // energy invariant.
 
+#include <map>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -34,6 +36,55 @@ TEST(MechanismDae, AndrewsReachesThePublishedReferenceStateAtThreeHundredthsOfAS
   RecordProperty("rates_relative", a::format(gap.rates));
   RecordProperty("energy_error", a::format(gap.energy));
   RecordProperty("steps", std::to_string(plant.stats().steps));
+}
+
+TEST(MechanismDae, TheIndexOneAndIndexThreeFormsAgainstAndrewsReference) {
+  // The other two forms against the published state, at GGL's tolerance.
+  // index1 holds only the acceleration-level constraint: the closure is
+  // free to drift (as the integration error accumulates in phi, with
+  // nothing to pull it back), yet the motion stays at the tolerance's
+  // accuracy. index3 holds phi = 0 exactly, but its velocities are out of
+  // the error test: the rates, and the energy through them, are the ones
+  // that lose accuracy (docs/mechanisms.md, "Which DAE form").
+  const model::PlanarLinkage linkage(a::linkage());
+  const model::VecX q0 = Eigen::Map<const model::VecX>(a::q0.data(), 7);
+  auto d = linkage.make_data();
+  std::map<Formulation, a::ReferenceGap> gaps;
+  std::map<Formulation, double> drifts;
+  for (const Formulation f : {Formulation::index1, Formulation::index3}) {
+    MechanismDaeOptions options;
+    options.rtol = 1e-10;
+    options.atol = 1e-10;
+    options.formulation = f;
+    MechanismDae plant(linkage, options);
+    plant.reset(0.0, q0, model::VecX::Zero(7));
+    double drift = 0.0;
+    for (int k = 1; k <= 30; ++k) {
+      plant.advance_to(1e-3 * k);
+      linkage.calc_constraint(plant.q(), *d);
+      drift = std::max(drift, d->phi.cwiseAbs().maxCoeff());
+    }
+    const a::ReferenceGap gap = a::reference_gap(linkage, plant.q(), plant.v());
+    RecordProperty(to_string(f) + "_angles_relative", a::format(gap.angles));
+    RecordProperty(to_string(f) + "_rates_relative", a::format(gap.rates));
+    RecordProperty(to_string(f) + "_energy_error", a::format(gap.energy));
+    RecordProperty(to_string(f) + "_max_abs_phi", a::format(drift));
+    gaps[f] = gap;
+    drifts[f] = drift;
+  }
+  // measured: index1 angles 1.2e-8, rates 1.4e-6, max |phi| 2.7e-10; index3
+  // 1.6e-5, 5.3e-3, 1.7e-13 (GGL: 1.2e-9, 3.8e-7, above). The bounds: index1
+  // within 1e3 rtol of the angles and 1e5 rtol of the rates (ten times GGL's
+  // targets), its drift above round-off and below 1e2 rtol; index3's closure
+  // at round-off (1e-11), its rates far off: the forms' signatures
+  EXPECT_LE(gaps[Formulation::index1].angles, 1e3 * 1e-10);
+  EXPECT_LE(gaps[Formulation::index1].rates, 1e5 * 1e-10);
+  EXPECT_GT(drifts[Formulation::index1], 1e-12);
+  EXPECT_LE(drifts[Formulation::index1], 1e2 * 1e-10);
+  EXPECT_LE(drifts[Formulation::index3], 1e-11);
+  EXPECT_GT(drifts[Formulation::index1], 100.0 * drifts[Formulation::index3]);
+  EXPECT_GT(gaps[Formulation::index3].rates, 100.0 * gaps[Formulation::index1].rates);
+  EXPECT_LE(gaps[Formulation::index3].angles, 1e-4);
 }
 
 TEST(MechanismDae, RefusesAStartThatIsNotAssembled) {

@@ -215,6 +215,34 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   EXPECT_EQ(r.verdict, "aborted");
 }
 
+TEST(MechanismFile, EveryDaeFormCrossesTheFiveBarsSingularity) {
+  // the same free swing with the two other forms: each DAE holds its
+  // constraint through the crossing (index1 the accelerations', index3 the
+  // positions') and reaches t_end, where the reduced ODE cannot go; what
+  // each form pays is in the drift it leaves (docs/mechanisms.md)
+  const MechanismFile f = parse_mechanism_file(robot("five-bar.yaml"));
+  for (const dae::Formulation form : {dae::Formulation::index1, dae::Formulation::index3}) {
+    MechanismRunOptions o;
+    o.t_end = 1.2;
+    o.formulation = form;
+    int crossings = 0;
+    double last = 0.0, drift = 0.0;
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+      if (plant != "dae") return;
+      const double s = std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3));
+      if (last != 0.0 && s * last < 0.0) ++crossings;
+      last = s;
+      drift = std::max(drift, row.closure);
+    });
+    EXPECT_EQ(r.dae_status, "complete") << dae::to_string(form) << ": " << r.dae_reason;
+    EXPECT_EQ(r.ode_status, "singular") << dae::to_string(form);
+    EXPECT_GE(crossings, 1) << dae::to_string(form);
+    // index1's drift grows with the integration error (measured 1.9e-7 m
+    // over 1.5 s at rtol 1e-8), index3's stays at its Newton tolerance
+    EXPECT_LT(drift, form == dae::Formulation::index1 ? 1e3 * o.rtol : 10 * o.rtol) << dae::to_string(form);
+  }
+}
+
 TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalance) {
   // The slider-crank with a damper beside its spring, its crank driven to
   // 90 deg by a PD law: T + V is no longer held, it changes by W (the PD
