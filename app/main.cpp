@@ -224,6 +224,9 @@ int main(int argc, char** argv) {
   mechanism->add_option("--kp", mech_args.kp, "PD on the actuated joints: stiffness per actuator [N m/rad or N/m]")->delimiter(',');
   mechanism->add_option("--kd", mech_args.kd, "PD damping per actuator [N m s/rad or N s/m]")->delimiter(',');
   mechanism->add_option("--target-deg", mech_args.target_deg, "PD target per actuator [deg, or m for a prismatic joint]")->delimiter(',');
+  mechanism->add_flag("--gravity", mech_args.gravity,
+                      "add to the PD law the static load at q (gravity, springs, constant torques): the target becomes an equilibrium; "
+                      "fully actuated mechanisms only");
   mechanism->add_option("--out", mech_args.out, "output directory of a run (dae.csv, ode.csv, summary.json)");
   mechanism->add_flag("--force", mech_args.force, "overwrite the outputs of an earlier run");
   mechanism->add_flag("--json", mech_args.as_json, "print JSON instead of a table");

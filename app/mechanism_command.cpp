@@ -56,13 +56,14 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.max_steps = args.max_steps;
   o.formulation = dae::parse_formulation(args.formulation);
   if (!args.kp.empty() || !args.kd.empty() || !args.target_deg.empty()) {
-    validation::MechanismPd pd{args.kp, args.kd, args.target_deg};
+    validation::MechanismPd pd{args.kp, args.kd, args.target_deg, args.gravity};
     // targets in degrees for revolute joints, metres for prismatic ones
     for (std::size_t k = 0; k < pd.target.size() && k < static_cast<std::size_t>(f.mechanism->nu()); ++k) {
       if (validation::is_revolute(f, f.mechanism->independent()[k])) pd.target[k] /= kRadToDeg;
     }
     o.pd = pd;
   }
+  if (args.gravity && !o.pd) throw std::invalid_argument("--gravity needs the PD law it adds to: --kp, --kd and --target-deg");
   validation::validate_mechanism_run(f, o);
   if (args.out.empty()) throw std::invalid_argument("--t-end needs --out DIR (where dae.csv, ode.csv and summary.json go)");
   const validation::MechanismOutputs outputs =

@@ -16,6 +16,7 @@ struct MechanismArgs {
   long max_steps = 200000;
   std::string formulation = "ggl";  ///< the DAE plant's form
   std::vector<double> kp, kd, target_deg;
+  bool gravity = false;  ///< PD plus the static load (fully actuated mechanisms)
   std::string out;
   bool force = false;
   bool as_json = false;

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/LU>
 
 namespace fivebar::model {
 
@@ -146,6 +150,19 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
   }
   out->mass = out->rho.transpose() * d.mass * out->rho;
   out->bias = out->rho.transpose() * (d.bias + d.mass * out->acc0);
+  return true;
+}
+
+bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, ReducedMechanismTerms* terms, VecX* u) {
+  const auto ni = static_cast<int>(m.independent().size());
+  if (m.nu() != ni) {
+    throw std::invalid_argument("the static load can be compensated only on a fully actuated mechanism: this one has " +
+                                std::to_string(m.nu()) + " actuators for " + std::to_string(ni) + " independent coordinates");
+  }
+  // at rest gamma = 0 and h holds only the static forces: b = rho^T h(q, 0)
+  if (!calc_reduced_terms(m, q, VecX::Zero(m.nq()), d, terms)) return false;
+  const MatX reduced_actuation = terms->rho.transpose() * d.actuation;
+  *u = reduced_actuation.partialPivLu().solve(terms->bias);
   return true;
 }
 

@@ -90,6 +90,16 @@ struct ReducedMechanismTerms {
 /// dependent block of Phi_q is singular. Evaluates the dynamics into d.
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out);
 
+/// The inputs that hold a fully actuated mechanism (nu equal to its number
+/// of independent coordinates) at rest at q: u with rho^T B u = rho^T h(q,
+/// 0), the static load of gravity, springs and constant applied torques on
+/// the reduced coordinates (b of the reduced model at rest), into *u (nu).
+/// By virtual work, for joint actuators u_k = dV(q(q_i))/dq_i,k along the
+/// assembled configurations. Uses *terms and d as workspace; false where
+/// the dependent block is singular. Throws std::invalid_argument for a
+/// mechanism that is not fully actuated.
+bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, ReducedMechanismTerms* terms, VecX* u);
+
 /// The power of the forces E = T + V does not hold, at the state
 /// calc_dynamics left in d: the inputs' (B u) . v less the dampers'
 /// dissipation [W]. Along a motion dE/dt equals it (the constraint forces

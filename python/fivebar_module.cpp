@@ -260,13 +260,14 @@ struct MechanismRunPy {
 std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& file, double t_end, double output_dt, double rtol,
                                               long max_steps, const std::string& formulation, const std::optional<std::vector<double>>& kp,
                                               const std::optional<std::vector<double>>& kd,
-                                              const std::optional<std::vector<double>>& target, const std::string& out, bool force,
+                                              const std::optional<std::vector<double>>& target, bool gravity, const std::string& out, bool force,
                                               bool with_report) {
   validation::MechanismRunOptions o;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
   o.formulation = dae::parse_formulation(formulation);
   if (kp || kd || target) o.pd = validation::MechanismPd{kp.value_or(std::vector<double>{}), kd.value_or(std::vector<double>{}),
-                                                         target.value_or(std::vector<double>{})};
+                                                         target.value_or(std::vector<double>{}), gravity};
+  if (gravity && !o.pd) throw py::value_error("run_mechanism: gravity=True needs the PD law it adds to: kp, kd and target");
   auto r = std::make_shared<MechanismRunPy>();
   const model::PlanarLinkage& m = *file.mechanism;
   r->coordinates = m.coordinate_names();
@@ -391,7 +392,7 @@ names the key that is wrong.)")
     return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
-        "out"_a, "force"_a, "report"_a);
+        "gravity"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")
       .def_readonly("plant", &MechanismRows::plant)

@@ -267,7 +267,7 @@ class Page {
        << s_.at("nq").dump() << " coordinates, " << s_.at("nc").dump() << " closure equations, " << s_.at("nu").dump() << " actuators, "
        << s_.at("bodies").dump() << " bodies; assembled at the start with max |phi| = "
        << num(s_.at("assembly").at("max_abs_phi").get<double>()) << ", singularity measure "
-       << num(s_.at("singularity_measure").get<double>()) << ".</p>\n"
+       << num(s_.at("singularity_measure").get<double>()) << ". " << esc(input()) << "</p>\n"
        << "<table id=\"coordinates-table\">\n<tr><th>coordinate</th><th>joint</th><th>role</th><th>at the start</th></tr>\n";
     for (const json& c : s_.at("coordinates")) {
       const bool revolute = c.at("joint").get<std::string>() == "revolute";
@@ -277,6 +277,22 @@ class Page {
          << "</td></tr>\n";
     }
     o_ << "</table>\n</section>\n";
+  }
+
+  /// The input law in words (summary.json "input"; a run from before it: passive or PD, unnamed)
+  std::string input() const {
+    if (!s_.contains("input")) return "";
+    const json& in = s_.at("input");
+    const std::string law = in.at("law").get<std::string>();
+    if (law == "none") return "Passive: no input.";
+    auto list = [&](const char* key) {
+      std::string out;
+      for (const json& x : in.at(key)) out += (out.empty() ? "" : ", ") + num(x.get<double>(), "%.4g");
+      return out;
+    };
+    return std::string("Input: the joint PD law u = kp (target - q) - kd v") + (law == "pd_gravity" ? " plus the static load at q" : "") +
+           " on the actuated coordinates, kp = (" + list("kp") + "), kd = (" + list("kd") + "), target = (" + list("target") +
+           ") [rad or m].";
   }
 
   void plants() {

@@ -131,6 +131,12 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
   json summary = describe_mechanism(f);
   summary["run"] = {{"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows},
                     {"formulation", dae::to_string(o.formulation)}};
+  // the input law, in SI units (rad or m for the targets)
+  if (o.pd) {
+    summary["input"] = {{"law", o.pd->gravity ? "pd_gravity" : "pd"}, {"kp", o.pd->kp}, {"kd", o.pd->kd}, {"target", o.pd->target}};
+  } else {
+    summary["input"] = {{"law", "none"}};
+  }
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
   json checks = json::array();

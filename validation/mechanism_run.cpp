@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "dae/mechanism_dae.hpp"
 #include "ode/mechanism_ode.hpp"
@@ -12,14 +14,33 @@ namespace {
 
 using model::VecX;
 
+/// The static load's workspace, owned by each copy of the input (each
+/// plant holds its own copy, and evaluates it while its own data is live).
+struct LoadWorkspace {
+  const model::Mechanism* m = nullptr;
+  std::unique_ptr<model::MechanismData> d;
+  model::ReducedMechanismTerms terms;
+  VecX load;
+  explicit LoadWorkspace(const model::Mechanism& mechanism) : m(&mechanism), d(mechanism.make_data()) {}
+  LoadWorkspace(const LoadWorkspace& o) : m(o.m), d(o.m->make_data()) {}
+  LoadWorkspace& operator=(const LoadWorkspace&) = delete;
+};
+
 model::MechanismInput make_input(const model::Mechanism& m, const std::optional<MechanismPd>& pd) {
   if (!pd) return {};
   const std::vector<int> actuated(m.independent().begin(), m.independent().begin() + m.nu());
-  return [pd = *pd, actuated](double, const VecX& q, const VecX& v, VecX* u) {
+  return [pd = *pd, actuated, ws = LoadWorkspace(m)](double, const VecX& q, const VecX& v, VecX* u) mutable {
     for (std::size_t k = 0; k < actuated.size(); ++k) {
       const int j = actuated[k];
       (*u)(static_cast<Eigen::Index>(k)) = pd.kp[k] * (pd.target[k] - q(j)) - pd.kd[k] * v(j);
     }
+    if (!pd.gravity) return;
+    // a plant evaluates the input at its trial states; at a singular one the
+    // reduced model has no load to give, and the plant's own step fails there
+    if (!model::calc_static_load(*ws.m, q, *ws.d, &ws.terms, &ws.load)) {
+      throw std::runtime_error("the static load is undefined at a singular configuration");
+    }
+    *u += ws.load;
   };
 }
 
@@ -55,6 +76,12 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if (!o.pd) return;
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
   if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
+  const auto ni = file.mechanism->independent().size();
+  if (o.pd->gravity && nu != ni) {
+    throw std::invalid_argument("gravity (--gravity): the static load can be compensated only on a fully actuated mechanism; " +
+                                file.source + " has " + std::to_string(nu) + " actuators for " +
+                                std::to_string(ni) + " independent coordinates");
+  }
   for (const auto& [name, list] : {std::pair{"kp (--kp)", &o.pd->kp}, {"kd (--kd)", &o.pd->kd}, {"target (--target-deg)", &o.pd->target}}) {
     if (list->size() != nu) {
       throw std::invalid_argument(std::string(name) + " needs " + std::to_string(nu) + " values, one per actuated joint; got " +

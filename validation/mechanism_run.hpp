@@ -20,9 +20,12 @@ namespace fivebar::validation {
 
 /// u = kp (target - q_a) - kd v_a on the actuated coordinates, one gain
 /// and target per actuator [N m/rad, N m s/rad, rad] (N/m, N s/m, m for a
-/// prismatic joint).
+/// prismatic joint); with gravity, plus the static load at q
+/// (model::calc_static_load: gravity, springs and constant torques), which
+/// makes the target an equilibrium of a fully actuated mechanism.
 struct MechanismPd {
   std::vector<double> kp, kd, target;
+  bool gravity = false;
 };
 
 struct MechanismRunOptions {

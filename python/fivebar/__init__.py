@@ -158,7 +158,7 @@ def _gains(name, value):
 
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
-                  target=None, out=None, force=False, report=True):
+                  target=None, gravity=False, out=None, force=False, report=True):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -168,7 +168,10 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     formulation: the DAE plant's form, "ggl", "index1" or "index3"
     (docs/mechanisms.md). Passive (u = 0) unless kp, kd and target are given: the joint PD law
     u = kp (target - q_a) - kd v_a on the actuated coordinates, one value
-    per actuator, targets in radians (metres for a prismatic joint).
+    per actuator, targets in radians (metres for a prismatic joint);
+    gravity=True adds the static load at q (gravity, springs and constant
+    torques), which makes the target an equilibrium (fully actuated
+    mechanisms only).
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
     and (report=True) report.html into, all together or not at all; a
     directory holding a run raises FileExistsError unless force. The GIL is
@@ -191,5 +194,5 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
         raise TypeError(f"run_mechanism: out must be a str, os.PathLike or None, got {type(out).__name__}")
     return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), formulation,
                                 _gains("kp", kp),
-                                _gains("kd", kd), _gains("target", target), "" if out is None else _os.fspath(out),
+                                _gains("kd", kd), _gains("target", target), bool(gravity), "" if out is None else _os.fspath(out),
                                 bool(force), bool(report))

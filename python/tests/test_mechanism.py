@@ -121,6 +121,21 @@ def test_a_pd_run_applies_the_documented_law_and_balances_its_work():
     assert r.verdict == "pass", r.failed_checks
 
 
+def test_gravity_adds_the_static_load_and_is_recorded():
+    # the five-bar of scenarios/robots/five-bar.yaml, fully actuated: with the
+    # static load the PD law settles on its target (C++ tests measure 1e-12
+    # rad), without it gravity holds the arm off by g / kp
+    target = np.radians([150.0, 160.0])
+    errors = {}
+    for gravity in (True, False):
+        r = fivebar.run_mechanism(ROBOTS / "five-bar.yaml", 2.0, kp=[30, 30], kd=[3, 3], target=target, gravity=gravity)
+        assert r.summary["input"]["law"] == ("pd_gravity" if gravity else "pd")
+        errors[gravity] = np.max(np.abs(r.dae.q[-1, :2] - target))
+    assert errors[True] < 1e-6 < 1e-3 < errors[False]
+    with pytest.raises(ValueError, match="gravity=True needs the PD law"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, gravity=True)
+
+
 def test_out_writes_the_run_directory_with_its_report(tmp_path):
     out = tmp_path / "four-bar"
     r = fivebar.run_mechanism(FOUR_BAR, 0.2, out=out)

@@ -14,6 +14,7 @@
 #include "model/five_bar_mechanism.hpp"
 #include "model/kinematics.hpp"
 #include "model/planar_linkage.hpp"
+#include "model/reduced_dynamics.hpp"
 #include "support/andrews.hpp"
 #include "support/eigen_compare.hpp"
 
@@ -357,6 +358,35 @@ TEST(PlanarLinkage, SingularityMeasureIsOneForOrthogonalAndZeroForParallelColumn
   // perpendicular: q1 + q3 - q2 - q4 = pi/2
   q << 1.0, 2.0, 0.5 + std::numbers::pi / 2, -0.5;
   EXPECT_NEAR(linkage.singularity_measure(q, *d), 1.0, 1e-15);
+}
+
+TEST(PlanarLinkage, TheStaticLoadOfTheFiveBarIsItsClosedFormReducedGravity) {
+  // a second derivation: the closed form's g(q) = rho^T g'(q') (docs/model.md)
+  // against the linkage's static load, at actuated angles over the
+  // workspace; both are round-off apart (1e-12 of the largest torque)
+  const Parameters p;
+  const PlanarLinkage linkage(make_five_bar_linkage(p));
+  auto d = linkage.make_data();
+  ReducedMechanismTerms terms;
+  VecX u;
+  int checked = 0;
+  for (double q1 = 60.0; q1 <= 120.0; q1 += 15.0) {
+    for (double q2 = 70.0; q2 <= 130.0; q2 += 15.0) {
+      const Vec2 qa(q1 * std::numbers::pi / 180.0, q2 * std::numbers::pi / 180.0);
+      Vec4 q_full;
+      try {
+        q_full = calc_sigma(p, qa);
+      } catch (const std::exception&) {
+        continue;  // outside the workspace or at the singularity
+      }
+      ASSERT_TRUE(calc_static_load(linkage, VecX(q_full), *d, &terms, &u));
+      const Vec2 g = calc_reduced_gravity(p, qa);
+      EXPECT_NEAR(u(0), g(0), 1e-12 * g.cwiseAbs().maxCoeff()) << qa.transpose();
+      EXPECT_NEAR(u(1), g(1), 1e-12 * g.cwiseAbs().maxCoeff()) << qa.transpose();
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 15);
 }
 
 TEST(PlanarLinkage, TheDependentBlockGuardRefusesVelocitiesWithinRoundOffOfTheSingularity) {

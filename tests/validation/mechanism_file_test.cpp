@@ -10,6 +10,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "dae/mechanism_dae.hpp"
@@ -213,6 +214,76 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   EXPECT_GE(crossings, 1);
   for (const MechanismCheck& c : r.checks) EXPECT_NE(c.status, "fail") << c.name << " " << c.value << " > " << c.limit;
   EXPECT_EQ(r.verdict, "aborted");
+}
+
+TEST(MechanismFile, TheStaticLoadIsTheVirtualWorkOfThePotential) {
+  // Virtual work: at rest, the input that holds a one-actuator mechanism is
+  // the slope of its potential along its assembled configurations, dV/dq_a
+  // (gravity, the slider-crank's spring and its constant 0.2 N m torque).
+  // Central differences of V at q_a +- 1e-4, each configuration assembled
+  // by Newton: their error, h^2 / 6 times the third derivative of V, is
+  // below 1e-8 of the load here
+  for (const char* name : {"four-bar.yaml", "slider-crank.yaml"}) {
+    const MechanismFile f = parse_mechanism_file(robot(name));
+    const model::PlanarLinkage& m = *f.mechanism;
+    auto d = m.make_data();
+    model::ReducedMechanismTerms terms;
+    VecX u;
+    const int a = m.independent()[0];
+    for (const double offset : {0.0, 0.3, -0.4, 1.1}) {
+      VecX q = f.configuration;
+      q(a) += offset;
+      ASSERT_EQ(m.assemble(&q, *d).outcome, model::AssemblyOutcome::ok) << name;
+      auto potential = [&](double h) {
+        VecX qh = q;
+        qh(a) += h;
+        EXPECT_EQ(m.assemble(&qh, *d).outcome, model::AssemblyOutcome::ok);
+        return m.potential_energy(qh, *d);
+      };
+      const double h = 1e-4;
+      const double slope = (potential(h) - potential(-h)) / (2 * h);
+      ASSERT_TRUE(model::calc_static_load(m, q, *d, &terms, &u)) << name;
+      EXPECT_NEAR(u(0), slope, 1e-8 * std::abs(slope) + 1e-12) << name << " at offset " << offset;
+    }
+  }
+  // not fully actuated: refused by name
+  std::string text = slurp(robot("five-bar.yaml"));
+  const std::string actuated = "actuated: [q1, q2]";
+  text.replace(text.find(actuated), actuated.size(), "actuated: [q1]\nfree: [q2]");
+  const MechanismFile under = parse_mechanism_text(text, "under-actuated.yaml");
+  MechanismRunOptions o;
+  o.pd = MechanismPd{{1.0}, {0.1}, {1.5}, true};
+  EXPECT_THAT([&] { validate_mechanism_run(under, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("gravity (--gravity): the static load can be compensated only on a fully actuated")));
+}
+
+TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoesNot) {
+  // u = kp (target - q) - kd v + load(q): the target is an equilibrium, and
+  // near it the loop is a damped PD on the positive definite D(q), so it
+  // settles there; PD alone stops where kp (target - q) = g(q), off target
+  // by about g / kp (measured: 3e-14 rad on the DAE and 4e-12 on the ODE
+  // with the load, 6.5e-2 rad on both without)
+  const MechanismFile f = parse_mechanism_file(robot("five-bar.yaml"));
+  const std::vector<double> target = {150.0 * std::numbers::pi / 180.0, 160.0 * std::numbers::pi / 180.0};
+  for (const bool gravity : {true, false}) {
+    MechanismRunOptions o;
+    o.t_end = 3.0;
+    o.pd = MechanismPd{{30, 30}, {3, 3}, target, gravity};
+    MechanismRow last_dae, last_ode;
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+      (plant == "dae" ? last_dae : last_ode) = row;
+    });
+    ASSERT_EQ(r.verdict, "pass") << gravity;
+    for (const MechanismRow* row : {&last_dae, &last_ode}) {
+      const double error = std::max(std::abs(row->q(0) - target[0]), std::abs(row->q(1) - target[1]));
+      if (gravity) {
+        EXPECT_LT(error, 1e-6);
+      } else {
+        EXPECT_GT(error, 1e-3);
+      }
+    }
+  }
 }
 
 TEST(MechanismFile, EveryDaeFormCrossesTheFiveBarsSingularity) {
