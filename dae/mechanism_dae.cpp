@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <ida/ida.h>
@@ -18,9 +19,13 @@ using model::MatX;
 using model::VecX;
 
 int residual_callback(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+  auto* plant = static_cast<MechanismDae*>(user);
   try {
-    static_cast<MechanismDae*>(user)->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+    plant->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
     return 0;
+  } catch (const model::InputError&) {
+    plant->keep_input_error(std::current_exception());
+    return -1;  // the input law gave up: IDA stops, advance_to rethrows it
   } catch (const std::exception&) {
     return 1;  // recoverable: IDA retries with a smaller step
   }
@@ -192,6 +197,7 @@ void MechanismDae::advance_to(double t) {
   check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
   double reached = t_;
   const int flag = IDASolve(mem, t, &reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
+  if (flag < 0 && input_error_) std::rethrow_exception(std::exchange(input_error_, nullptr));
   if (flag < 0) {
     const char* name = IDAGetReturnFlagName(flag);
     std::ostringstream os;

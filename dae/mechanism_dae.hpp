@@ -25,6 +25,7 @@
 /// This is the general route, built for mechanisms without a closed form;
 /// the five-bar's own DAE plant (dae_plant.hpp) stays its fast path.
 
+#include <exception>
 #include <string>
 
 #include "dae/options.hpp"
@@ -80,6 +81,9 @@ class MechanismDae {
 
   /// The residual F(t, y, y') (for IDA's callback; public for tests)
   void residual(double t, const double* y, const double* yp, double* r);
+  /// For IDA's callback: the input law's model::InputError, which
+  /// advance_to rethrows once IDA has returned.
+  void keep_input_error(std::exception_ptr e) { input_error_ = std::move(e); }
 
  private:
   void unpack(const double* y);
@@ -103,6 +107,7 @@ class MechanismDae {
   bool initialised_ = false;
   double t_ = 0.0;
   long steps_before_ = 0;  ///< IDA's step count at the last reset
+  std::exception_ptr input_error_;
   model::VecX q_, v_, u_;
 };
 

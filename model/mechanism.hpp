@@ -21,6 +21,7 @@
 
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,14 @@ constexpr std::size_t ix(int i) { return static_cast<std::size_t>(i); }
 /// The actuator inputs u(t, q, v) (nu of them) of a mechanism run, into *u;
 /// an empty function means u = 0 (both plants of a mechanism take one).
 using MechanismInput = std::function<void(double t, const VecX& q, const VecX& v, VecX* u)>;
+
+/// Thrown by an input law that cannot go on (a user's controller raised or
+/// returned nonsense): the plants stop the run at once instead of retrying
+/// the step, and the run passes it on.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// What one evaluation writes. The sizes are fixed by make_data().
 struct MechanismData {

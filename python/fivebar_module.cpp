@@ -254,14 +254,61 @@ struct MechanismRunPy {
   MechanismRows dae, ode;
 };
 
-/// Runs file with the options (and the PD law when kp is given), writing the
-/// run directory (with report.html) when out is not empty; the GIL is
-/// released while it integrates.
+/// A Python callable u = f(t, q, v) as a mechanism's input law. The GIL is
+/// held by the run that calls it. A Python exception is kept in pending
+/// and the run stopped by a model::InputError, as is a wrong return value.
+model::MechanismInput python_input(const py::object& f, int nu, std::shared_ptr<PendingPythonError> pending) {
+  return [f, nu, pending](double t, const model::VecX& q, const model::VecX& v, model::VecX* u) {
+    std::string wrong;
+    try {
+      const py::object r = f(t, to_array(std::span<const double>(q.data(), static_cast<std::size_t>(q.size()))),
+                             to_array(std::span<const double>(v.data(), static_cast<std::size_t>(v.size()))));
+      const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
+      if (!a || a.ndim() != 1 || a.size() != nu) {
+        PyErr_Clear();
+        wrong = std::string(py::repr(r));
+      } else {
+        for (int k = 0; k < nu; ++k) {
+          (*u)(k) = a.at(k);
+          if (!std::isfinite((*u)(k))) wrong = std::string(py::repr(r)) + " (not finite)";
+        }
+        if (wrong.empty()) return;
+      }
+    } catch (py::error_already_set& e) {
+      pending->error = std::move(e);
+      throw model::InputError("the Python controller raised");
+    }
+    throw model::InputError("the Python controller returned " + wrong + ": expected a sequence of " + std::to_string(nu) +
+                            " finite numbers, one per actuator");
+  };
+}
+
+/// Raises the input law's failure as fivebar.ControllerError, with the
+/// controller's own exception as its cause (or KeyboardInterrupt as it is).
+[[noreturn]] void raise_controller_error(const model::InputError& e, PendingPythonError& pending) {
+  const py::object error_type = py::module_::import("fivebar._core").attr("ControllerError");
+  if (!pending.error) {
+    PyErr_SetString(error_type.ptr(), e.what());
+    throw py::error_already_set();
+  }
+  if (pending.error->matches(PyExc_KeyboardInterrupt)) {
+    pending.error->restore();
+    throw py::error_already_set();
+  }
+  pending.error->restore();
+  py::raise_from(error_type.ptr(), e.what());
+  throw py::error_already_set();
+}
+
+/// Runs file with the options (the PD law when kp is given, or a Python
+/// controller), writing the run directory (with report.html) when out is
+/// not empty; the GIL is released while it integrates, unless a Python
+/// controller is to be called.
 std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& file, double t_end, double output_dt, double rtol,
                                               long max_steps, const std::string& formulation, const std::optional<std::vector<double>>& kp,
                                               const std::optional<std::vector<double>>& kd,
-                                              const std::optional<std::vector<double>>& target, bool gravity, const std::string& out, bool force,
-                                              bool with_report) {
+                                              const std::optional<std::vector<double>>& target, bool gravity, const py::object& controller,
+                                              const std::string& out, bool force, bool with_report) {
   validation::MechanismRunOptions o;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
   o.formulation = dae::parse_formulation(formulation);
@@ -275,8 +322,14 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
   for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu();
   r->dae.plant = "dae", r->ode.plant = "ode";
   auto collect = [&](const std::string& plant, const validation::MechanismRow& row) { (plant == "dae" ? r->dae : r->ode).add(row); };
-  {
-    py::gil_scoped_release release;
+  auto pending = std::make_shared<PendingPythonError>();
+  if (!controller.is_none()) {
+    if (o.pd) throw py::value_error("run_mechanism: give either controller or kp, kd and target, not both");
+    o.input = python_input(controller, m.nu(), pending);
+  }
+  try {
+    std::optional<py::gil_scoped_release> release;
+    if (controller.is_none()) release.emplace();
     if (out.empty()) {
       validation::validate_mechanism_run(file, o);
       r->result = validation::run_mechanism(file, o, collect);
@@ -289,6 +342,8 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
       r->result = std::move(written.result);
       r->summary = std::move(written.summary);
     }
+  } catch (const model::InputError& e) {
+    raise_controller_error(e, *pending);
   }
   r->dae.status = r->result.dae_status, r->dae.reason = r->result.dae_reason, r->dae.t_reached = r->result.dae_t;
   r->ode.status = r->result.ode_status, r->ode.reason = r->result.ode_reason, r->ode.t_reached = r->result.ode_t;
@@ -392,7 +447,7 @@ names the key that is wrong.)")
     return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
-        "gravity"_a, "out"_a, "force"_a, "report"_a);
+        "gravity"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")
       .def_readonly("plant", &MechanismRows::plant)

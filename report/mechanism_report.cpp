@@ -285,6 +285,7 @@ class Page {
     const json& in = s_.at("input");
     const std::string law = in.at("law").get<std::string>();
     if (law == "none") return "Passive: no input.";
+    if (law == "user") return "Input: a law of the user's (a controller given to the run), on the actuated coordinates.";
     auto list = [&](const char* key) {
       std::string out;
       for (const json& x : in.at(key)) out += (out.empty() ? "" : ", ") + num(x.get<double>(), "%.4g");

@@ -135,7 +135,7 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
   if (o.pd) {
     summary["input"] = {{"law", o.pd->gravity ? "pd_gravity" : "pd"}, {"kp", o.pd->kp}, {"kd", o.pd->kd}, {"target", o.pd->target}};
   } else {
-    summary["input"] = {{"law", "none"}};
+    summary["input"] = {{"law", o.input ? "user" : "none"}};
   }
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};

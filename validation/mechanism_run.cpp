@@ -73,6 +73,7 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("t_end / output_dt (--t-end / --dt) exceeds 1e7 rows");
   if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("rtol (--rtol) must be within [1e-13, 1e-3]");
   if (o.max_steps < 1) throw std::invalid_argument("max_steps (--max-steps) must be >= 1");
+  if (o.pd && o.input) throw std::invalid_argument("a run takes the PD law or an input law of its own, not both");
   if (!o.pd) return;
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
   if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
@@ -97,7 +98,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
                                  const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
   validate_mechanism_run(file, o);
   const model::Mechanism& m = *file.mechanism;
-  const model::MechanismInput input = make_input(m, o.pd);
+  const model::MechanismInput input = o.input ? o.input : make_input(m, o.pd);
   const VecX q0 = file.configuration;
   const VecX v0 = VecX::Zero(m.nq());
   dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps, o.formulation}, input);
@@ -130,6 +131,8 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
         row->work = plant.work();
         complete_row(m, input, *data, row);
         *reached = t;
+      } catch (const model::InputError&) {
+        throw;  // the input law gave up: not this plant's failure
       } catch (const ode::MechanismStateError& e) {  // the ODE's: the singularity, or Newton lost the branch
         *on = false;
         *status = e.singular() ? "singular" : "assembly_failure";

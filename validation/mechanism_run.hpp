@@ -36,6 +36,11 @@ struct MechanismRunOptions {
   /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
   dae::Formulation formulation = dae::Formulation::ggl;
   std::optional<MechanismPd> pd;
+  /// A law of the caller's instead of the PD (u from t, q, v: every
+  /// coordinate, nu inputs), e.g. a Python controller; not with pd. Each
+  /// plant calls its own copy, at its trial states. Its model::InputError
+  /// stops the run: run_mechanism passes it on.
+  model::MechanismInput input;
 };
 
 /// One output row of one plant.
@@ -73,7 +78,8 @@ struct MechanismRunResult {
 void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& options);
 
 /// Runs both plants to t_end, handing each row to on_row (plant "dae" or
-/// "ode") as it is produced, and judges the run.
+/// "ode") as it is produced, and judges the run. An input law's
+/// model::InputError ends it, thrown on.
 MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& options,
                                  const std::function<void(const std::string& plant, const MechanismRow&)>& on_row);
 

@@ -158,7 +158,7 @@ def _gains(name, value):
 
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
-                  target=None, gravity=False, out=None, force=False, report=True):
+                  target=None, gravity=False, controller=None, out=None, force=False, report=True):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -172,6 +172,12 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     gravity=True adds the static load at q (gravity, springs and constant
     torques), which makes the target an equilibrium (fully actuated
     mechanisms only).
+    controller: instead of the PD law, a callable u = controller(t, q, v)
+    of time [s] and every coordinate and rate (numpy arrays of nq, in the
+    file's joint order), returning nu inputs; both plants call it at their
+    trial states, so it must be a pure function of its arguments. It runs
+    with the GIL held. An exception in it, or a wrong return value, stops
+    the run and raises fivebar.ControllerError (the exception as its cause).
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
     and (report=True) report.html into, all together or not at all; a
     directory holding a run raises FileExistsError unless force. The GIL is
@@ -188,11 +194,14 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
             raise TypeError(f"run_mechanism: {name} must be a number, got {type(value).__name__}")
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, _np.integer)):
         raise TypeError(f"run_mechanism: max_steps must be an int, got {type(max_steps).__name__}")
+    if controller is not None and not callable(controller):
+        raise TypeError(f"run_mechanism: controller must be callable, got {type(controller).__name__}")
     if not isinstance(formulation, str):
         raise TypeError(f"run_mechanism: formulation must be a str, got {type(formulation).__name__}")
     if out is not None and not isinstance(out, (str, _os.PathLike)):
         raise TypeError(f"run_mechanism: out must be a str, os.PathLike or None, got {type(out).__name__}")
     return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), formulation,
                                 _gains("kp", kp),
-                                _gains("kd", kd), _gains("target", target), bool(gravity), "" if out is None else _os.fspath(out),
+                                _gains("kd", kd), _gains("target", target), bool(gravity), controller,
+                                "" if out is None else _os.fspath(out),
                                 bool(force), bool(report))

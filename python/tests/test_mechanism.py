@@ -136,6 +136,44 @@ def test_gravity_adds_the_static_load_and_is_recorded():
         fivebar.run_mechanism(FOUR_BAR, 0.1, gravity=True)
 
 
+def test_a_python_controller_drives_both_plants_as_the_builtin_law_does():
+    # the joint PD law written in Python: the same arithmetic at the same
+    # states, so the same rows to the bit on both plants
+    kp, kd, target = 0.5, 0.05, np.pi / 2
+    builtin = fivebar.run_mechanism(FOUR_BAR, 0.3, kp=[kp], kd=[kd], target=[target])
+    calls = []
+
+    def pd(t, q, v):
+        calls.append(t)
+        assert q.shape == (3,) and v.shape == (3,)
+        return [kp * (target - q[0]) - kd * v[0]]
+
+    mine = fivebar.run_mechanism(FOUR_BAR, 0.3, controller=pd)
+    assert len(calls) > 300  # both plants, trial states included
+    for a, b in ((builtin.dae, mine.dae), (builtin.ode, mine.ode)):
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.u, b.u)
+    assert mine.verdict == "pass" and mine.summary["input"] == {"law": "user"}
+
+
+def test_a_failing_python_controller_stops_the_run_with_its_exception():
+    def late_failure(t, q, v):
+        if t > 0.05:
+            raise RuntimeError(f"boom at t = {t}")
+        return [0.0]
+
+    with pytest.raises(fivebar.ControllerError, match="the Python controller raised") as info:
+        fivebar.run_mechanism(FOUR_BAR, 0.3, controller=late_failure)
+    assert isinstance(info.value.__cause__, RuntimeError) and "boom" in str(info.value.__cause__)
+    with pytest.raises(fivebar.ControllerError, match=r"returned \[1.0, 2.0\]: expected a sequence of 1 finite numbers"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [1.0, 2.0])
+    with pytest.raises(fivebar.ControllerError, match="not finite"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [float("nan")])
+    with pytest.raises(ValueError, match="either controller or kp"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [0.0], kp=[1], kd=[1], target=[0])
+    with pytest.raises(TypeError, match="controller must be callable"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=3)
+
+
 def test_out_writes_the_run_directory_with_its_report(tmp_path):
     out = tmp_path / "four-bar"
     r = fivebar.run_mechanism(FOUR_BAR, 0.2, out=out)

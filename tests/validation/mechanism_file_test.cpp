@@ -286,6 +286,30 @@ TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoe
   }
 }
 
+TEST(MechanismFile, AnInputLawThatGivesUpStopsTheRunOnBothPlants) {
+  // a law of the caller's (as the Python module hands in) that fails at
+  // t > 0.05 s: neither plant retries the step, the run passes the error on
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  MechanismRunOptions o;
+  o.t_end = 0.2;
+  double last_t = 0.0;
+  o.input = [&](double t, const VecX&, const VecX&, VecX* u) {
+    if (t > 0.05) throw model::InputError("the law gave up at t = " + std::to_string(t));
+    last_t = std::max(last_t, t);
+    u->setZero();
+  };
+  long rows = 0;
+  EXPECT_THAT([&] { run_mechanism(f, o, [&](const std::string&, const MechanismRow&) { ++rows; }); },
+              ::testing::ThrowsMessage<model::InputError>(::testing::HasSubstr("the law gave up")));
+  EXPECT_LE(last_t, 0.05);
+  // the rows before it were handed over: at most the 51 per plant up to
+  // 0.05 s, fewer where a plant's step reached past an output time first
+  EXPECT_GE(rows, 60);
+  EXPECT_LE(rows, 2 * 51);
+  o.pd = MechanismPd{{1.0}, {0.1}, {1.5}, false};
+  EXPECT_THROW(validate_mechanism_run(f, o), std::invalid_argument);  // a PD and a law of its own
+}
+
 TEST(MechanismFile, EveryDaeFormCrossesTheFiveBarsSingularity) {
   // the same free swing with the two other forms: each DAE holds its
   // constraint through the crossing (index1 the accelerations', index3 the
