@@ -347,17 +347,24 @@ TEST(PlanarLinkage, EnergyChangesAtTheNonconservativePowerAlongTheMotion) {
   EXPECT_GE(checked, 20);
 }
 
-TEST(PlanarLinkage, SingularityMeasureIsOneForOrthogonalAndZeroForParallelColumns) {
+TEST(PlanarLinkage, SingularityMeasureIsTheSineBetweenLinksThreeAndFourAndGuardsTheVelocities) {
+  // For the five-bar the dependent block's columns are links 3 and 4 turned
+  // by 90 degrees, so its determinant over its column norms is |sin(q1 + q3
+  // - q2 - q4)|, the angle between them (geometry, not the code's route):
+  // 1 perpendicular, 0 collinear. The guard (1e-13, model/mechanism.cpp)
+  // lets a velocity be completed at an angle of 1e-11 rad and refuses it at
+  // 1e-14, where the block's solve would amplify round-off by 1e14.
   const Parameters p;
   const PlanarLinkage linkage(make_five_bar_linkage(p));
   auto d = linkage.make_data();
-  VecX q(4);
-  // links 3 and 4 collinear: q1 + q3 = q2 + q4
-  q << 1.0, 2.0, 0.5, -0.5;
-  EXPECT_NEAR(linkage.singularity_measure(q, *d), 0.0, 1e-15);
-  // perpendicular: q1 + q3 - q2 - q4 = pi/2
-  q << 1.0, 2.0, 0.5 + std::numbers::pi / 2, -0.5;
-  EXPECT_NEAR(linkage.singularity_measure(q, *d), 1.0, 1e-15);
+  for (const double angle : {std::numbers::pi / 2, 1e-11, 1e-14, 0.0}) {
+    VecX q(4);
+    q << 1.0, 2.0, 0.5 + angle, -0.5;
+    EXPECT_NEAR(linkage.singularity_measure(q, *d), std::abs(std::sin(angle)), 1e-15) << angle;
+    VecX v = VecX::Zero(4);
+    v(0) = 1.0;
+    EXPECT_EQ(linkage.complete_velocity(q, &v, *d), angle > 1e-13) << angle;
+  }
 }
 
 TEST(PlanarLinkage, TheStaticLoadOfTheFiveBarIsItsClosedFormReducedGravity) {
@@ -387,27 +394,6 @@ TEST(PlanarLinkage, TheStaticLoadOfTheFiveBarIsItsClosedFormReducedGravity) {
     }
   }
   EXPECT_GE(checked, 15);
-}
-
-TEST(PlanarLinkage, TheDependentBlockGuardRefusesVelocitiesWithinRoundOffOfTheSingularity) {
-  // For the five-bar the dependent block's columns are links 3 and 4 turned
-  // by 90 degrees, so its determinant over its column norms is |sin(q1 + q3
-  // - q2 - q4)|, the angle between them (geometry, not the code's route).
-  // The guard (1e-13, model/mechanism.cpp) lets a velocity be completed at
-  // an angle of 1e-11 rad and refuses it at 1e-14, where the block's
-  // solve would amplify round-off by 1e14.
-  const Parameters p;
-  const PlanarLinkage linkage(make_five_bar_linkage(p));
-  auto d = linkage.make_data();
-  for (const double angle : {1e-11, 1e-14, 0.0}) {
-    VecX q(4);
-    q << 1.0, 2.0, 0.5 + angle, -0.5;
-    const double measure = linkage.singularity_measure(q, *d);
-    EXPECT_NEAR(measure, std::abs(std::sin(angle)), 1e-15 + 1e-4 * angle) << angle;
-    VecX v = VecX::Zero(4);
-    v(0) = 1.0;
-    EXPECT_EQ(linkage.complete_velocity(q, &v, *d), angle > 1e-13) << angle;
-  }
 }
 
 TEST(PlanarLinkage, OutlineConnectsEveryAttachmentPointAndDrawsAOnePointBodyToItsCentreOfMass) {
