@@ -279,6 +279,24 @@ class Page {
     o_ << "</table>\n</section>\n";
   }
 
+  /// How each plant's motion served the input law (summary.json "metrics";
+  /// nothing for a passive run or a run from before the metrics)
+  void performance() {
+    if (!s_.contains("metrics") || !s_.contains("input") || s_.at("input").at("law") == "none") return;
+    const json& m = s_.at("metrics");
+    auto cell = [&](const json& v, const char* unit) { return v.is_number() ? num(v.get<double>(), "%.4g") + unit : std::string("&#8212;"); };
+    o_ << "<table id=\"performance-table\">\n<tr><th>plant</th><th>peak |u|</th><th>final error to the target</th><th>settled (within "
+       << num(m.value("settle_tolerance", 1e-3), "%g") << ") from</th></tr>\n";
+    for (const char* p : {"dae", "ode"}) {
+      const json& j = m.at(p);
+      o_ << "<tr><th>" << (std::string(p) == "dae" ? "DAE" : "ODE") << "</th><td class=\"num\">" << cell(j.at("peak_input"), "")
+         << "</td><td class=\"num\">" << cell(j.at("final_error"), "") << "</td><td class=\"num\">"
+         << (j.at("final_error").is_number() && !j.at("settling_time").is_number() ? std::string("never") : cell(j.at("settling_time"), " s"))
+         << "</td></tr>\n";
+    }
+    o_ << "</table>\n";
+  }
+
   /// The input law in words (summary.json "input"; a run from before it: passive or PD, unnamed)
   std::string input() const {
     if (!s_.contains("input")) return "";
@@ -307,7 +325,9 @@ class Page {
          << esc(j.at("status").get<std::string>()) << "</td><td class=\"num\">" << num(j.at("t_reached").get<double>(), "%g") << "</td><td>"
          << esc(j.value("reason", "")) << "</td></tr>\n";
     }
-    o_ << "</table>\n</section>\n";
+    o_ << "</table>\n";
+    performance();
+    o_ << "</section>\n";
   }
 
   void linkage() {

@@ -139,6 +139,12 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
   }
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
+  auto metrics = [](const MechanismMetrics& m) {
+    auto value = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
+    return json{{"peak_input", m.peak_input}, {"final_error", value(m.final_error)}, {"settling_time", value(m.settling_time)}};
+  };
+  summary["metrics"] = {{"dae", metrics(r.dae_metrics)}, {"ode", metrics(r.ode_metrics)},
+                        {"settle_tolerance", kMechanismSettleTolerance}};
   json checks = json::array();
   for (const MechanismCheck& c : r.checks) {
     checks.push_back({{"name", c.name}, {"label", c.label}, {"value", c.value}, {"limit", c.limit}, {"status", c.status}, {"note", c.note}});

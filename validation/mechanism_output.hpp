@@ -36,7 +36,9 @@ std::string mechanism_csv_header(const MechanismFile& f);
 /// summary.json of a finished run, but for the record of its files: the
 /// description, "run" {t_end, output_dt, rtol, rows, formulation}, "input"
 /// (law none, user, or pd or pd_gravity with kp, kd, target in SI), "plants" (each one's
-/// status, reason, t_reached), "checks" and "verdict".
+/// status, reason, t_reached), "metrics" (per plant peak_input, and with a
+/// PD law final_error and settling_time, null where there is none;
+/// settle_tolerance), "checks" and "verdict".
 nlohmann::json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o, const MechanismRunResult& r);
 
 struct MechanismOutputs {

@@ -55,6 +55,32 @@ void complete_row(const model::Mechanism& m, const model::MechanismInput& input,
   r->velocity_closure = m.nc() > 0 ? (d.phi_q * r->v).cwiseAbs().maxCoeff() : 0.0;
 }
 
+/// Folds a plant's rows into its MechanismMetrics as they come.
+class MetricsFold {
+ public:
+  MetricsFold(const model::Mechanism& m, const std::optional<MechanismPd>& pd) : pd_(pd) {
+    actuated_.assign(m.independent().begin(), m.independent().begin() + m.nu());
+  }
+  void add(const MechanismRow& row) {
+    if (row.u.size() > 0) out_.peak_input = std::max(out_.peak_input, row.u.cwiseAbs().maxCoeff());
+    if (!pd_) return;
+    double error = 0.0;
+    for (std::size_t k = 0; k < actuated_.size(); ++k) error = std::max(error, std::abs(pd_->target[k] - row.q(actuated_[k])));
+    out_.final_error = error;
+    if (error > kMechanismSettleTolerance) {
+      out_.settling_time.reset();
+    } else if (!out_.settling_time) {
+      out_.settling_time = row.t;
+    }
+  }
+  const MechanismMetrics& result() const { return out_; }
+
+ private:
+  std::optional<MechanismPd> pd_;
+  std::vector<int> actuated_;
+  MechanismMetrics out_;
+};
+
 MechanismCheck check(const std::string& name, const std::string& label, double value, double limit) {
   MechanismCheck c;
   c.name = name;
@@ -117,6 +143,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   double q_scale = 1.0;
   const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
   bool dae_on = true, ode_on = true;
+  MetricsFold dae_fold(m, o.pd), ode_fold(m, o.pd);
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
     MechanismRow a, b;
@@ -148,6 +175,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     if (!dae_on && !ode_on) break;
     if (dae_on) {
       on_row("dae", a);
+      dae_fold.add(a);
       drift = std::max(drift, a.closure);
       velocity_drift = std::max(velocity_drift, a.velocity_closure);
       energy_dae = std::max(energy_dae, std::abs(a.energy - e0 - a.work));
@@ -157,6 +185,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     }
     if (ode_on) {
       on_row("ode", b);
+      ode_fold.add(b);
       energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
     }
     if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());
@@ -193,6 +222,8 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     if (stopped) c.note = "on the rows before the stop";
   }
   r.verdict = failed ? "fail" : complete ? "pass" : "aborted";
+  r.dae_metrics = dae_fold.result();
+  r.ode_metrics = ode_fold.result();
   return r;
 }
 

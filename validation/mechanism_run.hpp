@@ -61,6 +61,20 @@ struct MechanismCheck {
   std::string note;
 };
 
+/// The error band a PD run counts as settled in: 1e-3 of the coordinate's
+/// unit (rad, or m for a prismatic joint), the five-bar runs' tolerance.
+inline constexpr double kMechanismSettleTolerance = 1e-3;
+
+/// How one plant's motion served the input law, over its rows.
+struct MechanismMetrics {
+  double peak_input = 0.0;  ///< max |u_k| [N m or N]
+  /// with a PD law: max_k |target_k - q_a,k| at the last row [rad or m]
+  std::optional<double> final_error;
+  /// with a PD law: the first output time from which that error stays
+  /// within kMechanismSettleTolerance to the last row; none if it never does
+  std::optional<double> settling_time;
+};
+
 struct MechanismRunResult {
   /// complete | solver_failure | singular | assembly_failure (each plant;
   /// the last two the ODE's: below the singularity threshold, Newton lost
@@ -69,6 +83,7 @@ struct MechanismRunResult {
   std::string dae_reason, ode_reason;
   double dae_t = 0.0, ode_t = 0.0;  ///< last output time reached [s]
   long rows = 0;
+  MechanismMetrics dae_metrics, ode_metrics;
   std::vector<MechanismCheck> checks;
   std::string verdict;  ///< pass | fail | aborted
 };

@@ -239,6 +239,11 @@ TEST(MechanismPage, APdRunShowsTheInputsAndAMissingFileIsNamed) {
   std::vector<std::string> ids;
   for (const FigureSpec& f : mechanism_figure_specs(run)) ids.push_back(f.id);
   EXPECT_THAT(ids, ::testing::Contains("inputs"));
+  // the PD law named with its gains, and how each plant served it
+  const Xml xml(slurp(dir / "report.html"));
+  EXPECT_THAT(xml.text("//h:section[@id='mechanism']/h:p"), HasSubstr("kp = (30, 30)"));
+  EXPECT_EQ(xml.count("//h:table[@id='performance-table']/h:tr"), 3);
+  EXPECT_TRUE(run.summary["metrics"]["dae"]["final_error"].is_number());
   fs::remove(dir / "linkage.json");
   EXPECT_THAT([&] { read_mechanism_run(dir); }, ::testing::ThrowsMessage<RunFilesError>(HasSubstr("linkage.json: cannot be read")));
 }

@@ -271,10 +271,36 @@ TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoe
     o.t_end = 3.0;
     o.pd = MechanismPd{{30, 30}, {3, 3}, target, gravity};
     MechanismRow last_dae, last_ode;
+    double settled_from = -1.0;  // the DAE rows' own settling time, counted here
     const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
       (plant == "dae" ? last_dae : last_ode) = row;
+      if (plant != "dae") return;
+      const double e = std::max(std::abs(row.q(0) - target[0]), std::abs(row.q(1) - target[1]));
+      if (e > kMechanismSettleTolerance) settled_from = -1.0;
+      else if (settled_from < 0.0) settled_from = row.t;
     });
     ASSERT_EQ(r.verdict, "pass") << gravity;
+    ASSERT_TRUE(r.dae_metrics.final_error.has_value());
+    EXPECT_EQ(*r.dae_metrics.final_error, std::max(std::abs(last_dae.q(0) - target[0]), std::abs(last_dae.q(1) - target[1])));
+    EXPECT_GT(r.dae_metrics.peak_input, 0.0);
+    if (gravity) {
+      ASSERT_TRUE(r.dae_metrics.settling_time.has_value());
+      EXPECT_EQ(*r.dae_metrics.settling_time, settled_from);
+      EXPECT_GT(settled_from, 0.1);  // the 1 rad move takes a while
+    } else {
+      EXPECT_FALSE(r.dae_metrics.settling_time.has_value());  // 6.5e-2 rad off: never within 1e-3
+      // the end is the static equilibrium of PD against gravity, kp (target
+      // - q) = g(q): the load at the final configuration by the model,
+      // against the PD's pull (the transient has decayed to 1e-12 by 3 s)
+      auto d = f.mechanism->make_data();
+      model::ReducedMechanismTerms terms;
+      VecX load;
+      ASSERT_TRUE(model::calc_static_load(*f.mechanism, last_dae.q, *d, &terms, &load));
+      for (int k = 0; k < 2; ++k) {
+        const double pull = 30.0 * (target[static_cast<std::size_t>(k)] - last_dae.q(k)) - 3.0 * last_dae.v(k);
+        EXPECT_NEAR(pull, load(k), 1e-8 * load.cwiseAbs().maxCoeff()) << k;
+      }
+    }
     for (const MechanismRow* row : {&last_dae, &last_ode}) {
       const double error = std::max(std::abs(row->q(0) - target[0]), std::abs(row->q(1) - target[1]));
       if (gravity) {
