@@ -78,6 +78,17 @@ int run_mechanism_command(const MechanismArgs& args) {
       std::cout << "  " << std::left << std::setw(34) << c.name << std::setw(12) << c.status << std::right << std::setw(12)
                 << c.value << " <= " << c.limit << (c.note.empty() ? "" : "  (" + c.note + ")") << "\n";
     }
+    for (const auto& [plant, m] : {std::pair{"DAE", &r.dae_metrics}, std::pair{"ODE", &r.ode_metrics}}) {
+      if (!o.pd && !o.input) break;
+      std::cout << "  " << plant << ": peak |u| " << m->peak_input;
+      if (m->final_error) {
+        std::cout << ", final error " << *m->final_error << ", ";
+        if (m->settling_time) std::cout << "settled from t = " << *m->settling_time << " s";
+        else std::cout << "never settled";
+        std::cout << " (within " << validation::kMechanismSettleTolerance << ")";
+      }
+      std::cout << "\n";
+    }
     if (r.dae_status != "complete") std::cout << "  DAE stopped at t = " << r.dae_t << " s: " << r.dae_reason << "\n";
     if (r.ode_status != "complete") std::cout << "  ODE stopped at t = " << r.ode_t << " s: " << r.ode_reason << "\n";
     std::cout << "verdict: " << r.verdict << " (" << (std::filesystem::path(args.out) / "report.html").string() << ")\n";
