@@ -216,3 +216,17 @@ def test_bad_arguments_raise_errors_naming_them(tmp_path):
     bad.write_text(FOUR_BAR.read_text().replace("mass: 0.3", "mass: -0.3"))
     with pytest.raises(ValueError, match=r"bad.yaml:\d+"):
         fivebar.load_mechanism(bad)
+
+
+def test_the_linkage_example_runs(tmp_path):
+    # examples/python/linkage.py, for 0.3 s: both parts run and write their files
+    import subprocess
+    import sys
+
+    repo = pathlib.Path(__file__).parents[2]
+    out = subprocess.run([sys.executable, str(repo / "examples" / "python" / "linkage.py"), "--t-end", "0.3", "--out",
+                          str(tmp_path / "run")], cwd=repo, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count("<fivebar.MechanismRun 'scenarios/robots/four-bar.yaml': pass>") == 2
+    for f in ("run-angles.png", "run/report.html", "run/summary.json", "run/linkage.json"):
+        assert (tmp_path / f).stat().st_size > 0, f
