@@ -166,8 +166,9 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
 
     mechanism: a fivebar.Mechanism or the path of a mechanism file.
     formulation: the DAE plant's form, "ggl", "index1" or "index3"
-    (docs/mechanisms.md). Passive (u = 0) unless kp, kd and target are given: the joint PD law
-    u = kp (target - q_a) - kd v_a on the actuated coordinates, one value
+    (docs/mechanisms.md). Passive (u = 0) unless kp, kd and target are
+    given: the joint PD law u = kp (target - q_a) - kd v_a on the actuated
+    coordinates, one value
     per actuator, targets in radians (metres for a prismatic joint);
     gravity=True adds the static load at q (gravity, springs and constant
     torques), which makes the target an equilibrium (fully actuated
@@ -180,9 +181,10 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     the run and raises fivebar.ControllerError (the exception as its cause).
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
     and (report=True) report.html into, all together or not at all; a
-    directory holding a run raises FileExistsError unless force. The GIL is
-    released while the plants integrate; the run cannot be interrupted, so
-    bound it with t_end and max_steps (each plant's accepted steps).
+    directory holding a run raises FileExistsError unless force. Without a
+    controller the GIL is released while the plants integrate; the run
+    cannot be interrupted, so bound it with t_end and max_steps (each
+    plant's accepted steps).
     Raises ValueError naming a bad option.
     """
     if isinstance(mechanism, (str, _os.PathLike)):
