@@ -148,8 +148,14 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
     d.step.noalias() = d.lu.solve(d.gamma);
     for (int j = 0; j < static_cast<int>(dep.size()); ++j) out->acc0(dep[ix(j)]) = -d.step(j);
   }
-  out->mass = out->rho.transpose() * d.mass * out->rho;
-  out->bias = out->rho.transpose() * (d.bias + d.mass * out->acc0);
+  out->mass_rho.resize(m.nq(), ni);
+  out->mass_rho.noalias() = d.mass * out->rho;
+  out->mass.resize(ni, ni);
+  out->mass.noalias() = out->rho.transpose() * out->mass_rho;
+  out->force = d.bias;
+  out->force.noalias() += d.mass * out->acc0;
+  out->bias.resize(ni);
+  out->bias.noalias() = out->rho.transpose() * out->force;
   return true;
 }
 
@@ -160,9 +166,13 @@ bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, Reduc
                                 std::to_string(m.nu()) + " actuators for " + std::to_string(ni) + " independent coordinates");
   }
   // at rest gamma = 0 and h holds only the static forces: b = rho^T h(q, 0)
-  if (!calc_reduced_terms(m, q, VecX::Zero(m.nq()), d, terms)) return false;
-  const MatX reduced_actuation = terms->rho.transpose() * d.actuation;
-  *u = reduced_actuation.partialPivLu().solve(terms->bias);
+  terms->rest.setZero(m.nq());
+  if (!calc_reduced_terms(m, q, terms->rest, d, terms)) return false;
+  terms->reduced_input.resize(ni, m.nu());
+  terms->reduced_input.noalias() = terms->rho.transpose() * d.actuation;
+  terms->input_lu.compute(terms->reduced_input);
+  u->resize(m.nu());
+  u->noalias() = terms->input_lu.solve(terms->bias);
   return true;
 }
 

@@ -93,6 +93,12 @@ struct ReducedMechanismTerms {
   VecX acc0;  ///< nq
   MatX mass;  ///< D, ni x ni
   VecX bias;  ///< b, ni
+  // workspace, sized on first use, so that repeated calls allocate nothing
+  MatX mass_rho;       ///< M rho, nq x ni
+  VecX force;          ///< h + M a0, nq
+  VecX rest;           ///< a zero velocity, nq (calc_static_load)
+  MatX reduced_input;  ///< rho^T B, ni x nu (calc_static_load)
+  Eigen::PartialPivLU<MatX> input_lu;  ///< of reduced_input
 };
 
 /// Fills *out at (q, v) (v on the manifold: Phi_q v = 0); false where the
