@@ -1,12 +1,12 @@
 #include "app/mechanism_command.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <numbers>
-#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 

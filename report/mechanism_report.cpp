@@ -95,11 +95,7 @@ MechanismRunFiles read_mechanism_run(const fs::path& dir) {
   const fs::path drawing = dir / "linkage.json";
   const std::string text = read_text_file(drawing);
   record.check("linkage.json", drawing, text.size(), validation::fnv1a64(text));
-  try {
-    r.drawing = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw RunFilesError(drawing.string() + ": not valid JSON: " + e.what());
-  }
+  r.drawing = parse_json_text(text, drawing);
   for (const char* key : {"bodies", "ground", "frames"}) {
     if (!r.drawing.contains(key)) throw RunFilesError(drawing.string() + ": no '" + key + "' entry");
   }

@@ -156,13 +156,15 @@ std::string read_text_file(const std::filesystem::path& path) {
   return os.str();
 }
 
-nlohmann::json read_json_file(const std::filesystem::path& path) {
+nlohmann::json parse_json_text(const std::string& text, const std::filesystem::path& path) {
   try {
-    return nlohmann::json::parse(read_text_file(path));
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw RunFilesError(path.string() + ": not valid JSON: " + e.what());
   }
 }
+
+nlohmann::json read_json_file(const std::filesystem::path& path) { return parse_json_text(read_text_file(path), path); }
 
 void FileRecord::check(const std::string& name, const std::filesystem::path& path, std::uint64_t bytes, const std::string& digest) const {
   if (!files || !files->contains(name)) return;

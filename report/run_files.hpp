@@ -71,6 +71,8 @@ Table parse_csv(const std::string& text, const std::string& what, const RowPlan&
 std::string read_text_file(const std::filesystem::path& path);
 /// The same parsed as JSON; RunFilesError naming the path when it is not.
 nlohmann::json read_json_file(const std::filesystem::path& path);
+/// text (read from path) parsed as JSON; RunFilesError naming path when it is not.
+nlohmann::json parse_json_text(const std::string& text, const std::filesystem::path& path);
 
 /// The record of the files a run wrote, as summary.json's "run" entry holds
 /// it (validation::run_record_json: {"id", "files": {name: {rows, bytes,

@@ -318,16 +318,21 @@ TEST(MechanismFile, AnInputLawThatGivesUpStopsTheRunOnBothPlants) {
   const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
   MechanismRunOptions o;
   o.t_end = 0.2;
-  double last_t = 0.0;
   o.input = [&](double t, const VecX&, const VecX&, VecX* u) {
     if (t > 0.05) throw model::InputError("the law gave up at t = " + std::to_string(t));
-    last_t = std::max(last_t, t);
     u->setZero();
   };
   long rows = 0;
-  EXPECT_THAT([&] { run_mechanism(f, o, [&](const std::string&, const MechanismRow&) { ++rows; }); },
-              ::testing::ThrowsMessage<model::InputError>(::testing::HasSubstr("the law gave up")));
-  EXPECT_LE(last_t, 0.05);
+  double last_row = 0.0;
+  EXPECT_THAT([&] {
+    run_mechanism(f, o, [&](const std::string&, const MechanismRow& row) {
+      ++rows;
+      last_row = std::max(last_row, row.t);
+    });
+  }, ::testing::ThrowsMessage<model::InputError>(::testing::HasSubstr("the law gave up")));
+  // no row is handed over once the law has given up (a retried step would
+  // have let the plants go on past it)
+  EXPECT_LE(last_row, 0.05 + 1e-12);
   // the rows before it were handed over: at most the 51 per plant up to
   // 0.05 s, fewer where a plant's step reached past an output time first
   EXPECT_GE(rows, 60);
