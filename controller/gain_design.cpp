@@ -148,11 +148,9 @@ double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* 
   return k.worst;
 }
 
-GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& gains, const WorkspaceBox& box,
-                        std::optional<double> velocity_bound) {
+GainDesign design_with_k_phi(const OutputFeedbackGains& gains, double k_phi, std::optional<double> velocity_bound) {
   GainDesign d;
   d.gains = gains;
-  d.box = box;
   d.a_matrix = calc_observer_error_matrix(gains.a, gains.b);
   d.eigenvalues = d.a_matrix.eigenvalues();
   d.hurwitz = (d.eigenvalues.real().array() < 0.0).all();
@@ -162,7 +160,7 @@ GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& g
   const Eigen::SelfAdjointEigenSolver<Mat4> eig(d.p_matrix);
   d.p_positive_definite = eig.eigenvalues().minCoeff() > 0.0;
   d.p_norm = eig.eigenvalues().cwiseAbs().maxCoeff();
-  d.k_phi = estimate_k_phi(p, box, &d.k_phi_samples, &d.k_phi_skipped);
+  d.k_phi = k_phi;
   if (velocity_bound) {
     if (!std::isfinite(*velocity_bound) || *velocity_bound <= 0.0) {
       throw std::invalid_argument("velocity_bound = " + std::to_string(*velocity_bound) + ": must be finite and > 0");
@@ -175,6 +173,17 @@ GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& g
   d.d2 = d.gains.d2();
   d.l_star = d.gains.l_star();
   d.l_exceeds_l_star = d.gains.L > d.l_star;
+  return d;
+}
+
+GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& gains, const WorkspaceBox& box,
+                        std::optional<double> velocity_bound) {
+  int samples = 0, skipped = 0;
+  const double k_phi = estimate_k_phi(p, box, &samples, &skipped);
+  GainDesign d = design_with_k_phi(gains, k_phi, velocity_bound);
+  d.box = box;
+  d.k_phi_samples = samples;
+  d.k_phi_skipped = skipped;
   return d;
 }
 

@@ -61,6 +61,12 @@ Mat4 solve_lyapunov(const Mat4& a);
 /// Reports samples and skipped grid points.
 double estimate_k_phi(const model::Parameters& p, const WorkspaceBox& box, int* samples, int* skipped);
 
+/// The design's steps that do not depend on the robot, from its k_phi: A,
+/// its eigenvalues, P, ||P||, d1, d2, L* and, with velocity_bound, c1 =
+/// 6 ||P|| k_v k_phi (Remark 1) in place of gains.c1. The sampling fields
+/// (box, k_phi_samples, k_phi_skipped) are left to the caller.
+GainDesign design_with_k_phi(const OutputFeedbackGains& gains, double k_phi, std::optional<double> velocity_bound);
+
 /// The whole design. With velocity_bound, c1 = 6 ||P|| k_v k_phi (Remark 1)
 /// replaces gains.c1.
 GainDesign design_gains(const model::Parameters& p, const OutputFeedbackGains& gains, const WorkspaceBox& box = {},

@@ -56,12 +56,10 @@ void OutputFeedback::initial_state(const Measurement& y0, std::span<double> xi) 
 }
 
 Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
+  if (!uses_printed_line()) return calc_compensator_v(gains_, z1hat, z2hat);
   const double l = gains_.L;
   const double d1 = gains_.d1();
-  const double k2 = l * l + l * gains_.d2() + gains_.c1;
-  if (uses_printed_line()) return l * d1 * (l * d1 - 1.0) * z1hat - k2 * z2hat;
-  const Vec2 xi2 = z2hat + l * d1 * z1hat;
-  return l * l * d1 * d1 * z1hat - k2 * xi2;
+  return l * d1 * (l * d1 - 1.0) * z1hat - gains_.k2() * z2hat;
 }
 
 bool OutputFeedback::uses_printed_line() const {
@@ -91,9 +89,9 @@ std::optional<Vec2> OutputFeedback::jacobian(double /*t*/, std::span<const doubl
   if (options_.observer_input == ObserverInput::applied) return std::nullopt;
   const double l = gains_.L;
   const double d1 = gains_.d1();
-  const double k2 = l * l + l * gains_.d2() + gains_.c1;
+  const double k2 = gains_.k2();
   // v = k_z1 z1hat - k2 z2hat, as calc_v computes it
-  const double k_z1 = uses_printed_line() ? l * d1 * (l * d1 - 1.0) : l * l * d1 * d1 - k2 * l * d1;
+  const double k_z1 = uses_printed_line() ? l * d1 * (l * d1 - 1.0) : gains_.k_z1();
   // the innovation z1 - z1hat enters xi' with this sign
   const double s = fault::on(fault::Fault::observer_innovation_sign) ? -1.0 : 1.0;
   const Vec2 v = calc_v(head(xi), tail(xi));

@@ -51,9 +51,24 @@ struct OutputFeedbackGains {
   double d2() const { const double k = b + a * d1(); return k * k + d1() + 0.25; }
   /// L* = max{c1 d1^2, 3 c1 / 2} of Remark 1: the theorem needs L > L*
   double l_star() const { return std::max(c1 * d1() * d1(), 1.5 * c1); }
+  /// k2 = L^2 + L d2 + c1, xi2's gain in v of (31) [1/s^2]
+  double k2() const { return L * L + L * d2() + c1; }
+  /// k_z1 = L^2 d1^2 - k2 L d1, so that v of (31) is k_z1 z1hat - k2 z2hat [1/s^3]
+  double k_z1() const { return L * L * d1() * d1() - k2() * L * d1(); }
   /// Throws std::invalid_argument naming the field ("OutputFeedbackGains::L = 0.5: must be > 1").
   void validate() const;
 };
+
+/// v of (31), first line, v = L^2 d1^2 z1hat - k2 xi2 with xi2 = z2hat + L d1
+/// z1hat, for error coordinates of any size (the five-bar's two, or a
+/// mechanism's independent ones) [rad/s^2].
+template <class Vector>
+Vector calc_compensator_v(const OutputFeedbackGains& g, const Vector& z1hat, const Vector& z2hat) {
+  const double l = g.L;
+  const double d1 = g.d1();
+  const Vector xi2 = z2hat + l * d1 * z1hat;
+  return l * l * d1 * d1 * z1hat - g.k2() * xi2;
+}
 
 /// Everything else the compensator needs.
 struct OutputFeedbackOptions {

@@ -36,19 +36,25 @@ void silent_error_handler(int, const char*, const char*, char*, void*) {}
 }  // namespace
 
 MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, model::MechanismInput input)
+    : MechanismDae(mechanism, options, model::make_law(std::move(input)).get()) {}
+
+MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, const model::MechanismLaw* law)
     : mechanism_(mechanism),
       options_(options),
-      input_(std::move(input)),
+      law_(law ? law->clone() : nullptr),
       data_(mechanism.make_data()),
       nq_(mechanism.nq()),
       nc_(mechanism.nc()),
+      ns_(law_ ? law_->state_size() : 0),
       ggl_(options.formulation == Formulation::ggl),
-      with_work_(static_cast<bool>(input_) || mechanism.dissipative()),
-      size_(2 * mechanism.nq() + (ggl_ ? 2 : 1) * mechanism.nc() + (with_work_ ? 1 : 0)),
+      with_work_(law_ != nullptr || mechanism.dissipative()),
+      size_(2 * mechanism.nq() + (ggl_ ? 2 : 1) * mechanism.nc() + ns_ + (with_work_ ? 1 : 0)),
       ws_(size_, false),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
-      u_(VecX::Zero(mechanism.nu())) {
+      u_(VecX::Zero(mechanism.nu())),
+      xi_(VecX::Zero(ns_)),
+      dxi_(VecX::Zero(ns_)) {
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismDaeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismDaeOptions::atol must be > 0");
   if (options_.max_steps < 1) throw std::invalid_argument("MechanismDaeOptions::max_steps must be >= 1");
@@ -59,12 +65,16 @@ MechanismDae::~MechanismDae() = default;
 void MechanismDae::unpack(const double* y) {
   q_ = Eigen::Map<const VecX>(y, nq_);
   v_ = Eigen::Map<const VecX>(y + nq_, nq_);
+  xi_ = Eigen::Map<const VecX>(y + law_index(), ns_);
 }
 
 void MechanismDae::residual(double t, const double* y, const double* yp, double* r) {
   unpack(y);
   mechanism_.calc_dynamics(q_, v_, *data_);
-  if (input_) input_(t, q_, v_, &u_);
+  if (law_) {
+    law_->input(t, xi_, q_, v_, &u_);
+    if (ns_ > 0) law_->derivative(t, xi_, q_, v_, &dxi_);
+  }
   const Eigen::Map<const VecX> qp(yp, nq_), vp(yp + nq_, nq_), lambda(y + 2 * nq_, nc_);
   Eigen::Map<VecX> rq(r, nq_), rv(r + nq_, nq_), rc(r + 2 * nq_, nc_);
   const model::MechanismData& d = *data_;
@@ -89,13 +99,14 @@ void MechanismDae::residual(double t, const double* y, const double* yp, double*
       rc = d.phi;
       break;
   }
+  for (int k = 0; k < ns_; ++k) r[law_index() + k] = yp[law_index() + k] - dxi_(k);
   if (with_work_) r[work_index()] = yp[work_index()] - model::calc_nonconservative_power(d, u_, v_);
   if (!Eigen::Map<const VecX>(r, size_).allFinite()) throw std::runtime_error("non-finite residual");
 }
 
-VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v) {
+VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v, const VecX& xi) {
   mechanism_.calc_dynamics(q, v, *data_);
-  if (input_) input_(t, q, v, &u_);
+  if (law_) law_->input(t, xi, q, v, &u_);
   MatX k;
   VecX rhs;
   model::calc_acceleration_system(*data_, u_, &k, &rhs);
@@ -104,7 +115,8 @@ VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v) {
   return lu.solve(rhs);
 }
 
-double MechanismDae::first_step(double t0, const VecX& q0, const VecX& v0, const VecX& a0) {
+double MechanismDae::first_step(double t0, const VecX& q0, const VecX& v0, const VecX& a0, const VecX& xi0,
+                                const VecX& xi_rate0) {
   // IDA's own first step, from |y'| alone, is far too small on a start at
   // rest with large accelerations, and an index-2 Newton iteration cannot
   // converge at such a step (its multipliers' corrections grow like 1/h).
@@ -112,7 +124,7 @@ double MechanismDae::first_step(double t0, const VecX& q0, const VecX& v0, const
   // y'' from a forward difference of the accelerations along the motion.
   const double scale = std::max({1.0, v0.cwiseAbs().maxCoeff(), a0.cwiseAbs().maxCoeff()});
   const double eps = 1e-7 / scale;
-  const VecX a1 = acceleration_level(t0 + eps, q0 + eps * v0, v0 + eps * a0).head(nq_);
+  const VecX a1 = acceleration_level(t0 + eps, q0 + eps * v0, v0 + eps * a0, xi0 + eps * xi_rate0).head(nq_);
   double h = 1e-3;
   for (int i = 0; i < nq_; ++i) {
     const double tol_q = options_.rtol * std::abs(q0(i)) + options_.atol;
@@ -140,7 +152,12 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
        << " (limit " << limit << "; assemble() and complete_velocity() make a start consistent)";
     throw std::invalid_argument(os.str());
   }
-  const VecX x = acceleration_level(t0, q0, v0);
+  VecX xi0 = VecX::Zero(ns_), xi_rate0 = VecX::Zero(ns_);
+  if (ns_ > 0) {
+    law_->initial_state(q0, v0, &xi0);
+    law_->derivative(t0, xi0, q0, v0, &xi_rate0);
+  }
+  const VecX x = acceleration_level(t0, q0, v0, xi0);
   const double power0 = model::calc_nonconservative_power(*data_, u_, v0);
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
@@ -149,11 +166,13 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   for (int i = 0; i < size_; ++i) {
     y[i] = 0.0;
     yp[i] = 0.0;
-    // the error test sees q, v and W; in the index-3 form the velocities
+    // the error test sees q, v, the law's state and W; in the index-3 form the velocities
     // are index-2 variables whose local error estimate means as little as
     // lambda's, so they leave it too (IDASetSuppressAlg reads id, and
     // nothing else here does: IDACalcIC is never called)
-    const bool tested = i < (options_.formulation == Formulation::index3 ? nq_ : 2 * nq_) || (with_work_ && i == work_index());
+    const bool law_state = i >= law_index() && i < law_index() + ns_;
+    const bool tested = i < (options_.formulation == Formulation::index3 ? nq_ : 2 * nq_) || law_state ||
+                        (with_work_ && i == work_index());
     id[i] = tested ? 1.0 : 0.0;
     atol[i] = tested ? options_.atol : 1.0;
   }
@@ -164,6 +183,10 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
     yp[nq_ + i] = x(i);
   }
   for (int i = 0; i < nc_; ++i) y[2 * nq_ + i] = -x(nq_ + i);
+  for (int k = 0; k < ns_; ++k) {
+    y[law_index() + k] = xi0(k);
+    yp[law_index() + k] = xi_rate0(k);
+  }
   if (with_work_) yp[work_index()] = power0;  // W(t0) = 0
   void* mem = ws_.ida.get();
   if (!initialised_) {
@@ -178,7 +201,7 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   check_ida(IDASVtolerances(mem, options_.rtol, ws_.atol.get()), "IDASVtolerances");
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
-  check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_))), "IDASetInitStep");
+  check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_), xi0, xi_rate0)), "IDASetInitStep");
   t_ = t0;
   steps_before_ = 0;
   IDAGetNumSteps(mem, &steps_before_);

@@ -3,10 +3,12 @@
 /// by IDA, by default in the stabilised index-2 form of Gear, Gupta and Leimkuhler
 /// (docs/mechanisms.md, "The two plants of a mechanism"):
 ///
-///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) | W ]
+///   y = [ q (nq) | v (nq) | lambda (nc) | mu (nc) | xi | W ]
 ///     q' = v + Phi_q^T mu
 ///     M(q) v' + h(q, v) = B(q) u + Phi_q^T lambda
 ///     phi(q) = 0,   Phi_q v = 0
+///     xi' = f(t, xi, q, v)   (the input law's own state, model::MechanismLaw;
+///                            none for a static law)
 ///     W' = (B u) . v - dissipation   (the work for the energy balance,
 ///                                     model::calc_nonconservative_power)
 ///
@@ -53,7 +55,10 @@ struct MechanismDaeStats {
 
 class MechanismDae {
  public:
-  /// The mechanism is borrowed and must outlive the plant.
+  /// The mechanism is borrowed and must outlive the plant; the plant runs
+  /// its own clone of the law (none: u = 0).
+  MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, const model::MechanismLaw* law);
+  /// A static law u(t, q, v) (an empty function: u = 0).
   MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, model::MechanismInput input = {});
   ~MechanismDae();
   MechanismDae(const MechanismDae&) = delete;
@@ -63,7 +68,8 @@ class MechanismDae {
   /// max |Phi_q v0| within 1e-9 (times max(1, max |Phi_q|) max(1, max |v0|));
   /// assemble() and complete_velocity() make them so. Throws
   /// std::invalid_argument otherwise. The start's accelerations and multipliers come from the
-  /// acceleration-level system.
+  /// acceleration-level system; the law's state starts at its
+  /// initial_state(q0, v0).
   void reset(double t0, const model::VecX& q0, const model::VecX& v0);
 
   /// Integrates to t (IDA_NORMAL, interpolated output). Throws
@@ -77,6 +83,8 @@ class MechanismDae {
   model::VecX lambda() const;
   /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
   double work() const;
+  /// the law's state xi at time() (empty without a law or for a static one)
+  const model::VecX& law_state() const { return xi_; }
   MechanismDaeStats stats() const;
 
   /// The residual F(t, y, y') (for IDA's callback; public for tests)
@@ -89,17 +97,20 @@ class MechanismDae {
   void unpack(const double* y);
   /// GGL's mu, the second block of multipliers (ggl only)
   int mu_index() const { return 2 * nq_ + nc_; }
-  int work_index() const { return 2 * nq_ + (ggl_ ? 2 : 1) * nc_; }
-  /// [a; -lambda] from the acceleration-level system at (t, q, v)
-  model::VecX acceleration_level(double t, const model::VecX& q, const model::VecX& v);
+  int law_index() const { return 2 * nq_ + (ggl_ ? 2 : 1) * nc_; }
+  int work_index() const { return law_index() + ns_; }
+  /// [a; -lambda] from the acceleration-level system at (t, q, v) and the law's state xi
+  model::VecX acceleration_level(double t, const model::VecX& q, const model::VecX& v, const model::VecX& xi);
   /// the first step IDA is given
-  double first_step(double t0, const model::VecX& q0, const model::VecX& v0, const model::VecX& a0);
+  double first_step(double t0, const model::VecX& q0, const model::VecX& v0, const model::VecX& a0, const model::VecX& xi0,
+                    const model::VecX& xi_rate0);
 
   const model::Mechanism& mechanism_;
   MechanismDaeOptions options_;
-  model::MechanismInput input_;
+  std::unique_ptr<model::MechanismLaw> law_;
   std::unique_ptr<model::MechanismData> data_;
   int nq_, nc_;
+  int ns_;          ///< the law's state size
   bool ggl_;        ///< the GGL form (mu in the state)
   bool with_work_;  ///< W in the state (an input or dampers)
   int size_;
@@ -108,7 +119,7 @@ class MechanismDae {
   double t_ = 0.0;
   long steps_before_ = 0;  ///< IDA's step count at the last reset
   std::exception_ptr input_error_;
-  model::VecX q_, v_, u_;
+  model::VecX q_, v_, u_, xi_, dxi_;
 };
 
 }  // namespace fivebar::dae

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <Eigen/LU>
 
@@ -17,6 +18,29 @@ namespace {
 /// model cross-check in every five-bar run.)
 constexpr double kSingularBlock = 1e-13;
 }  // namespace
+
+void MechanismLaw::initial_state(const VecX& /*q0*/, const VecX& /*v0*/, VecX* xi) const { xi->setZero(); }
+
+void MechanismLaw::derivative(double /*t*/, const VecX& /*xi*/, const VecX& /*q*/, const VecX& /*v*/, VecX* /*dxi*/) {}
+
+namespace {
+
+class FunctionLaw final : public MechanismLaw {
+ public:
+  explicit FunctionLaw(MechanismInput f) : f_(std::move(f)) {}
+  void input(double t, const VecX& /*xi*/, const VecX& q, const VecX& v, VecX* u) override { f_(t, q, v, u); }
+  std::unique_ptr<MechanismLaw> clone() const override { return std::make_unique<FunctionLaw>(f_); }
+
+ private:
+  MechanismInput f_;
+};
+
+}  // namespace
+
+std::unique_ptr<MechanismLaw> make_law(MechanismInput input) {
+  if (!input) return nullptr;
+  return std::make_unique<FunctionLaw>(std::move(input));
+}
 
 void Mechanism::size_data(MechanismData& d) const {
   const int n = nq();
@@ -159,7 +183,11 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
   return true;
 }
 
-bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, ReducedMechanismTerms* terms, VecX* u) {
+namespace {
+
+/// u with rho^T B u = D acc + b(q, 0); acc null for zero.
+bool solve_rest_inputs(const Mechanism& m, const VecX& q, const VecX* acc, MechanismData& d, ReducedMechanismTerms* terms,
+                       VecX* u) {
   const auto ni = static_cast<int>(m.independent().size());
   if (m.nu() != ni) {
     throw std::invalid_argument("the static load can be compensated only on a fully actuated mechanism: this one has " +
@@ -168,12 +196,27 @@ bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, Reduc
   // at rest gamma = 0 and h holds only the static forces: b = rho^T h(q, 0)
   terms->rest.setZero(m.nq());
   if (!calc_reduced_terms(m, q, terms->rest, d, terms)) return false;
+  if (acc != nullptr) terms->bias.noalias() += terms->mass * *acc;
   terms->reduced_input.resize(ni, m.nu());
   terms->reduced_input.noalias() = terms->rho.transpose() * d.actuation;
   terms->input_lu.compute(terms->reduced_input);
   u->resize(m.nu());
   u->noalias() = terms->input_lu.solve(terms->bias);
   return true;
+}
+
+}  // namespace
+
+bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, ReducedMechanismTerms* terms, VecX* u) {
+  return solve_rest_inputs(m, q, nullptr, d, terms, u);
+}
+
+bool calc_rest_inverse_dynamics(const Mechanism& m, const VecX& q, const VecX& acc, MechanismData& d,
+                                ReducedMechanismTerms* terms, VecX* u) {
+  if (acc.size() != static_cast<Eigen::Index>(m.independent().size())) {
+    throw std::invalid_argument("calc_rest_inverse_dynamics: acc needs one entry per independent coordinate");
+  }
+  return solve_rest_inputs(m, q, &acc, d, terms, u);
 }
 
 }  // namespace fivebar::model

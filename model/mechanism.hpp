@@ -48,6 +48,38 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// An input law with a state of its own (an observer, an integral action):
+///
+///     xi' = f(t, xi, q, v),     u = g(t, xi, q, v)
+///
+/// with xi of state_size() entries (0 for a static law). Both general plants
+/// integrate xi with the mechanism, in the same system and the same error
+/// test. A law is handed the plant's whole state; an output-feedback law
+/// reads only what it measures. input() and derivative() may use a workspace
+/// of the law's own (hence non-const); each plant runs its own clone().
+/// A law that cannot go on throws InputError (the run stops); any other
+/// exception is a failed trial state, which a plant may retry.
+class MechanismLaw {
+ public:
+  virtual ~MechanismLaw() = default;
+  /// The number of state entries.
+  virtual int state_size() const { return 0; }
+  /// A name for state entry i, for output columns.
+  virtual std::string state_name(int i) const { return "xi" + std::to_string(i + 1); }
+  /// xi(t0) from the start's state into *xi (already sized); zero by default.
+  virtual void initial_state(const VecX& q0, const VecX& v0, VecX* xi) const;
+  /// u at (t, xi, q, v) into *u (nu entries, already sized).
+  virtual void input(double t, const VecX& xi, const VecX& q, const VecX& v, VecX* u) = 0;
+  /// xi' into *dxi (state_size() entries, already sized); nothing by default.
+  virtual void derivative(double t, const VecX& xi, const VecX& q, const VecX& v, VecX* dxi);
+  /// An independent copy with its own workspace.
+  virtual std::unique_ptr<MechanismLaw> clone() const = 0;
+};
+
+/// The static law u(t, q, v) of a MechanismInput as a MechanismLaw (each
+/// clone a copy of the function); null for an empty function.
+std::unique_ptr<MechanismLaw> make_law(MechanismInput input);
+
 /// What one evaluation writes. The sizes are fixed by make_data().
 struct MechanismData {
   virtual ~MechanismData() = default;
@@ -114,6 +146,14 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
 /// the dependent block is singular. Throws std::invalid_argument for a
 /// mechanism that is not fully actuated.
 bool calc_static_load(const Mechanism& m, const VecX& q, MechanismData& d, ReducedMechanismTerms* terms, VecX* u);
+
+/// The reduced model's inverse dynamics at rest: the inputs u with rho^T B u
+/// = D(q) acc + b(q, 0), which give a fully actuated mechanism at rest at q
+/// the independent accelerations acc (ni); acc = 0 is calc_static_load. The
+/// paper's compensator maps its v to inputs with it (u = D v + g, its (33)).
+/// Same workspace, results and errors as calc_static_load.
+bool calc_rest_inverse_dynamics(const Mechanism& m, const VecX& q, const VecX& acc, MechanismData& d,
+                                ReducedMechanismTerms* terms, VecX* u);
 
 /// The power of the forces E = T + V does not hold, at the state
 /// calc_dynamics left in d: the inputs' (B u) . v less the dampers'

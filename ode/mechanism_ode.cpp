@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace fivebar::ode {
 
@@ -11,17 +12,24 @@ using model::MatX;
 using model::VecX;
 
 MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, model::MechanismInput input)
+    : MechanismOde(mechanism, options, model::make_law(std::move(input)).get()) {}
+
+MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, const model::MechanismLaw* law)
     : mechanism_(mechanism),
       options_(options),
-      input_(std::move(input)),
+      law_(law ? law->clone() : nullptr),
       ni_(mechanism.nq() - mechanism.nc()),
       nq_(mechanism.nq()),
       nc_(mechanism.nc()),
-      nx_(2 * (mechanism.nq() - mechanism.nc()) + (static_cast<bool>(input_) || mechanism.dissipative() ? 1 : 0)),
+      ns_(law_ ? law_->state_size() : 0),
+      with_work_(law_ != nullptr || mechanism.dissipative()),
+      nx_(2 * ni_ + ns_ + (with_work_ ? 1 : 0)),
       data_(mechanism.make_data()),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
       u_(VecX::Zero(mechanism.nu())),
+      xi_(VecX::Zero(ns_)),
+      dxi_(VecX::Zero(ns_)),
       rhs_(VecX::Zero(nq_ + nc_)),
       solution_(VecX::Zero(nq_ + nc_)),
       x_probe_(VecX::Zero(nx_)),
@@ -31,6 +39,7 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       kkt_lu_(nq_ + nc_),
       q_out_(VecX::Zero(nq_)),
       v_out_(VecX::Zero(nq_)),
+      xi_out_(VecX::Zero(ns_)),
       x_(VecX::Zero(nx_)) {
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismOdeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismOdeOptions::atol must be > 0");
@@ -74,7 +83,11 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
   complete(x);
   mechanism_.calc_dynamics(q_, v_, *data_);
   const model::MechanismData& d = *data_;
-  if (input_) input_(t, q_, v_, &u_);
+  if (law_) {
+    xi_ = Eigen::Map<const VecX>(x + 2 * ni_, ns_);
+    law_->input(t, xi_, q_, v_, &u_);
+    if (ns_ > 0) law_->derivative(t, xi_, q_, v_, &dxi_);
+  }
   model::calc_acceleration_system(d, u_, &kkt_, &rhs_);
   kkt_lu_.compute(kkt_);
   solution_.noalias() = kkt_lu_.solve(rhs_);
@@ -83,7 +96,8 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     dxdt[k] = x[ni_ + k];
     dxdt[ni_ + k] = solution_(ind[model::ix(k)]);
   }
-  if (nx_ > 2 * ni_) dxdt[2 * ni_] = model::calc_nonconservative_power(d, u_, v_);  // W' = P
+  for (int k = 0; k < ns_; ++k) dxdt[2 * ni_ + k] = dxi_(k);
+  if (with_work_) dxdt[nx_ - 1] = model::calc_nonconservative_power(d, u_, v_);  // W' = P
 }
 
 void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -93,14 +107,15 @@ void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt
   const int n = nx_;
   const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
   rhs(t, x, f0_.data());
-  for (int j = 0; j < 2 * ni_; ++j) {
+  const int nd = 2 * ni_ + ns_;  // the columns x' depends on
+  for (int j = 0; j < nd; ++j) {
     x_probe_ = Eigen::Map<const VecX>(x, n);
     const double h = root_eps * std::max(1.0, std::abs(x[j]));
     x_probe_(j) += h;
     rhs(t, x_probe_.data(), f1_.data());
     for (int i = 0; i < n; ++i) jac[i * n + j] = (f1_(i) - f0_(i)) / h;
   }
-  for (int j = 2 * ni_; j < n; ++j) {
+  for (int j = nd; j < n; ++j) {
     for (int i = 0; i < n; ++i) jac[i * n + j] = 0.0;
   }
   // a time-dependent input would need df/dt; the difference in t covers it
@@ -118,9 +133,13 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
     x_(k) = q0(ind[model::ix(k)]);
     x_(ni_ + k) = v0(ind[model::ix(k)]);
   }
-  if (nx_ > 2 * ni_) x_(2 * ni_) = 0.0;  // W from t0
+  if (with_work_) x_(nx_ - 1) = 0.0;  // W from t0
   anchor_.resize(0);
   complete(x_.data());
+  if (ns_ > 0) {
+    law_->initial_state(q_, v_, &xi_out_);
+    x_.segment(2 * ni_, ns_) = xi_out_;
+  }
   anchor_ = q_;
   q_out_ = q_;
   v_out_ = v_;
@@ -147,6 +166,7 @@ void MechanismOde::advance_to(double t) {
   complete(x_.data());
   q_out_ = q_;
   v_out_ = v_;
+  xi_out_ = x_.segment(2 * ni_, ns_);
   t_ = t;
 }
 

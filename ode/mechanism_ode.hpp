@@ -2,15 +2,16 @@
 /// The reduced ODE of any Mechanism (model/mechanism.hpp) by coordinate
 /// partitioning (docs/mechanisms.md, "The two plants of a mechanism"):
 ///
-///   x = [ q_i | v_i | W ]   (the nq - nc independent coordinates and rates,
-///       and the work W of the inputs and dampers since the start, only
-///       where there is an input or a damper: odeint's rosenbrock4 measures
-///       its error in an RMS norm over every entry)
+///   x = [ q_i | v_i | xi | W ]   (the nq - nc independent coordinates and
+///       rates, the input law's own state xi (model::MechanismLaw, none for
+///       a static law), and the work W of the inputs and dampers since the
+///       start, only where there is an input or a damper: odeint's
+///       rosenbrock4 measures its error in an RMS norm over every entry)
 ///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
 ///       sigma, warm-started from the last evaluation: it follows one branch),
 ///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
 ///   a from [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
-///   x' = [ v_i | a_i | P ],  P = (B u) . v - dissipation
+///   x' = [ v_i | a_i | xi' | P ],  P = (B u) . v - dissipation
 ///       (model::calc_nonconservative_power; E - E0 - W is the energy balance).
 ///
 /// Solving the acceleration-level system for all of a is the same as
@@ -64,11 +65,15 @@ struct MechanismOdeStats {
 
 class MechanismOde final : public OdeFunctions {
  public:
-  /// The mechanism is borrowed and must outlive the plant.
+  /// The mechanism is borrowed and must outlive the plant; the plant runs
+  /// its own clone of the law (none: u = 0).
+  MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, const model::MechanismLaw* law);
+  /// A static law u(t, q, v) (an empty function: u = 0).
   MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, model::MechanismInput input = {});
 
   /// Starts at (t0, q0, v0): q0's dependent coordinates select the branch
-  /// and are re-assembled; v0's dependent rates are recomputed.
+  /// and are re-assembled; v0's dependent rates are recomputed; the law's
+  /// state starts at its initial_state(q0, v0).
   void reset(double t0, const model::VecX& q0, const model::VecX& v0);
   /// Integrates to t and completes q, v there.
   void advance_to(double t);
@@ -78,7 +83,9 @@ class MechanismOde final : public OdeFunctions {
   const model::VecX& q() const { return q_out_; }
   const model::VecX& v() const { return v_out_; }
   /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
-  double work() const { return nx_ > 2 * ni_ ? x_(2 * ni_) : 0.0; }
+  double work() const { return with_work_ ? x_(nx_ - 1) : 0.0; }
+  /// the law's state xi at time() (empty without a law or for a static one)
+  const model::VecX& law_state() const { return xi_out_; }
   MechanismOdeStats stats() const { return stats_; }
 
   void rhs(double t, const double* x, double* dxdt) const override;
@@ -93,19 +100,21 @@ class MechanismOde final : public OdeFunctions {
 
   const model::Mechanism& mechanism_;
   MechanismOdeOptions options_;
-  model::MechanismInput input_;
+  std::unique_ptr<model::MechanismLaw> law_;
   int ni_, nq_, nc_;
-  int nx_;  ///< the state's size: 2 ni, and W where there is work
+  int ns_;          ///< the law's state size
+  bool with_work_;  ///< W in the state (an input or dampers)
+  int nx_;          ///< the state's size: 2 ni + ns, and W where there is work
   std::unique_ptr<model::MechanismData> data_;
   std::unique_ptr<DenseStepper> stepper_;
   double t_ = 0.0;
   // the evaluations' workspace (rhs is const for odeint, warm start is not)
-  mutable model::VecX q_, v_, u_, rhs_, solution_, x_probe_, f0_, f1_;
+  mutable model::VecX q_, v_, u_, xi_, dxi_, rhs_, solution_, x_probe_, f0_, f1_;
   mutable model::MatX kkt_;
   mutable Eigen::PartialPivLU<model::MatX> kkt_lu_;
   mutable MechanismOdeStats stats_;
   model::VecX anchor_;  ///< q at the last accepted step
-  model::VecX q_out_, v_out_, x_;
+  model::VecX q_out_, v_out_, xi_out_, x_;
 };
 
 }  // namespace fivebar::ode

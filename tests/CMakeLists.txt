@@ -21,6 +21,7 @@ add_executable(fivebar_tests
   controller/gain_design_test.cpp
   controller/output_feedback_test.cpp
   controller/closed_loop_test.cpp
+  controller/mechanism_compensator_test.cpp
   validation/scenario_test.cpp
   validation/controller_types_test.cpp
   validation/runner_test.cpp

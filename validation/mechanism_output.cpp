@@ -22,6 +22,7 @@ std::string csv_row(const validation::MechanismRow& r) {
   for (Eigen::Index i = 0; i < r.q.size(); ++i) os << "," << r.q(i);
   for (Eigen::Index i = 0; i < r.v.size(); ++i) os << "," << r.v(i);
   for (Eigen::Index i = 0; i < r.u.size(); ++i) os << "," << r.u(i);
+  for (Eigen::Index i = 0; i < r.xi.size(); ++i) os << "," << r.xi(i);
   os << "," << r.energy << "," << r.work << "," << r.closure << "," << r.velocity_closure << "\n";
   return os.str();
 }
@@ -118,12 +119,15 @@ json describe_mechanism(const MechanismFile& f) {
   return j;
 }
 
-std::string mechanism_csv_header(const MechanismFile& f) {
+std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o) {
   const model::PlanarLinkage& m = *f.mechanism;
   std::string h = "t";
   for (const std::string& n : m.coordinate_names()) h += ",q_" + n;
   for (const std::string& n : m.coordinate_names()) h += ",v_" + n;
   for (int k = 0; k < m.nu(); ++k) h += ",u_" + m.coordinate_names()[model::ix(m.independent()[model::ix(k)])];
+  if (const auto law = make_mechanism_law(f, o)) {
+    for (int k = 0; k < law->state_size(); ++k) h.append(",").append(law->state_name(k));
+  }
   return h + ",energy,work,closure,velocity_closure\n";
 }
 
@@ -134,6 +138,9 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
   // the input law, in SI units (rad or m for the targets)
   if (o.pd) {
     summary["input"] = {{"law", o.pd->gravity ? "pd_gravity" : "pd"}, {"kp", o.pd->kp}, {"kd", o.pd->kd}, {"target", o.pd->target}};
+  } else if (o.compensator) {
+    const controller::OutputFeedbackGains& g = o.compensator->gains;
+    summary["input"] = {{"law", "compensator"}, {"L", g.L}, {"a", g.a}, {"b", g.b}, {"c1", g.c1}, {"target", o.compensator->target}};
   } else {
     summary["input"] = {{"law", o.input ? "user" : "none"}};
   }
@@ -160,7 +167,7 @@ MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunO
   validate_mechanism_run(f, o);
   RunDirectory out(dir, force);
   OutputFile dae_csv(out.staging() / "dae.csv"), ode_csv(out.staging() / "ode.csv");
-  const std::string header = mechanism_csv_header(f);
+  const std::string header = mechanism_csv_header(f, o);
   dae_csv.write(header);
   ode_csv.write(header);
   const long expected_rows = std::lround(o.t_end / o.output_dt) + 1;

@@ -30,14 +30,17 @@ std::string coordinate_role(const MechanismFile& f, int i);
 nlohmann::json describe_mechanism(const MechanismFile& f);
 
 /// The header of dae.csv and ode.csv: t, q_<name>, v_<name> per coordinate,
-/// u_<name> per actuator, energy, work, closure, velocity_closure.
-std::string mechanism_csv_header(const MechanismFile& f);
+/// u_<name> per actuator, the input law's state entries by their names
+/// (the compensator's z1hat_<name>, z2hat_<name>), energy, work, closure,
+/// velocity_closure.
+std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o);
 
 /// summary.json of a finished run, but for the record of its files: the
 /// description, "run" {t_end, output_dt, rtol, rows, formulation}, "input"
-/// (law none, user, or pd or pd_gravity with kp, kd, target in SI), "plants" (each one's
-/// status, reason, t_reached), "metrics" (per plant peak_input, and with a
-/// PD law final_error and settling_time, null where there is none;
+/// (law none, user, pd or pd_gravity with kp, kd, target in SI, or
+/// compensator with L, a, b, c1, target), "plants" (each one's status,
+/// reason, t_reached), "metrics" (per plant peak_input, and with a target
+/// final_error and settling_time, null where there is none;
 /// settle_tolerance), "checks" and "verdict".
 nlohmann::json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o, const MechanismRunResult& r);
 

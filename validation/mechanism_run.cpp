@@ -5,7 +5,10 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "controller/mechanism_compensator.hpp"
 #include "dae/mechanism_dae.hpp"
 #include "ode/mechanism_ode.hpp"
 
@@ -14,40 +17,49 @@ namespace {
 
 using model::VecX;
 
-/// The static load's workspace, owned by each copy of the input (each
-/// plant holds its own copy, and evaluates it while its own data is live).
-struct LoadWorkspace {
-  const model::Mechanism* m = nullptr;
-  std::unique_ptr<model::MechanismData> d;
-  model::ReducedMechanismTerms terms;
-  VecX load;
-  explicit LoadWorkspace(const model::Mechanism& mechanism) : m(&mechanism), d(mechanism.make_data()) {}
-  LoadWorkspace(const LoadWorkspace& o) : m(o.m), d(o.m->make_data()) {}
-  LoadWorkspace& operator=(const LoadWorkspace&) = delete;
-};
+/// u = kp (target - q_a) - kd v_a, plus the static load with gravity.
+class PdLaw final : public model::MechanismLaw {
+ public:
+  PdLaw(const model::Mechanism& m, MechanismPd pd)
+      : m_(&m), pd_(std::move(pd)), actuated_(m.independent().begin(), m.independent().begin() + m.nu()), d_(m.make_data()) {}
+  PdLaw(const PdLaw& o) : model::MechanismLaw(o), m_(o.m_), pd_(o.pd_), actuated_(o.actuated_), d_(o.m_->make_data()) {}
+  PdLaw& operator=(const PdLaw&) = delete;
 
-model::MechanismInput make_input(const model::Mechanism& m, const std::optional<MechanismPd>& pd) {
-  if (!pd) return {};
-  const std::vector<int> actuated(m.independent().begin(), m.independent().begin() + m.nu());
-  return [pd = *pd, actuated, ws = LoadWorkspace(m)](double, const VecX& q, const VecX& v, VecX* u) mutable {
-    for (std::size_t k = 0; k < actuated.size(); ++k) {
-      const int j = actuated[k];
-      (*u)(static_cast<Eigen::Index>(k)) = pd.kp[k] * (pd.target[k] - q(j)) - pd.kd[k] * v(j);
+  void input(double /*t*/, const VecX& /*xi*/, const VecX& q, const VecX& v, VecX* u) override {
+    for (std::size_t k = 0; k < actuated_.size(); ++k) {
+      const int j = actuated_[k];
+      (*u)(static_cast<Eigen::Index>(k)) = pd_.kp[k] * (pd_.target[k] - q(j)) - pd_.kd[k] * v(j);
     }
-    if (!pd.gravity) return;
+    if (!pd_.gravity) return;
     // a plant evaluates the input at its trial states; at a singular one the
     // reduced model has no load to give, and the plant's own step fails there
-    if (!model::calc_static_load(*ws.m, q, *ws.d, &ws.terms, &ws.load)) {
+    if (!model::calc_static_load(*m_, q, *d_, &terms_, &load_)) {
       throw std::runtime_error("the static load is undefined at a singular configuration");
     }
-    *u += ws.load;
-  };
+    *u += load_;
+  }
+  std::unique_ptr<model::MechanismLaw> clone() const override { return std::make_unique<PdLaw>(*this); }
+
+ private:
+  const model::Mechanism* m_;
+  MechanismPd pd_;
+  std::vector<int> actuated_;
+  std::unique_ptr<model::MechanismData> d_;
+  model::ReducedMechanismTerms terms_;
+  VecX load_;
+};
+
+/// The set point the metrics measure against: the PD's or the compensator's.
+std::optional<std::vector<double>> law_target(const MechanismRunOptions& o) {
+  if (o.pd) return o.pd->target;
+  if (o.compensator) return o.compensator->target;
+  return std::nullopt;
 }
 
 /// Fills the row's derived fields at (q, v).
-void complete_row(const model::Mechanism& m, const model::MechanismInput& input, model::MechanismData& d, MechanismRow* r) {
+void complete_row(const model::Mechanism& m, model::MechanismLaw* law, model::MechanismData& d, MechanismRow* r) {
   r->u = VecX::Zero(m.nu());
-  if (input) input(r->t, r->q, r->v, &r->u);
+  if (law) law->input(r->t, r->xi, r->q, r->v, &r->u);
   r->kinetic = m.kinetic_energy(r->q, r->v, d);
   r->energy = r->kinetic + m.potential_energy(r->q, d);
   m.calc_constraint(r->q, d);
@@ -58,14 +70,14 @@ void complete_row(const model::Mechanism& m, const model::MechanismInput& input,
 /// Folds a plant's rows into its MechanismMetrics as they come.
 class MetricsFold {
  public:
-  MetricsFold(const model::Mechanism& m, const std::optional<MechanismPd>& pd) : pd_(pd) {
+  MetricsFold(const model::Mechanism& m, std::optional<std::vector<double>> target) : target_(std::move(target)) {
     actuated_.assign(m.independent().begin(), m.independent().begin() + m.nu());
   }
   void add(const MechanismRow& row) {
     if (row.u.size() > 0) out_.peak_input = std::max(out_.peak_input, row.u.cwiseAbs().maxCoeff());
-    if (!pd_) return;
+    if (!target_) return;
     double error = 0.0;
-    for (std::size_t k = 0; k < actuated_.size(); ++k) error = std::max(error, std::abs(pd_->target[k] - row.q(actuated_[k])));
+    for (std::size_t k = 0; k < actuated_.size(); ++k) error = std::max(error, std::abs((*target_)[k] - row.q(actuated_[k])));
     out_.final_error = error;
     if (error > kMechanismSettleTolerance) {
       out_.settling_time.reset();
@@ -76,7 +88,7 @@ class MetricsFold {
   const MechanismMetrics& result() const { return out_; }
 
  private:
-  std::optional<MechanismPd> pd_;
+  std::optional<std::vector<double>> target_;
   std::vector<int> actuated_;
   MechanismMetrics out_;
 };
@@ -99,9 +111,27 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("t_end / output_dt (--t-end / --dt) exceeds 1e7 rows");
   if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("rtol (--rtol) must be within [1e-13, 1e-3]");
   if (o.max_steps < 1) throw std::invalid_argument("max_steps (--max-steps) must be >= 1");
-  if (o.pd && o.input) throw std::invalid_argument("a run takes the PD law or an input law of its own, not both");
-  if (!o.pd) return;
+  if ((o.pd ? 1 : 0) + (o.input ? 1 : 0) + (o.compensator ? 1 : 0) > 1) {
+    throw std::invalid_argument("a run takes one input law: the PD, the compensator or a law of its own");
+  }
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
+  if (o.compensator) {
+    const auto ni = file.mechanism->independent().size();
+    if (nu != ni) {
+      throw std::invalid_argument("compensator (--compensator): the paper's compensator needs a fully actuated mechanism; " +
+                                  file.source + " has " + std::to_string(nu) + " actuators for " + std::to_string(ni) +
+                                  " independent coordinates");
+    }
+    if (o.compensator->target.size() != ni) {
+      throw std::invalid_argument("target (--target-deg) needs " + std::to_string(ni) +
+                                  " values, one per actuated joint; got " + std::to_string(o.compensator->target.size()));
+    }
+    for (double x : o.compensator->target) {
+      if (!std::isfinite(x)) throw std::invalid_argument("target (--target-deg): every value must be finite");
+    }
+    o.compensator->gains.validate();
+  }
+  if (!o.pd) return;
   if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
   const auto ni = file.mechanism->independent().size();
   if (o.pd->gravity && nu != ni) {
@@ -120,20 +150,36 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   }
 }
 
-MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& o,
-                                 const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
+std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& file, const MechanismRunOptions& o) {
   validate_mechanism_run(file, o);
   const model::Mechanism& m = *file.mechanism;
-  const model::MechanismInput input = o.input ? o.input : make_input(m, o.pd);
+  if (o.input) return model::make_law(o.input);
+  if (o.pd) return std::make_unique<PdLaw>(m, *o.pd);
+  if (o.compensator) {
+    return std::make_unique<controller::MechanismCompensator>(
+        m, Eigen::Map<const VecX>(o.compensator->target.data(), static_cast<Eigen::Index>(o.compensator->target.size())),
+        o.compensator->gains);
+  }
+  return nullptr;
+}
+
+MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& o,
+                                 const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
+  const model::Mechanism& m = *file.mechanism;
+  const std::unique_ptr<model::MechanismLaw> law = make_mechanism_law(file, o);
+  // the rows' inputs from the plants' law states, by a copy of the law's own
+  const std::unique_ptr<model::MechanismLaw> row_law = law ? law->clone() : nullptr;
   const VecX q0 = file.configuration;
   const VecX v0 = VecX::Zero(m.nq());
-  dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps, o.formulation}, input);
+  dae::MechanismDae dae(m, {o.rtol, o.rtol / 100.0, o.max_steps, o.formulation}, law.get());
   ode::MechanismOdeOptions oo;
   oo.rtol = o.rtol;
   oo.atol = o.rtol / 100.0;
   oo.max_steps = o.max_steps;
   oo.singularity_threshold = file.singularity_threshold;
-  ode::MechanismOde ode(m, oo, input);
+  // the compensator's observer poles grow with L (L a, L^2 b): stiff
+  if (o.compensator) oo.stepper = ode::DenseStepperKind::rosenbrock4;
+  ode::MechanismOde ode(m, oo, law.get());
   dae.reset(0.0, q0, v0);
   ode.reset(0.0, q0, v0);
   auto data = m.make_data();
@@ -143,7 +189,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   double q_scale = 1.0;
   const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
   bool dae_on = true, ode_on = true;
-  MetricsFold dae_fold(m, o.pd), ode_fold(m, o.pd);
+  MetricsFold dae_fold(m, law_target(o)), ode_fold(m, law_target(o));
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
     MechanismRow a, b;
@@ -156,7 +202,8 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
         row->q = plant.q();
         row->v = plant.v();
         row->work = plant.work();
-        complete_row(m, input, *data, row);
+        row->xi = plant.law_state();
+        complete_row(m, row_law.get(), *data, row);
         *reached = t;
       } catch (const model::InputError&) {
         throw;  // the input law gave up: not this plant's failure

@@ -8,10 +8,12 @@
 /// tolerance.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "controller/output_feedback.hpp"
 #include "dae/options.hpp"
 #include "model/mechanism.hpp"
 #include "validation/mechanism_file.hpp"
@@ -28,6 +30,14 @@ struct MechanismPd {
   bool gravity = false;
 };
 
+/// The paper's output-feedback compensator (controller::MechanismCompensator)
+/// on a fully actuated mechanism: its set point, one per independent
+/// coordinate [rad or m], and its gains (L, a, b, c1).
+struct MechanismCompensatorSpec {
+  std::vector<double> target;
+  controller::OutputFeedbackGains gains;
+};
+
 struct MechanismRunOptions {
   double t_end = 1.0;       ///< [s]
   double output_dt = 1e-3;  ///< [s]
@@ -36,6 +46,8 @@ struct MechanismRunOptions {
   /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
   dae::Formulation formulation = dae::Formulation::ggl;
   std::optional<MechanismPd> pd;
+  /// the paper's compensator instead of the PD (not with pd or input)
+  std::optional<MechanismCompensatorSpec> compensator;
   /// A law of the caller's instead of the PD (u from t, q, v: every
   /// coordinate, nu inputs), e.g. a Python controller; not with pd. Each
   /// plant calls its own copy, at its trial states. Its model::InputError
@@ -47,6 +59,7 @@ struct MechanismRunOptions {
 struct MechanismRow {
   double t = 0.0;
   model::VecX q, v, u;
+  model::VecX xi;             ///< the input law's own state (the compensator's observer), empty for a static law
   double energy = 0.0;        ///< T + V [J]
   double kinetic = 0.0;       ///< T [J]
   double work = 0.0;          ///< W: the inputs' work less the dampers' dissipation since the start [J]
@@ -68,9 +81,9 @@ inline constexpr double kMechanismSettleTolerance = 1e-3;
 /// How one plant's motion served the input law, over its rows.
 struct MechanismMetrics {
   double peak_input = 0.0;  ///< max |u_k| [N m or N]
-  /// with a PD law: max_k |target_k - q_a,k| at the last row [rad or m]
+  /// with a target (PD or compensator): max_k |target_k - q_a,k| at the last row [rad or m]
   std::optional<double> final_error;
-  /// with a PD law: the first output time from which that error stays
+  /// with a target: the first output time from which that error stays
   /// within kMechanismSettleTolerance to the last row; none if it never does
   std::optional<double> settling_time;
 };
@@ -89,8 +102,14 @@ struct MechanismRunResult {
 };
 
 /// Refuses options the run cannot use (std::invalid_argument naming the
-/// option): t_end, output_dt, rtol, a PD with the wrong number of entries.
+/// option): t_end, output_dt, rtol, a PD or a compensator with the wrong
+/// number of entries, more than one law.
 void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& options);
+
+/// The run's input law (the PD, the compensator or the caller's input),
+/// null for a passive run: what each plant clones. The mechanism is
+/// borrowed. Validates the options first.
+std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& file, const MechanismRunOptions& options);
 
 /// Runs both plants to t_end, handing each row to on_row (plant "dae" or
 /// "ode") as it is produced, and judges the run. An input law's

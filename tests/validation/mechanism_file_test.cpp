@@ -19,6 +19,7 @@
 #include "support/andrews.hpp"
 #include "support/eigen_compare.hpp"
 #include "validation/mechanism_file.hpp"
+#include "validation/mechanism_output.hpp"
 #include "validation/mechanism_run.hpp"
 #include "validation/scenario.hpp"
 
@@ -310,6 +311,64 @@ TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoe
       }
     }
   }
+}
+
+TEST(MechanismFile, TheCompensatorMovesTheFourBarAndTheSliderCrankOntoTheirTargetsFromTheAnglesAlone) {
+  // the paper's compensator on one-degree-of-freedom linkages: u = D v + g
+  // of their reduced models, the rate estimated by the observer; a 10 deg
+  // move at L = 20 (observer poles near -20 1/s) settles within the 1e-3
+  // tolerance well inside 2 s, and the observer's rate estimate z2hat
+  // converges on the true rate (both checked on the rows); the run's
+  // ordinary checks (drift, agreement, energy with the inputs' work) pass
+  for (const char* name : {"four-bar.yaml", "slider-crank.yaml"}) {
+    const MechanismFile f = parse_mechanism_file(robot(name));
+    const int a = f.mechanism->independent()[0];
+    MechanismRunOptions o;
+    o.t_end = 2.0;
+    MechanismCompensatorSpec c;
+    c.gains.L = 20.0;
+    c.target = {f.configuration(a) + 10.0 * std::numbers::pi / 180.0};
+    o.compensator = c;
+    const std::unique_ptr<model::MechanismLaw> law = make_mechanism_law(f, o);
+    ASSERT_EQ(law->state_size(), 2);
+    const std::string coordinate = f.mechanism->coordinate_names()[static_cast<std::size_t>(a)];
+    EXPECT_EQ(law->state_name(0), "z1hat_" + coordinate);
+    EXPECT_THAT(mechanism_csv_header(f, o), ::testing::HasSubstr(",z1hat_" + coordinate + ",z2hat_" + coordinate + ",energy"));
+    double worst_rate_estimate_late = 0.0, peak_rate = 0.0;
+    MechanismRow last;
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+      ASSERT_EQ(row.xi.size(), 2);
+      if (plant != "ode") return;
+      last = row;
+      peak_rate = std::max(peak_rate, std::abs(row.v(a)));
+      if (row.t >= 1.0) worst_rate_estimate_late = std::max(worst_rate_estimate_late, std::abs(row.xi(1) - row.v(a)));
+    });
+    EXPECT_EQ(r.verdict, "pass") << name;
+    for (const MechanismMetrics* m : {&r.dae_metrics, &r.ode_metrics}) {
+      ASSERT_TRUE(m->settling_time.has_value()) << name;
+      EXPECT_LT(*m->settling_time, 1.5) << name;
+      EXPECT_LT(*m->final_error, 1e-4) << name;
+    }
+    EXPECT_GT(peak_rate, 0.1) << name;  // the move is made
+    EXPECT_LT(worst_rate_estimate_late, 1e-2 * peak_rate) << name;
+    EXPECT_NEAR(last.xi(0), last.q(a) - c.target[0], 1e-4) << name;  // z1hat: the measured error
+  }
+}
+
+TEST(MechanismFile, TheCompensatorRefusesAnUnderactuatedMechanismBeforeItRuns) {
+  const MechanismFile f = parse_mechanism_file(robot("andrews.yaml"));
+  MechanismRunOptions o;
+  o.compensator = MechanismCompensatorSpec{{0.0}, {}};
+  EXPECT_THAT([&] { validate_mechanism_run(f, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("needs a fully actuated mechanism")));
+  const MechanismFile four = parse_mechanism_file(robot("four-bar.yaml"));
+  o.compensator = MechanismCompensatorSpec{{0.0, 1.0}, {}};
+  EXPECT_THAT([&] { validate_mechanism_run(four, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("target (--target-deg) needs 1 values")));
+  o.compensator = MechanismCompensatorSpec{{0.0}, {}};
+  o.pd = MechanismPd{{1}, {1}, {0}, false};
+  EXPECT_THAT([&] { validate_mechanism_run(four, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("one input law")));
 }
 
 TEST(MechanismFile, AnInputLawThatGivesUpStopsTheRunOnBothPlants) {
