@@ -223,10 +223,17 @@ int main(int argc, char** argv) {
   mechanism->add_option("--formulation", mech_args.formulation, "the DAE plant's form: ggl, index1 or index3")->capture_default_str();
   mechanism->add_option("--kp", mech_args.kp, "PD on the actuated joints: stiffness per actuator [N m/rad or N/m]")->delimiter(',');
   mechanism->add_option("--kd", mech_args.kd, "PD damping per actuator [N m s/rad or N s/m]")->delimiter(',');
-  mechanism->add_option("--target-deg", mech_args.target_deg, "PD target per actuator [deg, or m for a prismatic joint]")->delimiter(',');
+  mechanism->add_option("--target-deg", mech_args.target_deg, "PD target, or the compensator's set point, per actuator [deg, or m for a prismatic joint]")->delimiter(',');
   mechanism->add_flag("--gravity", mech_args.gravity,
                       "add to the PD law the static load at q (gravity, springs, constant torques): the target becomes an equilibrium; "
                       "fully actuated mechanisms only");
+  CLI::Option* compensator = mechanism->add_flag(
+      "--compensator", mech_args.compensator,
+      "the paper's output-feedback compensator instead of the PD (fully actuated mechanisms; --target-deg is its set point)");
+  mechanism->add_option("--L", mech_args.gains.L, "the compensator's observer gain L (> 1)")->capture_default_str()->needs(compensator);
+  mechanism->add_option("--a", mech_args.gains.a, "the compensator's observer coefficient a (> 0)")->capture_default_str()->needs(compensator);
+  mechanism->add_option("--b", mech_args.gains.b, "the compensator's observer coefficient b (> 0)")->capture_default_str()->needs(compensator);
+  mechanism->add_option("--c1", mech_args.gains.c1, "the compensator's c1 (> 0)")->capture_default_str()->needs(compensator);
   mechanism->add_option("--out", mech_args.out, "output directory of a run (dae.csv, ode.csv, summary.json)");
   mechanism->add_flag("--force", mech_args.force, "overwrite the outputs of an earlier run");
   mechanism->add_flag("--json", mech_args.as_json, "print JSON instead of a table");

@@ -55,13 +55,19 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.rtol = args.rtol;
   o.max_steps = args.max_steps;
   o.formulation = dae::parse_formulation(args.formulation);
-  if (!args.kp.empty() || !args.kd.empty() || !args.target_deg.empty()) {
-    validation::MechanismPd pd{args.kp, args.kd, args.target_deg, args.gravity};
-    // targets in degrees for revolute joints, metres for prismatic ones
-    for (std::size_t k = 0; k < pd.target.size() && k < static_cast<std::size_t>(f.mechanism->nu()); ++k) {
-      if (validation::is_revolute(f, f.mechanism->independent()[k])) pd.target[k] /= kRadToDeg;
+  // targets in degrees for revolute joints, metres for prismatic ones
+  std::vector<double> target = args.target_deg;
+  for (std::size_t k = 0; k < target.size() && k < f.mechanism->independent().size(); ++k) {
+    if (validation::is_revolute(f, f.mechanism->independent()[k])) target[k] /= kRadToDeg;
+  }
+  if (args.compensator) {
+    if (!args.kp.empty() || !args.kd.empty() || args.gravity) {
+      throw std::invalid_argument("--compensator is a law of its own: not with --kp, --kd or --gravity");
     }
-    o.pd = pd;
+    if (args.target_deg.empty()) throw std::invalid_argument("--compensator needs its set point: --target-deg, one per actuated joint");
+    o.compensator = validation::MechanismCompensatorSpec{target, args.gains};
+  } else if (!args.kp.empty() || !args.kd.empty() || !args.target_deg.empty()) {
+    o.pd = validation::MechanismPd{args.kp, args.kd, target, args.gravity};
   }
   if (args.gravity && !o.pd) throw std::invalid_argument("--gravity needs the PD law it adds to: --kp, --kd and --target-deg");
   validation::validate_mechanism_run(f, o);
@@ -79,7 +85,7 @@ int run_mechanism_command(const MechanismArgs& args) {
                 << c.value << " <= " << c.limit << (c.note.empty() ? "" : "  (" + c.note + ")") << "\n";
     }
     for (const auto& [plant, m] : {std::pair{"DAE", &r.dae_metrics}, std::pair{"ODE", &r.ode_metrics}}) {
-      if (!o.pd && !o.input) break;
+      if (!o.pd && !o.input && !o.compensator) break;
       std::cout << "  " << plant << ": peak |u| " << m->peak_input;
       if (m->final_error) {
         std::cout << ", final error " << *m->final_error << ", ";

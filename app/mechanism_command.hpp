@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "controller/output_feedback.hpp"
+
 namespace fivebar::app {
 
 struct MechanismArgs {
@@ -17,6 +19,8 @@ struct MechanismArgs {
   std::string formulation = "ggl";  ///< the DAE plant's form
   std::vector<double> kp, kd, target_deg;
   bool gravity = false;  ///< PD plus the static load (fully actuated mechanisms)
+  bool compensator = false;  ///< the paper's compensator instead of the PD (--target-deg its set point)
+  controller::OutputFeedbackGains gains;  ///< the compensator's L, a, b, c1
   std::string out;
   bool force = false;
   bool as_json = false;

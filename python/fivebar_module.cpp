@@ -228,10 +228,11 @@ py::dict check_dict(const validation::Check& c) {
 struct MechanismRows {
   std::string plant, status, reason;
   double t_reached = 0.0;
-  py::ssize_t nq = 0, nu = 0;
-  std::vector<double> t, q, v, u, energy, kinetic, work, closure, velocity_closure;
+  py::ssize_t nq = 0, nu = 0, ns = 0;
+  std::vector<double> t, q, v, u, xi, energy, kinetic, work, closure, velocity_closure;
   void add(const validation::MechanismRow& r) {
     t.push_back(r.t);
+    xi.insert(xi.end(), r.xi.data(), r.xi.data() + r.xi.size());
     q.insert(q.end(), r.q.data(), r.q.data() + r.q.size());
     v.insert(v.end(), r.v.data(), r.v.data() + r.v.size());
     u.insert(u.end(), r.u.data(), r.u.data() + r.u.size());
@@ -250,7 +251,7 @@ struct MechanismRows {
 struct MechanismRunPy {
   validation::MechanismRunResult result;
   nlohmann::json summary;
-  std::vector<std::string> coordinates, actuated;
+  std::vector<std::string> coordinates, actuated, law_states;
   MechanismRows dae, ode;
 };
 
@@ -307,13 +308,28 @@ model::MechanismInput python_input(const py::object& f, int nu, std::shared_ptr<
 std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& file, double t_end, double output_dt, double rtol,
                                               long max_steps, const std::string& formulation, const std::optional<std::vector<double>>& kp,
                                               const std::optional<std::vector<double>>& kd,
-                                              const std::optional<std::vector<double>>& target, bool gravity, const py::object& controller,
+                                              const std::optional<std::vector<double>>& target, bool gravity,
+                                              const std::optional<py::dict>& compensator, const py::object& controller,
                                               const std::string& out, bool force, bool with_report) {
   validation::MechanismRunOptions o;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
   o.formulation = dae::parse_formulation(formulation);
-  if (kp || kd || target) o.pd = validation::MechanismPd{kp.value_or(std::vector<double>{}), kd.value_or(std::vector<double>{}),
-                                                         target.value_or(std::vector<double>{}), gravity};
+  if (compensator) {
+    if (kp || kd || gravity) throw py::value_error("run_mechanism: the compensator is a law of its own: not with kp, kd or gravity");
+    if (!target) throw py::value_error("run_mechanism: compensator needs its set point: target, one per actuated coordinate");
+    validation::MechanismCompensatorSpec c;
+    c.target = *target;
+    for (const auto& [key, value] : *compensator) {
+      const std::string name = py::str(key);
+      double* field = name == "L" ? &c.gains.L : name == "a" ? &c.gains.a : name == "b" ? &c.gains.b : name == "c1" ? &c.gains.c1 : nullptr;
+      if (field == nullptr) throw py::value_error("run_mechanism: compensator has no gain '" + name + "': expected L, a, b or c1");
+      *field = value.cast<double>();
+    }
+    o.compensator = c;
+  } else if (kp || kd || target) {
+    o.pd = validation::MechanismPd{kp.value_or(std::vector<double>{}), kd.value_or(std::vector<double>{}),
+                                   target.value_or(std::vector<double>{}), gravity};
+  }
   if (gravity && !o.pd) throw py::value_error("run_mechanism: gravity=True needs the PD law it adds to: kp, kd and target");
   auto r = std::make_shared<MechanismRunPy>();
   const model::PlanarLinkage& m = *file.mechanism;
@@ -324,9 +340,13 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
   auto collect = [&](const std::string& plant, const validation::MechanismRow& row) { (plant == "dae" ? r->dae : r->ode).add(row); };
   auto pending = std::make_shared<PendingPythonError>();
   if (!controller.is_none()) {
-    if (o.pd) throw py::value_error("run_mechanism: give either controller or kp, kd and target, not both");
+    if (o.pd || o.compensator) throw py::value_error("run_mechanism: give either controller, or kp, kd and target, or compensator");
     o.input = python_input(controller, m.nu(), pending);
   }
+  if (const auto law = validation::make_mechanism_law(file, o)) {
+    for (int k = 0; k < law->state_size(); ++k) r->law_states.push_back(law->state_name(k));
+  }
+  for (MechanismRows* rows : {&r->dae, &r->ode}) rows->ns = static_cast<py::ssize_t>(r->law_states.size());
   try {
     std::optional<py::gil_scoped_release> release;
     if (controller.is_none()) release.emplace();
@@ -447,7 +467,7 @@ names the key that is wrong.)")
     return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
-        "gravity"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
+        "gravity"_a, "compensator"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")
       .def_readonly("plant", &MechanismRows::plant)
@@ -459,6 +479,12 @@ names the key that is wrong.)")
       .def_property_readonly("q", [](const MechanismRows& r) { return r.array(r.q, r.nq); })
       .def_property_readonly("v", [](const MechanismRows& r) { return r.array(r.v, r.nq); })
       .def_property_readonly("u", [](const MechanismRows& r) { return r.array(r.u, r.nu); })
+      .def_property_readonly("xi", [](const MechanismRows& r) {
+        // a static law has no state: rows x 0, not array()'s column
+        if (r.ns == 0) return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(r.t.size()), 0});
+        return r.array(r.xi, r.ns);
+      },
+                             "the input law's state per row (rows x MechanismRun.law_states), e.g. the compensator's observer")
       .def_property_readonly("energy", [](const MechanismRows& r) { return r.array(r.energy, 0); })
       .def_property_readonly("kinetic", [](const MechanismRows& r) { return r.array(r.kinetic, 0); })
       .def_property_readonly("work", [](const MechanismRows& r) { return r.array(r.work, 0); })
@@ -472,6 +498,7 @@ names the key that is wrong.)")
       .def_property_readonly("verdict", [](const MechanismRunPy& r) { return r.result.verdict; })
       .def_readonly("coordinates", &MechanismRunPy::coordinates)
       .def_readonly("actuated", &MechanismRunPy::actuated)
+      .def_readonly("law_states", &MechanismRunPy::law_states)
       .def_property_readonly("dae", [](const MechanismRunPy& r) -> const MechanismRows& { return r.dae; }, py::return_value_policy::reference_internal)
       .def_property_readonly("ode", [](const MechanismRunPy& r) -> const MechanismRows& { return r.ode; }, py::return_value_policy::reference_internal)
       .def_property_readonly("checks", [](const MechanismRunPy& r) { return json_to_python(r.summary.at("checks")); })

@@ -193,7 +193,7 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
 
   // the inputs, where the run drove the actuators
   {
-    FigureSpec f = make_spec("inputs", "Actuator inputs", "The PD law's input on each actuated coordinate [N m or N], per plant.", "input");
+    FigureSpec f = make_spec("inputs", "Actuator inputs", "The input law's input on each actuated coordinate [N m or N], per plant.", "input");
     int colour = 0;
     bool any = false;
     for (const Coordinate& c : coords) {
@@ -305,6 +305,12 @@ class Page {
       for (const json& x : in.at(key)) out += (out.empty() ? "" : ", ") + num(x.get<double>(), "%.4g");
       return out;
     };
+    if (law == "compensator") {
+      return "Input: the paper's output-feedback compensator (observer and u = D v + g of the reduced model, from the "
+             "actuated coordinates alone), L = " + num(in.at("L").get<double>(), "%.4g") + ", a = " + num(in.at("a").get<double>(), "%.4g") +
+             ", b = " + num(in.at("b").get<double>(), "%.4g") + ", c1 = " + num(in.at("c1").get<double>(), "%.4g") + ", target = (" +
+             list("target") + ") [rad or m].";
+    }
     return std::string("Input: the joint PD law u = kp (target - q) - kd v") + (law == "pd_gravity" ? " plus the static load at q" : "") +
            " on the actuated coordinates, kp = (" + list("kp") + "), kd = (" + list("kd") + "), target = (" + list("target") +
            ") [rad or m].";

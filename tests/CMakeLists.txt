@@ -135,6 +135,14 @@ fivebar_cli_rejects(mechanism_unknown_formulation "unknown DAE formulation .inde
 fivebar_cli_rejects(mechanism_gravity_needs_the_pd_law "--gravity needs the PD law it adds to" mechanism ${robots}/four-bar.yaml --t-end 0.1 --gravity --out ${cli_runs}/mech-g --force)
 fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "kp .--kp. needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)
 fivebar_cli_rejects(mechanism_run_needs_out "--t-end needs --out" mechanism ${robots}/four-bar.yaml --t-end 1)
+# the paper's compensator on the five-bar as a linkage: the page names the law, the CSV carries the observer's state
+add_test(NAME cli.mechanism_compensator_run_passes_and_names_its_law
+  COMMAND sh -c "${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 0.6 --compensator --L 20 --target-deg 150,160 --out ${cli_runs}/mech-comp --force && head -1 ${cli_runs}/mech-comp/dae.csv && grep -c 'output-feedback compensator' ${cli_runs}/mech-comp/report.html")
+set_tests_properties(cli.mechanism_compensator_run_passes_and_names_its_law PROPERTIES
+  PASS_REGULAR_EXPRESSION "u_q2,z1hat_q1,z1hat_q2,z2hat_q1,z2hat_q2,energy")
+fivebar_cli_rejects(mechanism_compensator_needs_full_actuation "the paper's compensator needs a fully actuated mechanism" mechanism ${robots}/andrews.yaml --t-end 0.1 --compensator --target-deg 1 --out ${cli_runs}/mech-c1 --force)
+fivebar_cli_rejects(mechanism_compensator_is_not_the_pd "--compensator is a law of its own" mechanism ${robots}/four-bar.yaml --t-end 0.1 --compensator --kp 1 --target-deg 60 --out ${cli_runs}/mech-c2 --force)
+fivebar_cli_rejects(mechanism_observer_gain_needs_the_compensator "--L requires --compensator" mechanism ${robots}/four-bar.yaml --t-end 0.1 --L 20 --out ${cli_runs}/mech-c3 --force)
 add_test(NAME cli.mechanism_bad_file_names_line_and_key
   COMMAND sh -c "printf 'kind: linkage\\nbodies:\\n  - {name: a, mas: 1, inertia: 1}\\n' > ${cli_runs}/bad-mechanism.yaml && ${expect_exit} 2 'bad-mechanism.yaml:3:15: bodies.0..mas: unknown key .mas. .did you mean .mass..' -- $<TARGET_FILE:fivebar> mechanism ${cli_runs}/bad-mechanism.yaml")
 add_test(NAME cli.report_writes_a_mechanism_runs_page_again

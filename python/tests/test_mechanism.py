@@ -168,7 +168,7 @@ def test_a_failing_python_controller_stops_the_run_with_its_exception():
         fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [1.0, 2.0])
     with pytest.raises(fivebar.ControllerError, match="not finite"):
         fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [float("nan")])
-    with pytest.raises(ValueError, match="either controller or kp"):
+    with pytest.raises(ValueError, match="either controller, or kp"):
         fivebar.run_mechanism(FOUR_BAR, 0.1, controller=lambda t, q, v: [0.0], kp=[1], kd=[1], target=[0])
     with pytest.raises(TypeError, match="controller must be callable"):
         fivebar.run_mechanism(FOUR_BAR, 0.1, controller=3)
@@ -230,3 +230,71 @@ def test_the_linkage_example_runs(tmp_path):
     assert out.stdout.count("<fivebar.MechanismRun 'scenarios/robots/four-bar.yaml': pass>") == 2
     for f in ("run-angles.png", "run/report.html", "run/summary.json", "run/linkage.json"):
         assert (tmp_path / f).stat().st_size > 0, f
+
+
+def test_the_compensators_observer_is_its_own_linear_ode_driven_by_the_measured_angle():
+    # The observer (27) is linear, driven by z1 = q_a - target alone:
+    #   z1hat' = z2hat + L a (z1 - z1hat),  z2hat' = v + L^2 b (z1 - z1hat),
+    #   v = L^2 d1^2 z1hat - (L^2 + L d2 + c1)(z2hat + L d1 z1hat).
+    # Re-integrated here by RK4 in 10 substeps per 1 ms row of the ODE plant
+    # (the observer's fastest pole, near -(L^2 + L d2 + c1) = -1446 1/s, needs
+    # them), z1 between rows by cubic Hermite interpolation of the rows' q and
+    # v (an input error of order dt^4 |q''''|), it gives the plant's xi to
+    # 1e-3 of xi's scale; and the loop settles.
+    L, a, b, c1 = 20.0, 2.0, 1.0, 1.0
+    d1 = 2.0 + a * a / 4.0
+    d2 = (b + a * d1) ** 2 + d1 + 0.25
+    start = fivebar.load_mechanism(FOUR_BAR).configuration[0]
+    target = start + np.radians(10.0)
+    run = fivebar.run_mechanism(FOUR_BAR, 1.5, compensator={"L": L}, target=[target])
+    assert run.verdict == "pass"
+    assert run.law_states == ["z1hat_theta2", "z2hat_theta2"]
+    assert run.summary["input"]["law"] == "compensator" and run.summary["input"]["L"] == L
+    ode = run.ode
+    t, z1, xi, rates = ode.t, ode.q[:, 0] - target, ode.xi, ode.v[:, 0]
+    assert xi.shape == (ode.row_count, 2)
+
+    def rate(x, z):
+        v = L * L * d1 * d1 * x[0] - (L * L + L * d2 + c1) * (x[1] + L * d1 * x[0])
+        return np.array([x[1] + L * a * (z - x[0]), v + L * L * b * (z - x[0])])
+
+    x = xi[0].copy()
+    assert x[0] == pytest.approx(z1[0]) and x[1] == 0.0  # z1hat(0) = z1(0), z2hat(0) = 0
+    worst, substeps = 0.0, 10
+    for k in range(len(t) - 1):
+        dt = t[k + 1] - t[k]
+
+        def z(s):  # cubic Hermite on [t_k, t_k+1], s in [0, 1]
+            h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+            return h00 * z1[k] + h10 * dt * rates[k] + h01 * z1[k + 1] + h11 * dt * rates[k + 1]
+
+        h = dt / substeps
+        for j in range(substeps):
+            s0, mid, s1 = j / substeps, (j + 0.5) / substeps, (j + 1.0) / substeps
+            k1 = rate(x, z(s0))
+            k2 = rate(x + 0.5 * h * k1, z(mid))
+            k3 = rate(x + 0.5 * h * k2, z(mid))
+            k4 = rate(x + h * k3, z(s1))
+            x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        worst = max(worst, np.max(np.abs(x - xi[k + 1])))
+    print(f"observer re-integrated: largest difference {worst:.2e} of xi's scale {np.max(np.abs(xi)):.2e}")
+    assert worst < 1e-3 * np.max(np.abs(xi))
+    assert run.summary["metrics"]["ode"]["final_error"] < 1e-4
+    # z2hat estimates the crank's rate once the observer has converged
+    late = t >= 1.0
+    assert np.max(np.abs(xi[late, 1] - rates[late])) < 1e-2 * np.max(np.abs(rates))
+
+
+def test_the_compensator_is_refused_where_it_cannot_run():
+    with pytest.raises(ValueError, match="no gain 'K'"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, compensator={"K": 1.0}, target=[1.0])
+    with pytest.raises(ValueError, match="needs its set point"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, compensator={})
+    with pytest.raises(ValueError, match="not with kp"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, compensator={}, kp=[1.0], target=[1.0])
+    with pytest.raises(ValueError, match="fully actuated"):
+        fivebar.run_mechanism(ROBOTS / "andrews.yaml", 0.01, compensator={}, target=[0.0])
+    with pytest.raises(TypeError, match="dict of gains"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, compensator=20.0, target=[1.0])
+    # a passive run's law has no state: rows x 0
+    assert fivebar.run_mechanism(FOUR_BAR, 0.01).dae.xi.shape == (11, 0)
