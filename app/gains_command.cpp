@@ -4,8 +4,16 @@
 #include <iomanip>
 #include <numbers>
 #include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "controller/mechanism_compensator.hpp"
+#include "validation/mechanism_file.hpp"
+#include "validation/mechanism_output.hpp"
 
 namespace fivebar::app {
 namespace {
@@ -25,7 +33,23 @@ json matrix_json(const Mat4& m) {
 
 }  // namespace
 
-json gain_design_to_json(const controller::GainDesign& d) {
+KPhiSampling five_bar_sampling(const controller::GainDesign& d) {
+  KPhiSampling s;
+  s.json = {{"q_min_deg", {d.box.q_min(0) * kRadToDeg, d.box.q_min(1) * kRadToDeg}},
+            {"q_max_deg", {d.box.q_max(0) * kRadToDeg, d.box.q_max(1) * kRadToDeg}},
+            {"grid", d.box.grid},
+            {"directions", d.box.directions},
+            {"samples", d.k_phi_samples},
+            {"skipped_grid_points", d.k_phi_skipped}};
+  std::ostringstream os;
+  os << "q1 in [" << d.box.q_min(0) * kRadToDeg << ", " << d.box.q_max(0) * kRadToDeg << "] deg, q2 in [" << d.box.q_min(1) * kRadToDeg
+     << ", " << d.box.q_max(1) * kRadToDeg << "] deg: " << d.box.grid << "x" << d.box.grid << " grid, " << d.box.directions
+     << " velocity directions";
+  s.text = os.str();
+  return s;
+}
+
+json gain_design_to_json(const controller::GainDesign& d, const KPhiSampling* sampling) {
   json j;
   j["L"] = d.gains.L;
   j["a"] = d.gains.a;
@@ -45,19 +69,14 @@ json gain_design_to_json(const controller::GainDesign& d) {
   j["P_positive_definite"] = d.p_positive_definite;
   j["P_norm"] = d.p_norm;
   j["k_phi_estimate"] = d.k_phi;
-  j["k_phi_sampling"] = {{"q_min_deg", {d.box.q_min(0) * kRadToDeg, d.box.q_min(1) * kRadToDeg}},
-                         {"q_max_deg", {d.box.q_max(0) * kRadToDeg, d.box.q_max(1) * kRadToDeg}},
-                         {"grid", d.box.grid},
-                         {"directions", d.box.directions},
-                         {"samples", d.k_phi_samples},
-                         {"skipped_grid_points", d.k_phi_skipped}};
+  j["k_phi_sampling"] = sampling ? sampling->json : five_bar_sampling(d).json;
   j["velocity_bound_implied"] = d.gains.c1 / (6.0 * d.p_norm * d.k_phi);
   j["L_star"] = d.l_star;
   j["L_exceeds_L_star"] = d.l_exceeds_l_star;
   return j;
 }
 
-void print_gain_table(std::ostream& os, const controller::GainDesign& d) {
+void print_gain_table(std::ostream& os, const controller::GainDesign& d, const KPhiSampling* sampling) {
   const std::ios_base::fmtflags flags = os.flags();
   os << std::setprecision(6);
   auto row = [&os](const char* label, auto value) { os << "  " << std::left << std::setw(44) << label << value << "\n"; };
@@ -74,14 +93,62 @@ void print_gain_table(std::ostream& os, const controller::GainDesign& d) {
   row("P positive definite", d.p_positive_definite ? "yes" : "NO");
   row("||P|| (spectral norm)", d.p_norm);
   row("k_phi estimate [1/rad] (sampled, see below)", d.k_phi);
-  os << "    sampled over q1 in [" << d.box.q_min(0) * kRadToDeg << ", " << d.box.q_max(0) * kRadToDeg << "] deg, q2 in ["
-     << d.box.q_min(1) * kRadToDeg << ", " << d.box.q_max(1) * kRadToDeg << "] deg: " << d.box.grid << "x" << d.box.grid
-     << " grid, " << d.box.directions << " velocity directions, " << d.k_phi_samples << " samples, " << d.k_phi_skipped
-     << " grid points skipped (not assemblable or singular); an estimate, not a bound\n";
+  os << "    sampled over " << (sampling ? sampling->text : five_bar_sampling(d).text) << ", " << d.k_phi_samples << " samples, "
+     << d.k_phi_skipped << " grid points skipped (not assemblable or singular); an estimate, not a bound\n";
   row("k_v implied by c1 [rad/s]", d.gains.c1 / (6.0 * d.p_norm * d.k_phi));
   row("L* = max{c1 d1^2, 3 c1 / 2}", d.l_star);
   row("L > L*", d.l_exceeds_l_star ? "yes" : "NO");
   os.flags(flags);
+}
+
+int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out) {
+  const validation::MechanismFile f = validation::parse_mechanism_file(args.file);
+  const model::Mechanism& m = *f.mechanism;
+  const std::vector<int>& ind = m.independent();
+  const auto ni = ind.size();
+  for (const auto& [name, list] : {std::pair{"--box-min", &args.box_min}, std::pair{"--box-max", &args.box_max}}) {
+    if (!list->empty() && list->size() != ni) {
+      throw std::invalid_argument(std::string(name) + " needs " + std::to_string(ni) + " values, one per independent coordinate; got " +
+                                  std::to_string(list->size()));
+    }
+  }
+  // the box in SI; by default 10 deg (or 1 cm) either side of the file's configuration
+  controller::MechanismBox box;
+  box.q_min.resize(static_cast<Eigen::Index>(ni));
+  box.q_max.resize(static_cast<Eigen::Index>(ni));
+  box.grid = args.grid;
+  box.directions = args.directions;
+  for (std::size_t k = 0; k < ni; ++k) {
+    const bool revolute = validation::is_revolute(f, ind[k]);
+    const double unit = revolute ? 1.0 / kRadToDeg : 1.0;
+    const double half = revolute ? 10.0 / kRadToDeg : 0.01;
+    const auto i = static_cast<Eigen::Index>(k);
+    box.q_min(i) = args.box_min.empty() ? f.configuration(ind[k]) - half : args.box_min[k] * unit;
+    box.q_max(i) = args.box_max.empty() ? f.configuration(ind[k]) + half : args.box_max[k] * unit;
+  }
+  const std::optional<double> bound = args.velocity_bound > 0.0 ? std::optional<double>(args.velocity_bound) : std::nullopt;
+  const controller::GainDesign d = controller::design_mechanism_gains(m, f.configuration, box, args.gains, f.singularity_threshold, bound);
+  KPhiSampling sampling;
+  json coords = json::array();
+  std::ostringstream text;
+  for (std::size_t k = 0; k < ni; ++k) {
+    const bool revolute = validation::is_revolute(f, ind[k]);
+    const double scale = revolute ? kRadToDeg : 1.0;
+    const auto i = static_cast<Eigen::Index>(k);
+    const std::string& name = m.coordinate_names()[model::ix(ind[k])];
+    coords.push_back({{"name", name}, {"min", box.q_min(i) * scale}, {"max", box.q_max(i) * scale}, {"unit", revolute ? "deg" : "m"}});
+    text << (k ? ", " : "") << name << " in [" << box.q_min(i) * scale << ", " << box.q_max(i) * scale << "] " << (revolute ? "deg" : "m");
+  }
+  text << ": " << box.grid << " points per coordinate, " << (ni == 1 ? 1 : box.directions) << " velocity directions";
+  sampling.json = {{"mechanism", f.source},         {"coordinates", coords},         {"grid", box.grid},
+                   {"directions", ni == 1 ? 1 : box.directions}, {"samples", d.k_phi_samples}, {"skipped_grid_points", d.k_phi_skipped}};
+  sampling.text = text.str();
+  if (args.as_json) {
+    out << gain_design_to_json(d, &sampling).dump(2) << "\n";
+  } else {
+    print_gain_table(out, d, &sampling);
+  }
+  return 0;
 }
 
 }  // namespace fivebar::app

@@ -2,17 +2,44 @@
 /// `fivebar gains`: the gain design of the paper's compensator.
 
 #include <iosfwd>
+#include <string>
+#include <vector>
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>
 
 #include "controller/gain_design.hpp"
 
 namespace fivebar::app {
 
-/// The design as JSON (every field of GainDesign).
-nlohmann::json gain_design_to_json(const controller::GainDesign& d);
+/// Where k_phi was sampled, for the JSON and the table.
+struct KPhiSampling {
+  nlohmann::json json;  ///< "k_phi_sampling"
+  std::string text;     ///< the table's "sampled over ..." line, without the counts
+};
 
-/// The design as a readable table.
-void print_gain_table(std::ostream& os, const controller::GainDesign& d);
+/// The five-bar's sampling (GainDesign::box).
+KPhiSampling five_bar_sampling(const controller::GainDesign& d);
+
+/// The design as JSON (every field of GainDesign), with the sampling given
+/// or the five-bar's.
+nlohmann::json gain_design_to_json(const controller::GainDesign& d, const KPhiSampling* sampling = nullptr);
+
+/// The design as a readable table, with the sampling given or the five-bar's.
+void print_gain_table(std::ostream& os, const controller::GainDesign& d, const KPhiSampling* sampling = nullptr);
+
+/// `fivebar gains --mechanism FILE`: the design with k_phi estimated on a
+/// fully actuated mechanism (controller::design_mechanism_gains).
+struct MechanismGainsArgs {
+  std::string file;
+  std::vector<double> box_min, box_max;  ///< per independent coordinate [deg, or m]; empty: 10 deg (1 cm) about the configuration
+  int grid = 21;
+  int directions = 72;
+  controller::OutputFeedbackGains gains;
+  double velocity_bound = 0.0;  ///< 0: use c1
+  bool as_json = false;
+};
+
+/// Prints the design (table or JSON) to out; returns the exit code.
+int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out);
 
 }  // namespace fivebar::app

@@ -162,6 +162,17 @@ int main(int argc, char** argv) {
                     "k_v [rad/s]: derive c1 = 6 ||P|| k_v k_phi instead of giving it")
       ->excludes(c1_opt);
   gains->add_flag("--json", gains_args.as_json, "print JSON instead of a table");
+  fivebar::app::MechanismGainsArgs mech_gains;
+  CLI::Option* gains_mechanism =
+      gains->add_option("--mechanism", mech_gains.file, "a mechanism file (fully actuated): k_phi estimated on it instead of the five-bar")
+          ->check(CLI::ExistingFile);
+  gains->add_option("--box-min", mech_gains.box_min, "with --mechanism: the box's lower corner per independent coordinate [deg, or m]")
+      ->delimiter(',')->needs(gains_mechanism);
+  gains->add_option("--box-max", mech_gains.box_max, "with --mechanism: its upper corner (default: 10 deg or 1 cm about the file's configuration)")
+      ->delimiter(',')->needs(gains_mechanism);
+  gains->add_option("--grid", mech_gains.grid, "with --mechanism: grid points per coordinate")->capture_default_str()->needs(gains_mechanism);
+  gains->add_option("--directions", mech_gains.directions, "with --mechanism: velocity directions per point")
+      ->capture_default_str()->needs(gains_mechanism);
 
   fivebar::app::ValidateArgs run_args;
   std::string formulation, stepper;
@@ -268,6 +279,13 @@ int main(int argc, char** argv) {
 
   try {
     if (model->parsed()) return run_model(q_deg, dq, as_json);
+    if (gains->parsed() && !mech_gains.file.empty()) {
+      if (!gains_args.scenario.empty()) throw std::invalid_argument("gains: give a scenario or --mechanism, not both");
+      mech_gains.gains = gains_args.gains;
+      mech_gains.velocity_bound = gains_args.velocity_bound;
+      mech_gains.as_json = gains_args.as_json;
+      return fivebar::app::run_mechanism_gains(mech_gains, std::cout);
+    }
     if (gains->parsed()) return run_gains(gains_args);
     if (mechanism->parsed()) return fivebar::app::run_mechanism_command(mech_args);
     auto given = [](const std::vector<CLI::Option*>& options) {

@@ -135,6 +135,11 @@ fivebar_cli_rejects(mechanism_unknown_formulation "unknown DAE formulation .inde
 fivebar_cli_rejects(mechanism_gravity_needs_the_pd_law "--gravity needs the PD law it adds to" mechanism ${robots}/four-bar.yaml --t-end 0.1 --gravity --out ${cli_runs}/mech-g --force)
 fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "kp .--kp. needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)
 fivebar_cli_rejects(mechanism_run_needs_out "--t-end needs --out" mechanism ${robots}/four-bar.yaml --t-end 1)
+# the gain design on the five-bar written as a linkage: the closed form's k_phi over the same box and grid
+add_test(NAME cli.gains_on_the_five_bar_linkage_give_the_closed_forms_k_phi
+  COMMAND sh -c "a=$($<TARGET_FILE:fivebar> gains | grep 'k_phi estimate') && b=$($<TARGET_FILE:fivebar> gains --mechanism ${robots}/five-bar.yaml --box-min 80,90 --box-max 160,170 --grid 41 | grep 'k_phi estimate') && echo \"$a\" && [ \"$a\" = \"$b\" ]")
+fivebar_cli_rejects(gains_need_a_fully_actuated_mechanism "needs a fully actuated mechanism" gains --mechanism ${robots}/andrews.yaml)
+fivebar_cli_rejects(gains_box_needs_a_value_per_coordinate "--box-min needs 1 values, one per independent coordinate; got 2" gains --mechanism ${robots}/four-bar.yaml --box-min 1,2)
 # the paper's compensator on the five-bar as a linkage: the page names the law, the CSV carries the observer's state
 add_test(NAME cli.mechanism_compensator_run_passes_and_names_its_law
   COMMAND sh -c "${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 0.6 --compensator --L 20 --target-deg 150,160 --out ${cli_runs}/mech-comp --force && head -1 ${cli_runs}/mech-comp/dae.csv && grep -c 'output-feedback compensator' ${cli_runs}/mech-comp/report.html")
