@@ -69,7 +69,7 @@ void MechanismCompensator::input(double /*t*/, const VecX& xi, const VecX& q, co
   }
   z1hat_ = xi.head(ni_);
   z2hat_ = xi.tail(ni_);
-  v_ = calc_compensator_v(gains_, z1hat_, z2hat_);
+  calc_compensator_v(gains_, z1hat_, z2hat_, &v_);
   if (!model::calc_rest_inverse_dynamics(*m_, assembled_, v_, *data_, &terms_, u)) {
     throw std::runtime_error("the compensator's model is singular at the measured coordinates");
   }
@@ -79,7 +79,7 @@ void MechanismCompensator::derivative(double /*t*/, const VecX& xi, const VecX& 
   const std::vector<int>& ind = m_->independent();
   z1hat_ = xi.head(ni_);
   z2hat_ = xi.tail(ni_);
-  v_ = calc_compensator_v(gains_, z1hat_, z2hat_);
+  calc_compensator_v(gains_, z1hat_, z2hat_, &v_);
   const double l = gains_.L;
   for (int k = 0; k < ni_; ++k) {
     const double innovation = q(ind[ix(k)]) - target_(k) - z1hat_(k);

@@ -56,7 +56,11 @@ void OutputFeedback::initial_state(const Measurement& y0, std::span<double> xi) 
 }
 
 Vec2 OutputFeedback::calc_v(const Vec2& z1hat, const Vec2& z2hat) const {
-  if (!uses_printed_line()) return calc_compensator_v(gains_, z1hat, z2hat);
+  if (!uses_printed_line()) {
+    Vec2 v;
+    calc_compensator_v(gains_, z1hat, z2hat, &v);
+    return v;
+  }
   const double l = gains_.L;
   const double d1 = gains_.d1();
   return l * d1 * (l * d1 - 1.0) * z1hat - gains_.k2() * z2hat;

@@ -61,13 +61,13 @@ struct OutputFeedbackGains {
 
 /// v of (31), first line, v = L^2 d1^2 z1hat - k2 xi2 with xi2 = z2hat + L d1
 /// z1hat, for error coordinates of any size (the five-bar's two, or a
-/// mechanism's independent ones) [rad/s^2].
+/// mechanism's independent ones) into *v (sized; one expression, no
+/// temporary: allocation-free for dynamic sizes) [rad/s^2].
 template <class Vector>
-Vector calc_compensator_v(const OutputFeedbackGains& g, const Vector& z1hat, const Vector& z2hat) {
+void calc_compensator_v(const OutputFeedbackGains& g, const Vector& z1hat, const Vector& z2hat, Vector* v) {
   const double l = g.L;
   const double d1 = g.d1();
-  const Vector xi2 = z2hat + l * d1 * z1hat;
-  return l * l * d1 * d1 * z1hat - g.k2() * xi2;
+  v->noalias() = l * l * d1 * d1 * z1hat - g.k2() * (z2hat + l * d1 * z1hat);
 }
 
 /// Everything else the compensator needs.
