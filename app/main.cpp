@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       "Exit codes (docs/cli.md):\n"
       "  0  done; for validate and mechanism, the verdict is pass\n"
       "  1  validate: a check failed (simulation or controller verdict), also in a run that stopped early;\n"
-      "     mechanism: a check failed; sweep: a sample's simulation verdict failed\n"
+      "     mechanism: a check or a requirement failed; sweep: a sample's simulation verdict failed\n"
       "  2  bad input, found before anything runs: options, scenario or mechanism file, --out\n"
       "  3  the run stopped early with no check failed (singularity, solver failure, divergence,\n"
       "     SIGINT/SIGTERM, --timeout, simulation.max_steps; for mechanism also Newton losing the\n"
@@ -245,6 +245,12 @@ int main(int argc, char** argv) {
   mechanism->add_option("--a", mech_args.gains.a, "the compensator's observer coefficient a (> 0)")->capture_default_str()->needs(compensator);
   mechanism->add_option("--b", mech_args.gains.b, "the compensator's observer coefficient b (> 0)")->capture_default_str()->needs(compensator);
   mechanism->add_option("--c1", mech_args.gains.c1, "the compensator's c1 (> 0)")->capture_default_str()->needs(compensator);
+  double settle_within = 0.0, final_error = 0.0, max_input = 0.0;
+  CLI::Option* settle_within_opt = mechanism->add_option(
+      "--settle-within", settle_within, "requirement: the DAE plant settled (within 1e-3 of the target for good) by this time [s]");
+  CLI::Option* final_error_opt =
+      mechanism->add_option("--final-error", final_error, "requirement: the DAE plant's final error at most this [rad or m]");
+  CLI::Option* max_input_opt = mechanism->add_option("--max-input", max_input, "requirement: the DAE plant's peak |u| at most this [N m or N]");
   mechanism->add_option("--out", mech_args.out, "output directory of a run (dae.csv, ode.csv, summary.json)");
   mechanism->add_flag("--force", mech_args.force, "overwrite the outputs of an earlier run");
   mechanism->add_flag("--json", mech_args.as_json, "print JSON instead of a table");
@@ -287,7 +293,12 @@ int main(int argc, char** argv) {
       return fivebar::app::run_mechanism_gains(mech_gains, std::cout);
     }
     if (gains->parsed()) return run_gains(gains_args);
-    if (mechanism->parsed()) return fivebar::app::run_mechanism_command(mech_args);
+    if (mechanism->parsed()) {
+      if (settle_within_opt->count() > 0) mech_args.requirements.settle_within = settle_within;
+      if (final_error_opt->count() > 0) mech_args.requirements.final_error = final_error;
+      if (max_input_opt->count() > 0) mech_args.requirements.max_input = max_input;
+      return fivebar::app::run_mechanism_command(mech_args);
+    }
     auto given = [](const std::vector<CLI::Option*>& options) {
       return std::any_of(options.begin(), options.end(), [](const CLI::Option* o) { return o->count() > 0; });
     };

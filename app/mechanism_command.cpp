@@ -69,6 +69,7 @@ int run_mechanism_command(const MechanismArgs& args) {
   } else if (!args.kp.empty() || !args.kd.empty() || !args.target_deg.empty()) {
     o.pd = validation::MechanismPd{args.kp, args.kd, target, args.gravity};
   }
+  o.requirements = args.requirements;
   if (args.gravity && !o.pd) throw std::invalid_argument("--gravity needs the PD law it adds to: --kp, --kd and --target-deg");
   validation::validate_mechanism_run(f, o);
   if (args.out.empty()) throw std::invalid_argument("--t-end needs --out DIR (where dae.csv, ode.csv and summary.json go)");
@@ -97,6 +98,7 @@ int run_mechanism_command(const MechanismArgs& args) {
     }
     if (r.dae_status != "complete") std::cout << "  DAE stopped at t = " << r.dae_t << " s: " << r.dae_reason << "\n";
     if (r.ode_status != "complete") std::cout << "  ODE stopped at t = " << r.ode_t << " s: " << r.ode_reason << "\n";
+    if (r.controller_verdict != "none") std::cout << "  controller verdict: " << r.controller_verdict << "\n";
     std::cout << "verdict: " << r.verdict << " (" << (std::filesystem::path(args.out) / "report.html").string() << ")\n";
   }
   if (r.verdict == "fail") return kExitVerificationFailed;

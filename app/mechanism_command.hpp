@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "controller/output_feedback.hpp"
+#include "validation/mechanism_run.hpp"
 
 namespace fivebar::app {
 
@@ -21,6 +22,7 @@ struct MechanismArgs {
   bool gravity = false;  ///< PD plus the static load (fully actuated mechanisms)
   bool compensator = false;  ///< the paper's compensator instead of the PD (--target-deg its set point)
   controller::OutputFeedbackGains gains;  ///< the compensator's L, a, b, c1
+  validation::MechanismRequirements requirements;  ///< --settle-within, --final-error, --max-input
   std::string out;
   bool force = false;
   bool as_json = false;

@@ -309,7 +309,8 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
                                               long max_steps, const std::string& formulation, const std::optional<std::vector<double>>& kp,
                                               const std::optional<std::vector<double>>& kd,
                                               const std::optional<std::vector<double>>& target, bool gravity,
-                                              const std::optional<py::dict>& compensator, const py::object& controller,
+                                              const std::optional<py::dict>& compensator, const std::optional<py::dict>& requirements,
+                                              const py::object& controller,
                                               const std::string& out, bool force, bool with_report) {
   validation::MechanismRunOptions o;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
@@ -329,6 +330,17 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
   } else if (kp || kd || target) {
     o.pd = validation::MechanismPd{kp.value_or(std::vector<double>{}), kd.value_or(std::vector<double>{}),
                                    target.value_or(std::vector<double>{}), gravity};
+  }
+  for (const auto& [key, value] : requirements.value_or(py::dict())) {
+    const std::string name = py::str(key);
+    std::optional<double>* field = name == "settle_within" ? &o.requirements.settle_within
+                                   : name == "final_error" ? &o.requirements.final_error
+                                   : name == "max_input"   ? &o.requirements.max_input
+                                                           : nullptr;
+    if (field == nullptr) {
+      throw py::value_error("run_mechanism: requirements has no '" + name + "': expected settle_within, final_error or max_input");
+    }
+    *field = value.cast<double>();
   }
   if (gravity && !o.pd) throw py::value_error("run_mechanism: gravity=True needs the PD law it adds to: kp, kd and target");
   auto r = std::make_shared<MechanismRunPy>();
@@ -467,7 +479,7 @@ names the key that is wrong.)")
     return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
-        "gravity"_a, "compensator"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
+        "gravity"_a, "compensator"_a, "requirements"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")
       .def_readonly("plant", &MechanismRows::plant)
@@ -496,6 +508,8 @@ names the key that is wrong.)")
 
   py::class_<MechanismRunPy, std::shared_ptr<MechanismRunPy>>(m, "MechanismRun")
       .def_property_readonly("verdict", [](const MechanismRunPy& r) { return r.result.verdict; })
+      .def_property_readonly("controller_verdict", [](const MechanismRunPy& r) { return r.result.controller_verdict; },
+                             "none (no requirements), pass, fail or not_checked")
       .def_readonly("coordinates", &MechanismRunPy::coordinates)
       .def_readonly("actuated", &MechanismRunPy::actuated)
       .def_readonly("law_states", &MechanismRunPy::law_states)

@@ -245,14 +245,21 @@ class Page {
     o_ << verdict_heading(s_.at("verdict").get<std::string>(), name())
        << "<p>Both general plants from rest at the file's configuration to t = " << num(run.at("t_end").get<double>(), "%g")
        << " s, rtol " << num(run.at("rtol").get<double>(), "%g") << ", a row every " << num(run.at("output_dt").get<double>(), "%g")
-       << " s. <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early.</p>\n"
+       << " s. <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early."
+       << (s_.value("controller_verdict", "none") == "none"
+               ? std::string()
+               : " The requirements (kind controller, on the DAE plant's rows) give the controller verdict: <b>" +
+                     esc(s_.at("controller_verdict").get<std::string>()) + "</b>.")
+       << "</p>\n"
        << "<table id=\"checks-table\">\n<tr><th>check</th><th>what</th><th>value</th><th>limit</th><th>status</th><th>note</th></tr>\n";
     for (const json& c : s_.at("checks")) {
       const std::string status = c.at("status").get<std::string>();
       o_ << "<tr><td><code>" << esc(c.at("name").get<std::string>()) << "</code></td><td>" << esc(c.value("label", "")) << "</td><td class=\"num\">"
          << (c.at("value").is_number() ? num(c.at("value").get<double>()) : "&#8212;") << "</td><td class=\"num\">"
          << (c.at("limit").is_number() ? num(c.at("limit").get<double>()) : "&#8212;") << "</td><td class=\""
-         << (status == "fail" ? "fail" : status == "pass" ? "pass" : "") << "\">" << esc(status) << "</td><td>" << esc(c.value("note", ""))
+         << (status == "fail" ? "fail" : status == "pass" ? "pass" : "") << "\">" << esc(status) << "</td><td>"
+         << esc(c.value("kind", "simulation") == "controller" ? "requirement" + std::string(c.value("note", "").empty() ? "" : "; ") : "")
+         << esc(c.value("note", ""))
          << "</td></tr>\n";
     }
     o_ << "</table>\n</header>\n";

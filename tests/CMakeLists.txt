@@ -145,6 +145,11 @@ add_test(NAME cli.mechanism_compensator_run_passes_and_names_its_law
   COMMAND sh -c "${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 0.6 --compensator --L 20 --target-deg 150,160 --out ${cli_runs}/mech-comp --force && head -1 ${cli_runs}/mech-comp/dae.csv && grep -c 'output-feedback compensator' ${cli_runs}/mech-comp/report.html")
 set_tests_properties(cli.mechanism_compensator_run_passes_and_names_its_law PROPERTIES
   PASS_REGULAR_EXPRESSION "u_q2,z1hat_q1,z1hat_q2,z2hat_q1,z2hat_q2,energy")
+# a requirement the run misses fails the controller verdict and the run (exit 1)
+add_test(NAME cli.mechanism_requirement_missed_fails_the_run
+  COMMAND sh -c "${expect_exit} 1 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.5 --compensator --target-deg 65 --max-input 1e-3 --settle-within 0.5 --out ${cli_runs}/mech-req --force && grep -o '\"controller_verdict\": \"fail\"' ${cli_runs}/mech-req/summary.json")
+set_tests_properties(cli.mechanism_requirement_missed_fails_the_run PROPERTIES PASS_REGULAR_EXPRESSION "controller_verdict\": \"fail")
+fivebar_cli_rejects(mechanism_settling_needs_a_target "need a target: the PD law or the compensator" mechanism ${robots}/four-bar.yaml --t-end 0.1 --settle-within 1 --out ${cli_runs}/mech-r2 --force)
 fivebar_cli_rejects(mechanism_compensator_needs_full_actuation "the paper's compensator needs a fully actuated mechanism" mechanism ${robots}/andrews.yaml --t-end 0.1 --compensator --target-deg 1 --out ${cli_runs}/mech-c1 --force)
 fivebar_cli_rejects(mechanism_compensator_is_not_the_pd "--compensator is a law of its own" mechanism ${robots}/four-bar.yaml --t-end 0.1 --compensator --kp 1 --target-deg 60 --out ${cli_runs}/mech-c2 --force)
 fivebar_cli_rejects(mechanism_observer_gain_needs_the_compensator "--L requires --compensator" mechanism ${robots}/four-bar.yaml --t-end 0.1 --L 20 --out ${cli_runs}/mech-c3 --force)

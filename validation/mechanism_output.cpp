@@ -154,9 +154,17 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
                         {"settle_tolerance", kMechanismSettleTolerance}};
   json checks = json::array();
   for (const MechanismCheck& c : r.checks) {
-    checks.push_back({{"name", c.name}, {"label", c.label}, {"value", c.value}, {"limit", c.limit}, {"status", c.status}, {"note", c.note}});
+    // a requirement never met (never settled) has value +inf: null in JSON
+    checks.push_back({{"name", c.name},
+                      {"kind", c.kind},
+                      {"label", c.label},
+                      {"value", std::isfinite(c.value) ? json(c.value) : json(nullptr)},
+                      {"limit", c.limit},
+                      {"status", c.status},
+                      {"note", c.note}});
   }
   summary["checks"] = checks;
+  summary["controller_verdict"] = r.controller_verdict;
   summary["verdict"] = r.verdict;
   return summary;
 }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -103,6 +105,43 @@ MechanismCheck check(const std::string& name, const std::string& label, double v
   return c;
 }
 
+/// The requirements, on the DAE plant's metrics, appended to r->checks, and
+/// the controller verdict. Settling and the final error need the whole run:
+/// not checked when the DAE plant stopped early.
+void judge_requirements(const MechanismRunOptions& o, MechanismRunResult* r) {
+  const MechanismRequirements& q = o.requirements;
+  if (!q.any()) return;
+  const bool whole = r->dae_status == "complete";
+  const std::string stopped = "the DAE plant stopped (" + r->dae_status + ") at t = " + std::to_string(r->dae_t) + " s";
+  constexpr double kNever = std::numeric_limits<double>::infinity();
+  auto requirement = [&](const char* name, const std::string& label, double value, double limit, bool motion) {
+    MechanismCheck c = check(name, label, value, limit);
+    c.kind = "controller";
+    if (!whole && motion) {
+      c.status = "not_checked";
+      c.note = stopped;
+    } else if (!whole) {
+      c.note = "on the rows before the stop";
+    }
+    r->checks.push_back(c);
+  };
+  const MechanismMetrics& m = r->dae_metrics;
+  std::ostringstream tolerance;
+  tolerance << "DAE settling time (within " << kMechanismSettleTolerance << " of the target for good) [s]";
+  if (q.settle_within) requirement("settle_within", tolerance.str(), m.settling_time.value_or(kNever), *q.settle_within, true);
+  if (q.final_error) {
+    requirement("final_error", "DAE final error max |target - q_a| [rad or m]", m.final_error.value_or(kNever), *q.final_error, true);
+  }
+  if (q.max_input) requirement("max_input", "DAE peak input max |u_k| [N m or N]", m.peak_input, *q.max_input, false);
+  bool failed = false, unchecked = false;
+  for (const MechanismCheck& c : r->checks) {
+    if (c.kind != "controller") continue;
+    failed = failed || c.status == "fail";
+    unchecked = unchecked || c.status == "not_checked";
+  }
+  r->controller_verdict = failed ? "fail" : unchecked ? "not_checked" : "pass";
+}
+
 }  // namespace
 
 void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& o) {
@@ -130,6 +169,16 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
       if (!std::isfinite(x)) throw std::invalid_argument("target (--target-deg): every value must be finite");
     }
     o.compensator->gains.validate();
+  }
+  const MechanismRequirements& q = o.requirements;
+  for (const auto& [name, value] : {std::pair{"requirements.settle_within (--settle-within)", q.settle_within},
+                                    {"requirements.final_error (--final-error)", q.final_error},
+                                    {"requirements.max_input (--max-input)", q.max_input}}) {
+    if (value && !(std::isfinite(*value) && *value >= 0.0)) throw std::invalid_argument(std::string(name) + " must be a finite number >= 0");
+  }
+  if ((q.settle_within || q.final_error) && !o.pd && !o.compensator) {
+    throw std::invalid_argument(
+        "requirements.settle_within and final_error (--settle-within, --final-error) need a target: the PD law or the compensator");
   }
   if (!o.pd) return;
   if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
@@ -258,7 +307,6 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     r.checks.push_back(check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
                                        " energy max |E - E0 - W| / max(T, |W|)", value / e_scale, 1e3 * o.rtol));
   }
-  const bool failed = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.status == "fail"; });
   const bool complete = r.dae_status == "complete" && r.ode_status == "complete";
   // a check of a plant that stopped read only the rows before its stop
   const bool dae_stopped = r.dae_status != "complete", ode_stopped = r.ode_status != "complete";
@@ -268,9 +316,11 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     const bool stopped = both ? (dae_stopped || ode_stopped) : ode_check ? ode_stopped : dae_stopped;
     if (stopped) c.note = "on the rows before the stop";
   }
-  r.verdict = failed ? "fail" : complete ? "pass" : "aborted";
   r.dae_metrics = dae_fold.result();
   r.ode_metrics = ode_fold.result();
+  judge_requirements(o, &r);
+  const bool failed = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.status == "fail"; });
+  r.verdict = failed ? "fail" : complete ? "pass" : "aborted";
   return r;
 }
 

@@ -38,6 +38,19 @@ struct MechanismCompensatorSpec {
   controller::OutputFeedbackGains gains;
 };
 
+/// What the input law must achieve, judged on the DAE plant's rows (the
+/// reference plant, as the five-bar's requirements are): the controller
+/// verdict. Each is optional.
+struct MechanismRequirements {
+  /// settled (MechanismMetrics::settling_time) no later than this [s]; needs a target
+  std::optional<double> settle_within;
+  /// MechanismMetrics::final_error at most this [rad or m]; needs a target
+  std::optional<double> final_error;
+  /// the peak input max |u_k| at most this [N m or N]
+  std::optional<double> max_input;
+  bool any() const { return settle_within || final_error || max_input; }
+};
+
 struct MechanismRunOptions {
   double t_end = 1.0;       ///< [s]
   double output_dt = 1e-3;  ///< [s]
@@ -48,6 +61,8 @@ struct MechanismRunOptions {
   std::optional<MechanismPd> pd;
   /// the paper's compensator instead of the PD (not with pd or input)
   std::optional<MechanismCompensatorSpec> compensator;
+  /// the controller verdict's requirements (none: no controller verdict)
+  MechanismRequirements requirements;
   /// A law of the caller's instead of the PD (u from t, q, v: every
   /// coordinate, nu inputs), e.g. a Python controller; not with pd. Each
   /// plant calls its own copy, at its trial states. Its model::InputError
@@ -69,9 +84,10 @@ struct MechanismRow {
 
 struct MechanismCheck {
   std::string name, label;
-  double value = 0.0, limit = 0.0;
-  std::string status;  ///< pass | fail
+  double value = 0.0, limit = 0.0;  ///< value is +inf for a requirement that was never met (never settled)
+  std::string status;  ///< pass | fail | not_checked
   std::string note;
+  std::string kind = "simulation";  ///< simulation (the plants' consistency) | controller (a requirement)
 };
 
 /// The error band a PD run counts as settled in: 1e-3 of the coordinate's
@@ -97,8 +113,11 @@ struct MechanismRunResult {
   double dae_t = 0.0, ode_t = 0.0;  ///< last output time reached [s]
   long rows = 0;
   MechanismMetrics dae_metrics, ode_metrics;
-  std::vector<MechanismCheck> checks;
-  std::string verdict;  ///< pass | fail | aborted
+  std::vector<MechanismCheck> checks;  ///< the simulation checks, then the requirements (kind controller)
+  /// none (no requirement given) | pass | fail | not_checked (the DAE plant
+  /// stopped before the end, so settling and the final error say nothing)
+  std::string controller_verdict = "none";
+  std::string verdict;  ///< pass | fail (a check or a requirement failed) | aborted
 };
 
 /// Refuses options the run cannot use (std::invalid_argument naming the

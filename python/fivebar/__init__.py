@@ -158,7 +158,8 @@ def _gains(name, value):
 
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
-                  target=None, gravity=False, compensator=None, controller=None, out=None, force=False, report=True):
+                  target=None, gravity=False, compensator=None, requirements=None, controller=None, out=None, force=False,
+                  report=True):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -179,6 +180,10 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     b = 1, c1 = 1), with target its set point. It reads the actuated
     coordinates alone; its observer's state is in each plant's xi, named by
     the run's law_states.
+    requirements: a dict of what the law must achieve on the DAE plant
+    (settle_within [s], final_error [rad or m], both needing a target, and
+    max_input [N m or N]), judged into run.controller_verdict; a failed one
+    fails the run.
     controller: instead of the PD law, a callable u = controller(t, q, v)
     of time [s] and every coordinate and rate (numpy arrays of nq, in the
     file's joint order), returning nu inputs; both plants call it at their
@@ -204,6 +209,8 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
         raise TypeError(f"run_mechanism: max_steps must be an int, got {type(max_steps).__name__}")
     if compensator is not None and not isinstance(compensator, dict):
         raise TypeError(f"run_mechanism: compensator must be a dict of gains (L, a, b, c1), got {type(compensator).__name__}")
+    if requirements is not None and not isinstance(requirements, dict):
+        raise TypeError(f"run_mechanism: requirements must be a dict, got {type(requirements).__name__}")
     if controller is not None and not callable(controller):
         raise TypeError(f"run_mechanism: controller must be callable, got {type(controller).__name__}")
     if not isinstance(formulation, str):
@@ -213,6 +220,7 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), formulation,
                                 _gains("kp", kp),
                                 _gains("kd", kd), _gains("target", target), bool(gravity),
-                                None if compensator is None else {str(k): float(v) for k, v in compensator.items()}, controller,
+                                None if compensator is None else {str(k): float(v) for k, v in compensator.items()},
+                                None if requirements is None else {str(k): float(v) for k, v in requirements.items()}, controller,
                                 "" if out is None else _os.fspath(out),
                                 bool(force), bool(report))

@@ -298,3 +298,20 @@ def test_the_compensator_is_refused_where_it_cannot_run():
         fivebar.run_mechanism(FOUR_BAR, 0.1, compensator=20.0, target=[1.0])
     # a passive run's law has no state: rows x 0
     assert fivebar.run_mechanism(FOUR_BAR, 0.01).dae.xi.shape == (11, 0)
+
+
+def test_requirements_give_the_controller_verdict_from_the_dae_rows():
+    # max_input at the DAE rows' own peak |u| (counted here) passes, below it
+    # fails the controller verdict and the run; a bad key is refused by name
+    run = fivebar.run_mechanism(FOUR_BAR, 0.5, kp=[0.5], kd=[0.05], target=[1.2])
+    assert run.controller_verdict == "none"
+    peak = float(np.max(np.abs(run.dae.u)))
+    ok = fivebar.run_mechanism(FOUR_BAR, 0.5, kp=[0.5], kd=[0.05], target=[1.2], requirements={"max_input": peak})
+    low = fivebar.run_mechanism(FOUR_BAR, 0.5, kp=[0.5], kd=[0.05], target=[1.2], requirements={"max_input": 0.99 * peak})
+    assert (ok.controller_verdict, ok.verdict) == ("pass", "pass")
+    assert (low.controller_verdict, low.verdict) == ("fail", "fail")
+    assert [c["name"] for c in low.failed_checks] == ["max_input"] and low.failed_checks[0]["kind"] == "controller"
+    with pytest.raises(ValueError, match="requirements has no 'settle'"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, requirements={"settle": 1.0})
+    with pytest.raises(ValueError, match="need a target"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, requirements={"settle_within": 1.0})

@@ -355,6 +355,61 @@ TEST(MechanismFile, TheCompensatorMovesTheFourBarAndTheSliderCrankOntoTheirTarge
   }
 }
 
+TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict) {
+  // each requirement at the value the DAE rows give (settling time and peak
+  // input counted here from the rows) passes, and just below it fails the
+  // controller verdict and the run; a run that never settles gives +inf
+  // (null in summary.json)
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  const int a = f.mechanism->independent()[0];
+  MechanismRunOptions o;
+  o.t_end = 1.0;
+  o.compensator = MechanismCompensatorSpec{{f.configuration(a) + 0.1}, {}};
+  double peak = 0.0, settled = -1.0;
+  run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant != "dae") return;
+    peak = std::max(peak, std::abs(row.u(0)));
+    const double e = std::abs(row.q(a) - o.compensator->target[0]);
+    if (e > kMechanismSettleTolerance) settled = -1.0;
+    else if (settled < 0.0) settled = row.t;
+  });
+  ASSERT_GT(settled, 0.0);
+  for (const double scale : {1.0, 1.0 - 1e-9}) {
+    o.requirements = {settled * scale, std::nullopt, peak * scale};
+    const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+    const bool met = scale == 1.0;
+    EXPECT_EQ(r.controller_verdict, met ? "pass" : "fail");
+    EXPECT_EQ(r.verdict, met ? "pass" : "fail");
+    int requirements = 0;
+    for (const MechanismCheck& c : r.checks) {
+      if (c.kind != "controller") continue;
+      ++requirements;
+      EXPECT_EQ(c.status, met ? "pass" : "fail") << c.name;
+    }
+    EXPECT_EQ(requirements, 2);
+  }
+  // never settled within 0.05 s: +inf, a failed requirement
+  o.t_end = 0.05;
+  o.requirements = {0.05, 1e-3, std::nullopt};
+  const MechanismRunResult early = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  EXPECT_EQ(early.controller_verdict, "fail");
+  EXPECT_TRUE(std::isinf(early.checks[early.checks.size() - 2].value));
+  EXPECT_TRUE(make_mechanism_summary(f, o, early)["checks"][early.checks.size() - 2]["value"].is_null());
+  // a DAE plant that stops early: settling and the final error are not checked
+  o.t_end = 1.0;
+  o.max_steps = 20;
+  const MechanismRunResult stopped = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  ASSERT_EQ(stopped.dae_status, "solver_failure");
+  EXPECT_EQ(stopped.controller_verdict, "not_checked");
+  EXPECT_EQ(stopped.checks.back().status, "not_checked");
+  EXPECT_THAT(stopped.checks.back().note, ::testing::HasSubstr("the DAE plant stopped (solver_failure)"));
+  // settling needs a target
+  MechanismRunOptions passive;
+  passive.requirements.settle_within = 1.0;
+  EXPECT_THAT([&] { validate_mechanism_run(f, passive); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("need a target")));
+}
+
 TEST(MechanismFile, TheCompensatorRefusesAnUnderactuatedMechanismBeforeItRuns) {
   const MechanismFile f = parse_mechanism_file(robot("andrews.yaml"));
   MechanismRunOptions o;
