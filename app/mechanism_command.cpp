@@ -86,7 +86,7 @@ int run_mechanism_command(const MechanismArgs& args) {
                 << c.value << " <= " << c.limit << (c.note.empty() ? "" : "  (" + c.note + ")") << "\n";
     }
     for (const auto& [plant, m] : {std::pair{"DAE", &r.dae_metrics}, std::pair{"ODE", &r.ode_metrics}}) {
-      if (!o.pd && !o.input && !o.compensator) break;
+      if (!o.pd && !o.input && !o.law && !o.compensator) break;
       std::cout << "  " << plant << ": peak |u| " << m->peak_input;
       if (m->final_error) {
         std::cout << ", final error " << *m->final_error << ", ";

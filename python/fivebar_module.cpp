@@ -255,34 +255,90 @@ struct MechanismRunPy {
   MechanismRows dae, ode;
 };
 
-/// A Python callable u = f(t, q, v) as a mechanism's input law. The GIL is
-/// held by the run that calls it. A Python exception is kept in pending
-/// and the run stopped by a model::InputError, as is a wrong return value.
-model::MechanismInput python_input(const py::object& f, int nu, std::shared_ptr<PendingPythonError> pending) {
-  return [f, nu, pending](double t, const model::VecX& q, const model::VecX& v, model::VecX* u) {
+py::array_t<double> to_array(const model::VecX& v) { return to_array(std::span<const double>(v.data(), static_cast<std::size_t>(v.size()))); }
+
+/// A mechanism's input law written in Python: a callable u = f(t, q, v), or
+/// an object with a state of its own (`state_size`, and the methods
+/// initial_state(q, v), derivative(t, xi, q, v) and input(t, xi, q, v);
+/// optional `state_names`). The GIL is held by the run that calls it. A
+/// Python exception is kept in pending and the run stopped by a
+/// model::InputError, as is a return value that is not n finite numbers.
+class PythonLaw final : public model::MechanismLaw {
+ public:
+  PythonLaw(py::object obj, int nu, std::shared_ptr<PendingPythonError> pending)
+      : obj_(std::move(obj)), nu_(nu), pending_(std::move(pending)) {
+    if (!py::hasattr(obj_, "state_size")) return;  // a plain callable u = f(t, q, v)
+    stateful_ = true;
+    const py::object size = obj_.attr("state_size");
+    if (!py::isinstance<py::int_>(size) || py::isinstance<py::bool_>(size) || size.cast<long>() < 0 || size.cast<long>() > 10000) {
+      throw py::value_error("run_mechanism: controller.state_size must be an int in [0, 10000], got " + std::string(py::repr(size)));
+    }
+    ns_ = size.cast<int>();
+    for (const char* method : {"initial_state", "derivative", "input"}) {
+      if (!py::hasattr(obj_, method) || !PyCallable_Check(obj_.attr(method).ptr())) {
+        throw py::type_error(std::string("run_mechanism: a controller with state_size needs a method ") + method);
+      }
+    }
+    if (py::hasattr(obj_, "state_names")) {
+      for (const py::handle n : obj_.attr("state_names")) names_.push_back(py::str(n));
+      if (static_cast<int>(names_.size()) != ns_) {
+        throw py::value_error("run_mechanism: controller.state_names needs state_size = " + std::to_string(ns_) + " names");
+      }
+    }
+  }
+  int state_size() const override { return ns_; }
+  std::string state_name(int i) const override {
+    return names_.empty() ? model::MechanismLaw::state_name(i) : names_[model::ix(i)];
+  }
+  void initial_state(const model::VecX& q0, const model::VecX& v0, model::VecX* xi) const override {
+    if (ns_ > 0) call(xi, ns_, "initial_state", [&] { return obj_.attr("initial_state")(to_array(q0), to_array(v0)); });
+  }
+  void input(double t, const model::VecX& xi, const model::VecX& q, const model::VecX& v, model::VecX* u) override {
+    if (!stateful_) {
+      call(u, nu_, "", [&] { return obj_(t, to_array(q), to_array(v)); });
+      return;
+    }
+    call(u, nu_, "input", [&] { return obj_.attr("input")(t, to_array(xi), to_array(q), to_array(v)); });
+  }
+  void derivative(double t, const model::VecX& xi, const model::VecX& q, const model::VecX& v, model::VecX* dxi) override {
+    if (ns_ > 0) call(dxi, ns_, "derivative", [&] { return obj_.attr("derivative")(t, to_array(xi), to_array(q), to_array(v)); });
+  }
+  std::unique_ptr<model::MechanismLaw> clone() const override { return std::make_unique<PythonLaw>(*this); }
+
+ private:
+  /// n finite numbers from f() into *out, or the run stopped naming the method
+  template <class F>
+  void call(model::VecX* out, int n, const std::string& method, F&& f) const {
+    const std::string who = "the Python controller" + (method.empty() ? std::string() : "'s " + method);
     std::string wrong;
     try {
-      const py::object r = f(t, to_array(std::span<const double>(q.data(), static_cast<std::size_t>(q.size()))),
-                             to_array(std::span<const double>(v.data(), static_cast<std::size_t>(v.size()))));
+      const py::object r = f();
       const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-      if (!a || a.ndim() != 1 || a.size() != nu) {
+      if (!a || a.ndim() != 1 || a.size() != n) {
         PyErr_Clear();
         wrong = std::string(py::repr(r));
       } else {
-        for (int k = 0; k < nu; ++k) {
-          (*u)(k) = a.at(k);
-          if (!std::isfinite((*u)(k))) wrong = std::string(py::repr(r)) + " (not finite)";
+        for (int k = 0; k < n; ++k) {
+          (*out)(k) = a.at(k);
+          if (!std::isfinite((*out)(k))) wrong = std::string(py::repr(r)) + " (not finite)";
         }
         if (wrong.empty()) return;
       }
     } catch (py::error_already_set& e) {
-      pending->error = std::move(e);
-      throw model::InputError("the Python controller raised");
+      pending_->error = std::move(e);
+      throw model::InputError(who + " raised");
     }
-    throw model::InputError("the Python controller returned " + wrong + ": expected a sequence of " + std::to_string(nu) +
-                            " finite numbers, one per actuator");
-  };
-}
+    throw model::InputError(who + " returned " + wrong + ": expected a sequence of " + std::to_string(n) + " finite numbers" +
+                            (method == "initial_state" || method == "derivative" ? ", one per state entry" : ", one per actuator"));
+  }
+
+  py::object obj_;
+  int nu_;
+  std::shared_ptr<PendingPythonError> pending_;
+  bool stateful_ = false;
+  int ns_ = 0;
+  std::vector<std::string> names_;
+};
 
 /// Raises the input law's failure as fivebar.ControllerError, with the
 /// controller's own exception as its cause (or KeyboardInterrupt as it is).
@@ -353,7 +409,7 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
   auto pending = std::make_shared<PendingPythonError>();
   if (!controller.is_none()) {
     if (o.pd || o.compensator) throw py::value_error("run_mechanism: give either controller, or kp, kd and target, or compensator");
-    o.input = python_input(controller, m.nu(), pending);
+    o.law = std::make_shared<PythonLaw>(controller, m.nu(), pending);
   }
   if (const auto law = validation::make_mechanism_law(file, o)) {
     for (int k = 0; k < law->state_size(); ++k) r->law_states.push_back(law->state_name(k));

@@ -142,7 +142,7 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
     const controller::OutputFeedbackGains& g = o.compensator->gains;
     summary["input"] = {{"law", "compensator"}, {"L", g.L}, {"a", g.a}, {"b", g.b}, {"c1", g.c1}, {"target", o.compensator->target}};
   } else {
-    summary["input"] = {{"law", o.input ? "user" : "none"}};
+    summary["input"] = {{"law", o.input || o.law ? "user" : "none"}};
   }
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};

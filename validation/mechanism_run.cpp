@@ -150,7 +150,7 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("t_end / output_dt (--t-end / --dt) exceeds 1e7 rows");
   if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("rtol (--rtol) must be within [1e-13, 1e-3]");
   if (o.max_steps < 1) throw std::invalid_argument("max_steps (--max-steps) must be >= 1");
-  if ((o.pd ? 1 : 0) + (o.input ? 1 : 0) + (o.compensator ? 1 : 0) > 1) {
+  if ((o.pd ? 1 : 0) + (o.input ? 1 : 0) + (o.law ? 1 : 0) + (o.compensator ? 1 : 0) > 1) {
     throw std::invalid_argument("a run takes one input law: the PD, the compensator or a law of its own");
   }
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
@@ -203,6 +203,7 @@ std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& fil
   validate_mechanism_run(file, o);
   const model::Mechanism& m = *file.mechanism;
   if (o.input) return model::make_law(o.input);
+  if (o.law) return o.law->clone();
   if (o.pd) return std::make_unique<PdLaw>(m, *o.pd);
   if (o.compensator) {
     return std::make_unique<controller::MechanismCompensator>(

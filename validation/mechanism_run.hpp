@@ -68,6 +68,10 @@ struct MechanismRunOptions {
   /// plant calls its own copy, at its trial states. Its model::InputError
   /// stops the run: run_mechanism passes it on.
   model::MechanismInput input;
+  /// A law of the caller's with a state of its own (model::MechanismLaw;
+  /// each plant runs its own clone), instead of input; summary.json calls
+  /// it, as input, law "user".
+  std::shared_ptr<const model::MechanismLaw> law;
 };
 
 /// One output row of one plant.

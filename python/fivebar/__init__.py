@@ -184,12 +184,17 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     (settle_within [s], final_error [rad or m], both needing a target, and
     max_input [N m or N]), judged into run.controller_verdict; a failed one
     fails the run.
-    controller: instead of the PD law, a callable u = controller(t, q, v)
+    controller: instead of the PD law, either a callable u = controller(t, q, v)
     of time [s] and every coordinate and rate (numpy arrays of nq, in the
     file's joint order), returning nu inputs; both plants call it at their
-    trial states, so it must be a pure function of its arguments. It runs
-    with the GIL held. An exception in it, or a wrong return value, stops
-    the run and raises fivebar.ControllerError (the exception as its cause).
+    trial states, so it must be a pure function of its arguments; or an
+    object with a state of its own: state_size (an int), optional
+    state_names, and the methods initial_state(q, v) -> xi,
+    derivative(t, xi, q, v) -> xi' and input(t, xi, q, v) -> u (numpy
+    arrays in, sequences of numbers out), whose xi both plants integrate
+    with the mechanism (each plant's xi in the result). It runs with the GIL
+    held. An exception in it, or a wrong return value, stops the run and
+    raises fivebar.ControllerError (the exception as its cause).
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
     and (report=True) report.html into, all together or not at all; a
     directory holding a run raises FileExistsError unless force. Without a
@@ -211,8 +216,9 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
         raise TypeError(f"run_mechanism: compensator must be a dict of gains (L, a, b, c1), got {type(compensator).__name__}")
     if requirements is not None and not isinstance(requirements, dict):
         raise TypeError(f"run_mechanism: requirements must be a dict, got {type(requirements).__name__}")
-    if controller is not None and not callable(controller):
-        raise TypeError(f"run_mechanism: controller must be callable, got {type(controller).__name__}")
+    if controller is not None and not callable(controller) and not hasattr(controller, "state_size"):
+        raise TypeError("run_mechanism: controller must be callable u = f(t, q, v) or an object with state_size, "
+                        f"initial_state, derivative and input, got {type(controller).__name__}")
     if not isinstance(formulation, str):
         raise TypeError(f"run_mechanism: formulation must be a str, got {type(formulation).__name__}")
     if out is not None and not isinstance(out, (str, _os.PathLike)):

@@ -315,3 +315,79 @@ def test_requirements_give_the_controller_verdict_from_the_dae_rows():
         fivebar.run_mechanism(FOUR_BAR, 0.1, requirements={"settle": 1.0})
     with pytest.raises(ValueError, match="need a target"):
         fivebar.run_mechanism(FOUR_BAR, 0.1, requirements={"settle_within": 1.0})
+
+
+class _IntegralPd:
+    """PD with integral action on the crank: xi' = target - q_a, u = kp e + ki xi - kd v."""
+
+    state_size = 1
+    state_names = ["integral"]
+
+    def __init__(self, kp, ki, kd, target):
+        self.kp, self.ki, self.kd, self.target = kp, ki, kd, target
+
+    def initial_state(self, q, v):
+        return [0.0]
+
+    def derivative(self, t, xi, q, v):
+        return [self.target - q[0]]
+
+    def input(self, t, xi, q, v):
+        return [self.kp * (self.target - q[0]) + self.ki * xi[0] - self.kd * v[0]]
+
+
+def test_a_python_controller_with_a_state_of_its_own_integrates_it_on_both_plants():
+    # Integral action against gravity: PD alone ends 0.33 rad off the target
+    # (kp e balances the static load); with the integral the error vanishes,
+    # and at the end ki xi carries the whole static load, which a PD run
+    # with gravity=True reads from the model (calc_static_load, checked by
+    # virtual work elsewhere): within 1e-5 N m (the residual pull kp |e| is
+    # 4e-7 N m of a 0.115 N m load). Each plant's xi is the integral of the
+    # error over its own rows, by Simpson's rule to 1e-8 (h^4 error).
+    target = 1.2
+    run = fivebar.run_mechanism(FOUR_BAR, 4.0, controller=_IntegralPd(0.5, 1.0, 0.05, target))
+    pd = fivebar.run_mechanism(FOUR_BAR, 4.0, controller=_IntegralPd(0.5, 0.0, 0.05, target))
+    load = fivebar.run_mechanism(FOUR_BAR, 4.0, kp=[0.5], kd=[0.05], target=[target], gravity=True).dae.u[-1, 0]
+    assert run.verdict == "pass" and run.law_states == ["integral"] and run.summary["input"]["law"] == "user"
+    assert abs(pd.dae.q[-1, 0] - target) > 0.1
+    for p in (run.dae, run.ode):
+        e = target - p.q[:, 0]
+        h = p.t[1] - p.t[0]
+        assert len(e) % 2 == 1
+        simpson = h / 3 * (e[0] + e[-1] + 4 * e[1:-1:2].sum() + 2 * e[2:-1:2].sum())
+        assert p.xi[-1, 0] == pytest.approx(simpson, abs=1e-8)
+        assert abs(e[-1]) < 1e-5
+        assert abs(1.0 * p.xi[-1, 0] - load) < 1e-5
+
+
+def test_a_stateful_python_controller_that_misbehaves_stops_the_run_by_name():
+    class Wrong(_IntegralPd):
+        def derivative(self, t, xi, q, v):
+            return [1.0, 2.0]
+
+    with pytest.raises(fivebar.ControllerError, match="derivative returned .*one per state entry"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=Wrong(0.5, 1.0, 0.05, 1.2))
+
+    class Raises(_IntegralPd):
+        def initial_state(self, q, v):
+            raise RuntimeError("no start")
+
+    with pytest.raises(fivebar.ControllerError, match="initial_state raised") as info:
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=Raises(0.5, 1.0, 0.05, 1.2))
+    assert "no start" in str(info.value.__cause__)
+
+    class NoInput:
+        state_size = 1
+
+        def initial_state(self, q, v):
+            return [0.0]
+
+        def derivative(self, t, xi, q, v):
+            return [0.0]
+
+    with pytest.raises(TypeError, match="needs a method input"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=NoInput())
+    bad = _IntegralPd(0.5, 1.0, 0.05, 1.2)
+    bad.state_size = -1
+    with pytest.raises(ValueError, match="state_size must be an int"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, controller=bad)
