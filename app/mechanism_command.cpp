@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "app/exit_codes.hpp"
 #include "report/mechanism_report.hpp"
+#include "validation/linkage_scenario.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/mechanism_output.hpp"
 
@@ -22,6 +24,8 @@ using nlohmann::json;
 using validation::MechanismFile;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+int write_and_print(const MechanismFile& f, const validation::MechanismRunOptions& o, const std::string& dir, bool force, bool as_json);
 
 void print_description(const json& j) {
   std::cout << "mechanism " << j["file"].get<std::string>() << ": " << j["nq"] << " coordinates, " << j["nc"]
@@ -73,11 +77,26 @@ int run_mechanism_command(const MechanismArgs& args) {
   if (args.gravity && !o.pd) throw std::invalid_argument("--gravity needs the PD law it adds to: --kp, --kd and --target-deg");
   validation::validate_mechanism_run(f, o);
   if (args.out.empty()) throw std::invalid_argument("--t-end needs --out DIR (where dae.csv, ode.csv and summary.json go)");
+  return write_and_print(f, o, args.out, args.force, args.as_json);
+}
+
+int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
+                         const std::optional<double>& rtol) {
+  validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
+  if (formulation) s.options.formulation = dae::parse_formulation(*formulation);
+  if (rtol) s.options.rtol = *rtol;
+  validation::validate_mechanism_run(s.mechanism, s.options);
+  return write_and_print(s.mechanism, s.options, out.empty() ? "runs/" + s.name : out, force, false);
+}
+
+namespace {
+
+int write_and_print(const MechanismFile& f, const validation::MechanismRunOptions& o, const std::string& dir, bool force, bool as_json) {
   const validation::MechanismOutputs outputs =
-      validation::write_mechanism_run(f, o, args.out, args.force, [](const std::filesystem::path& staging) { report::write_mechanism_report(staging); });
+      validation::write_mechanism_run(f, o, dir, force, [](const std::filesystem::path& staging) { report::write_mechanism_report(staging); });
   const validation::MechanismRunResult& r = outputs.result;
-  summary = outputs.summary;
-  if (args.as_json) {
+  const json& summary = outputs.summary;
+  if (as_json) {
     std::cout << summary.dump(2) << "\n";
   } else {
     print_description(summary);
@@ -99,10 +118,12 @@ int run_mechanism_command(const MechanismArgs& args) {
     if (r.dae_status != "complete") std::cout << "  DAE stopped at t = " << r.dae_t << " s: " << r.dae_reason << "\n";
     if (r.ode_status != "complete") std::cout << "  ODE stopped at t = " << r.ode_t << " s: " << r.ode_reason << "\n";
     if (r.controller_verdict != "none") std::cout << "  controller verdict: " << r.controller_verdict << "\n";
-    std::cout << "verdict: " << r.verdict << " (" << (std::filesystem::path(args.out) / "report.html").string() << ")\n";
+    std::cout << "verdict: " << r.verdict << " (" << (std::filesystem::path(dir) / "report.html").string() << ")\n";
   }
   if (r.verdict == "fail") return kExitVerificationFailed;
   return r.verdict == "pass" ? kExitOk : kExitAborted;
 }
+
+}  // namespace
 
 }  // namespace fivebar::app

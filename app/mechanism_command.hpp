@@ -3,6 +3,7 @@
 /// checked and described at its configuration; with --t-end, run on both
 /// general plants side by side and judged.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,11 @@ struct MechanismArgs {
 
 /// Exit codes as for validate (docs/cli.md).
 int run_mechanism_command(const MechanismArgs& args);
+
+/// `fivebar validate SCENARIO` for a scenario on a linkage
+/// (validation/linkage_scenario.hpp): its run into out (empty: runs/<name>),
+/// with --formulation and --rtol applied; exit codes as for mechanism.
+int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
+                         const std::optional<double>& rtol);
 
 }  // namespace fivebar::app

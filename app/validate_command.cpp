@@ -25,6 +25,8 @@
 #include "report/report.hpp"
 #include "report/sweep_report.hpp"
 #include "report/figures.hpp"
+#include "app/mechanism_command.hpp"
+#include "validation/linkage_scenario.hpp"
 #include "validation/output.hpp"
 #include "validation/run_directory.hpp"
 #include "validation/runner.hpp"
@@ -204,6 +206,11 @@ bool interrupted(const validation::Result& r) { return r.dae.status == "interrup
 }  // namespace
 
 int run_validate(const ValidateArgs& args) {
+  if (!args.scenario.empty() && validation::is_linkage_scenario(args.scenario)) {
+    if (args.stepper || args.timeout_s) throw std::invalid_argument("--stepper and --timeout are not for a scenario on a linkage");
+    if (args.rtol && !(*args.rtol > 0.0 && *args.rtol < 1.0)) throw std::invalid_argument("--rtol must be in (0, 1)");
+    return run_linkage_scenario(args.scenario, args.out, args.force, args.formulation, args.rtol);
+  }
   const validation::Scenario s = load(args);
   validation::preflight(s);
   // the output directory is checked, locked and staged before anything integrates

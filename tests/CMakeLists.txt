@@ -145,6 +145,19 @@ add_test(NAME cli.mechanism_compensator_run_passes_and_names_its_law
   COMMAND sh -c "${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 0.6 --compensator --L 20 --target-deg 150,160 --out ${cli_runs}/mech-comp --force && head -1 ${cli_runs}/mech-comp/dae.csv && grep -c 'output-feedback compensator' ${cli_runs}/mech-comp/report.html")
 set_tests_properties(cli.mechanism_compensator_run_passes_and_names_its_law PROPERTIES
   PASS_REGULAR_EXPRESSION "u_q2,z1hat_q1,z1hat_q2,z2hat_q1,z2hat_q2,energy")
+# scenarios on a linkage (scenarios/linkages/): `fivebar validate` runs them as `fivebar mechanism` runs its flags
+set(linkages ${PROJECT_SOURCE_DIR}/scenarios/linkages)
+fivebar_cli_exits(validate_linkage_compensator_scenario_passes 0 validate ${linkages}/five-bar-compensator.yaml --out ${cli_runs}/ls-comp --force)
+fivebar_cli_exits(validate_linkage_pd_gravity_scenario_passes 0 validate ${linkages}/slider-crank-pd-gravity.yaml --out ${cli_runs}/ls-pdg --force)
+add_test(NAME cli.linkage_scenario_is_the_mechanism_commands_run
+  COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${linkages}/five-bar-compensator.yaml --out ${cli_runs}/ls-a --force >/dev/null && $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 1 --compensator --L 20 --target-deg 150,160 --settle-within 1 --final-error 1e-4 --out ${cli_runs}/ls-b --force >/dev/null && cmp ${cli_runs}/ls-a/dae.csv ${cli_runs}/ls-b/dae.csv && cmp ${cli_runs}/ls-a/ode.csv ${cli_runs}/ls-b/ode.csv && echo same-rows")
+set_tests_properties(cli.linkage_scenario_is_the_mechanism_commands_run PROPERTIES PASS_REGULAR_EXPRESSION "same-rows")
+add_test(NAME cli.linkage_scenario_refuses_an_unknown_controller_by_line_and_key
+  COMMAND sh -c "printf 'name: x\\nrobot: {kind: linkage, file: ${robots}/four-bar.yaml}\\ncontroller: {type: lqr}\\nsimulation: {t_end: 1}\\n' > ${cli_runs}/bad-linkage.yaml && ${expect_exit} 2 'bad-linkage.yaml:3:.*controller.type: unknown type .lqr. for a linkage' -- $<TARGET_FILE:fivebar> validate ${cli_runs}/bad-linkage.yaml --out ${cli_runs}/bad-l --force")
+add_test(NAME cli.linkage_scenario_refuses_a_start_that_cannot_be_assembled
+  COMMAND sh -c "printf 'name: x\\nrobot: {kind: linkage, file: ${robots}/five-bar.yaml}\\ninitial: {q_deg: [180, 0]}\\nsimulation: {t_end: 1}\\n' > ${cli_runs}/far-linkage.yaml && ${expect_exit} 2 'far-linkage.yaml:3:.*initial: the mechanism cannot be assembled there' -- $<TARGET_FILE:fivebar> validate ${cli_runs}/far-linkage.yaml --out ${cli_runs}/far-l --force")
+add_test(NAME cli.linkage_scenario_names_a_missing_robot_file
+  COMMAND sh -c "printf 'name: x\\nrobot: {kind: linkage, file: nowhere.yaml}\\nsimulation: {t_end: 1}\\n' > ${cli_runs}/lost-linkage.yaml && ${expect_exit} 2 'lost-linkage.yaml:2:.*robot.file: .*nowhere.yaml' -- $<TARGET_FILE:fivebar> validate ${cli_runs}/lost-linkage.yaml --out ${cli_runs}/lost-l --force")
 # a requirement the run misses fails the controller verdict and the run (exit 1)
 add_test(NAME cli.mechanism_requirement_missed_fails_the_run
   COMMAND sh -c "${expect_exit} 1 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.5 --compensator --target-deg 65 --max-input 1e-3 --settle-within 0.5 --out ${cli_runs}/mech-req --force && grep -o '\"controller_verdict\": \"fail\"' ${cli_runs}/mech-req/summary.json")

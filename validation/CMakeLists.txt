@@ -12,7 +12,7 @@ if(FIVEBAR_FUZZ)
   return()
 endif()
 
-add_library(fivebar_validation runner.cpp verdict.cpp run_directory.cpp output.cpp sweep.cpp sweep_run.cpp mechanism_run.cpp mechanism_output.cpp)
+add_library(fivebar_validation runner.cpp verdict.cpp run_directory.cpp output.cpp sweep.cpp sweep_run.cpp mechanism_run.cpp mechanism_output.cpp linkage_scenario.cpp)
 add_library(fivebar::validation ALIAS fivebar_validation)
 target_link_libraries(fivebar_validation
   PUBLIC fivebar_scenario fivebar_model fivebar_controller fivebar_plant fivebar_dae fivebar_ode nlohmann_json::nlohmann_json

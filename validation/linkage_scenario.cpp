@@ -1,0 +1,176 @@
+#include "validation/linkage_scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "validation/input_file.hpp"
+#include "validation/scenario.hpp"
+#include "validation/yaml_reader.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+bool revolute(const MechanismFile& f, int coordinate) {
+  return f.mechanism->description().joints[model::ix(coordinate)].type == model::LinkageJointType::revolute;
+}
+
+/// q or q_deg (exactly one) under node, n values for the coordinates
+/// `which` (degrees converted for the revolute ones), in SI.
+std::vector<double> coordinates(const Reader& r, const YAML::Node& node, const std::string& path, const MechanismFile& f,
+                                const std::vector<int>& which, const std::string& what) {
+  r.require_map(node, path, {"q", "q_deg"});
+  const YAML::Node rad = node["q"], deg = node["q_deg"];
+  if (rad && deg) r.fail(deg, Reader::join_path(path, "q_deg"), "give either 'q' or 'q_deg', not both");
+  if (!rad && !deg) r.fail(node, path, "missing 'q' (radians and metres) or 'q_deg' (degrees for revolute joints, metres for prismatic)");
+  const YAML::Node list = rad ? rad : deg;
+  const std::string at = Reader::join_path(path, rad ? "q" : "q_deg");
+  if (!list.IsSequence() || list.size() != which.size()) {
+    r.fail(list, at, "expected a list of " + std::to_string(which.size()) + " numbers, one per " + what);
+  }
+  std::vector<double> out;
+  for (std::size_t k = 0; k < which.size(); ++k) {
+    const double v = r.number(list[k], at + "[" + std::to_string(k) + "]");
+    out.push_back(deg && revolute(f, which[k]) ? v * kDeg : v);
+  }
+  return out;
+}
+
+/// kp or kd: one number per actuator.
+std::vector<double> gains(const Reader& r, const YAML::Node& c, const std::string& key, std::size_t nu) {
+  const YAML::Node n = c[key];
+  if (!n) r.fail(c, "controller", "missing '" + key + "' (one value per actuated coordinate)");
+  if (!n.IsSequence() || n.size() != nu) r.fail(n, "controller." + key, "expected a list of " + std::to_string(nu) + " numbers, one per actuated coordinate");
+  std::vector<double> out;
+  for (std::size_t k = 0; k < nu; ++k) out.push_back(r.number(n[k], "controller." + key + "[" + std::to_string(k) + "]"));
+  return out;
+}
+
+}  // namespace
+
+bool is_linkage_scenario(const std::string& path) {
+  try {
+    const YAML::Node root = YAML::Load(read_bounded_file(path, kMaxScenarioBytes, "scenario file"));
+    return root.IsMap() && root["robot"] && root["robot"].IsMap() && root["robot"]["kind"] && root["robot"]["kind"].IsScalar() &&
+           root["robot"]["kind"].Scalar() == "linkage";
+  } catch (const std::exception&) {
+    return false;  // the five-bar's reader says what is wrong with it
+  }
+}
+
+LinkageScenario parse_linkage_scenario_file(const std::string& path) {
+  std::string text;
+  try {
+    text = read_bounded_file(path, kMaxScenarioBytes, "scenario file");
+  } catch (const InputFileError& e) {
+    throw ScenarioError(e.what());
+  }
+  const YAML::Node root = load_single_document(text, path, "a scenario file");
+  const Reader r(path);
+  r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "requirements"});
+  LinkageScenario s;
+  s.source = path;
+  if (!root["name"]) r.fail(root, "", "missing 'name'");
+  s.name = r.text(root["name"], "name");
+  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..") {
+    r.fail(root["name"], "name", "must be a non-empty file name without '/' (it names the output directory)");
+  }
+  // the robot: a mechanism file, relative to this file's directory
+  const YAML::Node robot = root["robot"];
+  r.require_map(robot, "robot", {"kind", "file"});
+  if (!robot["file"]) r.fail(robot, "robot", "missing 'file' (the mechanism file, docs/mechanisms.md, relative to this scenario)");
+  const std::string file = r.text(robot["file"], "robot.file");
+  const std::filesystem::path resolved = std::filesystem::path(path).parent_path() / file;
+  try {
+    s.mechanism = parse_mechanism_file(resolved.string());
+  } catch (const ScenarioError& e) {
+    r.fail(robot["file"], "robot.file", e.what());
+  }
+  const model::PlanarLinkage& m = *s.mechanism.mechanism;
+  const std::vector<int>& ind = m.independent();
+  const std::vector<int> actuated(ind.begin(), ind.begin() + m.nu());
+  // the start: the file's configuration with the scenario's independent coordinates, assembled on the file's branch
+  if (const YAML::Node initial = root["initial"]) {
+    const std::vector<double> q0 = coordinates(r, initial, "initial", s.mechanism, ind, "independent coordinate (actuated, then free)");
+    model::VecX q = s.mechanism.configuration;
+    bool same = true;
+    for (std::size_t k = 0; k < ind.size(); ++k) same = same && q(ind[k]) == q0[k], q(ind[k]) = q0[k];
+    auto d = m.make_data();
+    // the file's own start is kept as the file assembled it
+    const model::AssemblyReport a = same ? s.mechanism.assembly : m.assemble(&q, *d);
+    if (a.outcome != model::AssemblyOutcome::ok) {
+      r.fail_start(initial, "initial", "the mechanism cannot be assembled there from the file's configuration (max |phi| = " +
+                                           std::to_string(a.residual) + " after " + std::to_string(a.iterations) + " Newton iterations)");
+    }
+    s.mechanism.configuration = q;
+    s.mechanism.assembly = a;
+  }
+  std::optional<std::vector<double>> target;
+  if (const YAML::Node t = root["target"]) target = coordinates(r, t, "target", s.mechanism, actuated, "actuated coordinate");
+  // the controller
+  MechanismRunOptions& o = s.options;
+  std::string type = "none";
+  if (const YAML::Node c = root["controller"]) {
+    if (!c.IsMap() || !c["type"]) r.fail(c, "controller", "missing 'type' (none, pd, pd_gravity or output_feedback)");
+    type = r.text(c["type"], "controller.type");
+    if (type == "none") {
+      r.require_map(c, "controller", {"type"});
+    } else if (type == "pd" || type == "pd_gravity") {
+      r.require_map(c, "controller", {"type", "kp", "kd"}, {{"L", "L is the output_feedback compensator's gain"}});
+      if (!target) r.fail(c, "controller", "a " + type + " controller needs 'target'");
+      o.pd = MechanismPd{gains(r, c, "kp", actuated.size()), gains(r, c, "kd", actuated.size()), *target, type == "pd_gravity"};
+    } else if (type == "output_feedback") {
+      r.require_map(c, "controller", {"type", "L", "a", "b", "c1"}, {{"kp", "the compensator has no kp: its gains are L, a, b, c1"}});
+      if (!target) r.fail(c, "controller", "the output_feedback controller needs 'target'");
+      MechanismCompensatorSpec spec;
+      spec.target = *target;
+      for (const auto& [key, field] : {std::pair{"L", &spec.gains.L}, {"a", &spec.gains.a}, {"b", &spec.gains.b}, {"c1", &spec.gains.c1}}) {
+        if (c[key]) *field = r.positive(c[key], std::string("controller.") + key);
+      }
+      o.compensator = spec;
+    } else {
+      r.fail(c["type"], "controller.type", "unknown type '" + type + "' for a linkage: expected none, pd, pd_gravity or output_feedback");
+    }
+  }
+  if (target && type == "none") r.fail(root["target"], "target", "a target needs a controller that drives to it (pd, pd_gravity or output_feedback)");
+  // the run
+  if (const YAML::Node sim = root["simulation"]) {
+    r.require_map(sim, "simulation", {"t_end", "output_dt", "rtol", "formulation", "max_steps"});
+    if (sim["t_end"]) o.t_end = r.positive(sim["t_end"], "simulation.t_end");
+    if (sim["output_dt"]) o.output_dt = r.positive(sim["output_dt"], "simulation.output_dt");
+    if (sim["rtol"]) o.rtol = r.positive(sim["rtol"], "simulation.rtol");
+    if (sim["max_steps"]) o.max_steps = r.count(sim["max_steps"], "simulation.max_steps", kMaxStepCount);
+    if (sim["formulation"]) {
+      try {
+        o.formulation = dae::parse_formulation(r.text(sim["formulation"], "simulation.formulation"));
+      } catch (const std::invalid_argument& e) {
+        r.fail(sim["formulation"], "simulation.formulation", e.what());
+      }
+    }
+  } else {
+    r.fail(root, "", "missing 'simulation' (at least t_end)");
+  }
+  if (!root["simulation"]["t_end"]) r.fail(root["simulation"], "simulation", "missing 't_end' [s]");
+  if (const YAML::Node q = root["requirements"]) {
+    r.require_map(q, "requirements", {"settle_within", "final_error", "max_input"},
+                  {{"max_torque", "a linkage's inputs are torques or forces: the key is max_input"}});
+    if (q["settle_within"]) o.requirements.settle_within = r.nonnegative(q["settle_within"], "requirements.settle_within");
+    if (q["final_error"]) o.requirements.final_error = r.nonnegative(q["final_error"], "requirements.final_error");
+    if (q["max_input"]) o.requirements.max_input = r.nonnegative(q["max_input"], "requirements.max_input");
+  }
+  try {
+    validate_mechanism_run(s.mechanism, o);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(path + ": " + e.what());
+  }
+  return s;
+}
+
+}  // namespace fivebar::validation
