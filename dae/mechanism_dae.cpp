@@ -145,7 +145,7 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   const double closure = nc_ > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
   const double velocity = nc_ > 0 ? (d.phi_q * v_).cwiseAbs().maxCoeff() : 0.0;
   // consistent within round-off of the mechanism's size
-  const double limit = 1e-9 * std::max(1.0, d.phi_q.cwiseAbs().maxCoeff()) * std::max(1.0, v_.cwiseAbs().maxCoeff());
+  const double limit = 1e-9 * std::max(1.0, nc_ > 0 ? d.phi_q.cwiseAbs().maxCoeff() : 0.0) * std::max(1.0, v_.cwiseAbs().maxCoeff());
   if (!(closure <= limit) || !(velocity <= limit)) {
     std::ostringstream os;
     os << "MechanismDae::reset: the start is not consistent: max |phi| = " << closure << ", max |Phi_q v| = " << velocity

@@ -64,6 +64,7 @@ void Mechanism::gather_dependent_block(MechanismData& d) const {
 
 AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   AssemblyReport report;
+  if (nc() == 0) return report;  // a tree: nothing to close, every coordinate independent
   const std::vector<int>& dep = dependent();
   constexpr int kMaxIterations = 50;
   const double tol = assembly_tolerance();

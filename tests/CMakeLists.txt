@@ -28,6 +28,7 @@ add_executable(fivebar_tests
   validation/metrics_test.cpp
   validation/sweep_test.cpp
   validation/mechanism_file_test.cpp
+  validation/linkage_scenario_test.cpp
   report/report_test.cpp
   bench/work_precision_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -82,16 +82,20 @@ LinkageScenario parse_linkage_scenario_file(const std::string& path) {
   if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..") {
     r.fail(root["name"], "name", "must be a non-empty file name without '/' (it names the output directory)");
   }
-  // the robot: a mechanism file, relative to this file's directory
+  // the robot: a mechanism file, relative to this file's directory, or the
+  // mechanism file's keys inline
   const YAML::Node robot = root["robot"];
-  r.require_map(robot, "robot", {"kind", "file"});
-  if (!robot["file"]) r.fail(robot, "robot", "missing 'file' (the mechanism file, docs/mechanisms.md, relative to this scenario)");
-  const std::string file = r.text(robot["file"], "robot.file");
-  const std::filesystem::path resolved = std::filesystem::path(path).parent_path() / file;
-  try {
-    s.mechanism = parse_mechanism_file(resolved.string());
-  } catch (const ScenarioError& e) {
-    r.fail(robot["file"], "robot.file", e.what());
+  if (robot["file"]) {
+    r.require_map(robot, "robot", {"kind", "file"});
+    const std::string file = r.text(robot["file"], "robot.file");
+    const std::filesystem::path resolved = std::filesystem::path(path).parent_path() / file;
+    try {
+      s.mechanism = parse_mechanism_file(resolved.string());
+    } catch (const ScenarioError& e) {
+      r.fail(robot["file"], "robot.file", e.what());
+    }
+  } else {
+    s.mechanism = parse_mechanism_node(robot, path, "robot");
   }
   const model::PlanarLinkage& m = *s.mechanism.mechanism;
   const std::vector<int>& ind = m.independent();

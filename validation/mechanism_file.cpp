@@ -297,6 +297,17 @@ MechanismFile parse_mechanism_text(const std::string& text, const std::string& s
   }
 }
 
+MechanismFile parse_mechanism_node(const YAML::Node& node, const std::string& source, const std::string& key_path) {
+  const Reader r(source, key_path);
+  try {
+    return MechanismReader(r, node).read(source);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": " << key_path << ": unexpected YAML structure: " << e.msg;
+    throw ScenarioError(os.str());
+  }
+}
+
 MechanismFile parse_mechanism_file(const std::string& path) {
   if (const std::string bad = text_problem(path); !bad.empty()) {
     throw ScenarioError("the mechanism file's path " + bad + "; rename the file");

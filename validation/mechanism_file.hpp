@@ -23,6 +23,10 @@
 
 #include "model/planar_linkage.hpp"
 
+namespace YAML {
+class Node;
+}  // namespace YAML
+
 namespace fivebar::validation {
 
 /// The most entries a list of a mechanism file may have (bodies, joints,
@@ -48,5 +52,10 @@ MechanismFile parse_mechanism_file(const std::string& path);
 
 /// The same from text; `source` names it in messages.
 MechanismFile parse_mechanism_text(const std::string& text, const std::string& source);
+
+/// A mechanism given inline, as the YAML mapping `node` of a larger file
+/// (a scenario's robot): the keys of a mechanism file, messages naming
+/// `source` and key paths under `key_path` ("robot.bodies[1].mass").
+MechanismFile parse_mechanism_node(const YAML::Node& node, const std::string& source, const std::string& key_path);
 
 }  // namespace fivebar::validation

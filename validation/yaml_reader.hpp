@@ -43,7 +43,9 @@ YAML::Node load_single_document(const std::string& text, const std::string& sour
 /// "<source>:<line>:<column>: <key path>: <what>".
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  /// prefix: the key path of the node this reader's paths start from
+  /// ("robot" for a mechanism inside a scenario), empty for the top level.
+  explicit Reader(std::string source, std::string prefix = "") : source_(std::move(source)), prefix_(std::move(prefix)) {}
 
   [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& what) const {
     throw ScenarioError(message(at, path, what));
@@ -151,7 +153,8 @@ class Reader {
     std::ostringstream os;
     os << source_;
     if (at.IsDefined() && at.Mark().line >= 0) os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
-    os << ": " << (path.empty() ? "(top level)" : path) << ": " << what;
+    const std::string full = join_path(prefix_, path);
+    os << ": " << (full.empty() ? "(top level)" : full) << ": " << what;
     return os.str();
   }
   static std::string join(const std::set<std::string>& s) {
@@ -160,6 +163,7 @@ class Reader {
     return out;
   }
   std::string source_;
+  std::string prefix_;
 };
 
 

@@ -1,0 +1,93 @@
+// Scenarios on a linkage (validation/linkage_scenario.hpp): the shipped ones
+// read and run, a mechanism given inline, a tree without loops, and bad
+// files refused with file, line and key path.
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "validation/linkage_scenario.hpp"
+#include "validation/mechanism_run.hpp"
+#include "validation/scenario.hpp"
+
+namespace fivebar::validation {
+namespace {
+
+std::string linkages(const std::string& name) { return std::string(FIVEBAR_SCENARIO_DIR) + "/linkages/" + name; }
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("fivebar-linkage-scenario-" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(LinkageScenario, EveryShippedOneIsALinkageScenarioAndPassesWithItsController) {
+  int seen = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(FIVEBAR_SCENARIO_DIR) + "/linkages")) {
+    const std::string path = e.path().string();
+    ASSERT_TRUE(is_linkage_scenario(path)) << path;
+    const LinkageScenario s = parse_linkage_scenario_file(path);
+    EXPECT_EQ(s.name + ".yaml", e.path().filename().string());
+    EXPECT_TRUE(s.options.requirements.any()) << path;  // each states what its controller must do
+    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+    EXPECT_EQ(r.verdict, "pass") << path;
+    EXPECT_EQ(r.controller_verdict, "pass") << path;
+    ++seen;
+  }
+  EXPECT_GE(seen, 3);
+  // the five-bar's own scenarios are not linkage scenarios
+  EXPECT_FALSE(is_linkage_scenario(std::string(FIVEBAR_SCENARIO_DIR) + "/paper-fig3.yaml"));
+}
+
+TEST(LinkageScenario, AnInlinePendulumHoldsItsTargetWithItsStaticLoad) {
+  // a tree (nc = 0: no closure, no dependent coordinate): PD plus the static
+  // load ends at rest on 45 deg, where the input is the load of a uniform
+  // bar, m g (l / 2) cos(45 deg), to 1e-9 (the transient has decayed by 3 s)
+  const LinkageScenario s = parse_linkage_scenario_file(linkages("pendulum-inline.yaml"));
+  ASSERT_EQ(s.mechanism.mechanism->nc(), 0);
+  MechanismRow last;
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant == "dae") last = row;
+  });
+  ASSERT_EQ(r.verdict, "pass");
+  const double load = 1.0 * 9.81 * 0.25 * std::cos(std::numbers::pi / 4.0);
+  EXPECT_NEAR(last.u(0), load, 1e-9 * load);
+  EXPECT_NEAR(last.q(0), std::numbers::pi / 4.0, 1e-9);
+}
+
+TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {
+  const std::string head = "name: x\nrobot:\n  kind: linkage\n";
+  const std::string pendulum = "  joints:\n    - {name: t, parent: ground, child: bar}\n  actuated: [t]\n  configuration: {q: [0]}\n";
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {head + "  bodies:\n    - {name: bar, mas: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\n",
+       "bad.yaml:5:19: robot.bodies[0].mas: unknown key 'mas' (did you mean 'mass'?)"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "controller: {type: pd, kp: [1], kd: [1]}\nsimulation: {t_end: 1}\n",
+       "controller: a pd controller needs 'target'"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum +
+           "target: {q: [1, 2]}\ncontroller: {type: pd, kp: [1], kd: [1]}\nsimulation: {t_end: 1}\n",
+       "target.q: expected a list of 1 numbers, one per actuated coordinate"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {dt: 1}\n",
+       "simulation.dt: unknown key 'dt'"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\nrequirements: {max_torque: 1}\n",
+       "requirements.max_torque: unknown key 'max_torque': a linkage's inputs are torques or forces: the key is max_input"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\nrequirements: {final_error: 1}\n",
+       "need a target"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write_temp("bad.yaml", c.text);
+    ASSERT_TRUE(is_linkage_scenario(path));
+    EXPECT_THAT([&] { parse_linkage_scenario_file(path); }, ::testing::ThrowsMessage<ScenarioError>(::testing::HasSubstr(c.message)))
+        << c.text;
+  }
+}
+
+}  // namespace
+}  // namespace fivebar::validation
