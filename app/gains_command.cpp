@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/exit_codes.hpp"
 #include "controller/mechanism_compensator.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/mechanism_output.hpp"
@@ -148,7 +149,7 @@ int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out) {
   } else {
     print_gain_table(out, d, &sampling);
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace fivebar::app

@@ -46,9 +46,9 @@ void print_description(const json& j) {
 
 int run_mechanism_command(const MechanismArgs& args) {
   const MechanismFile f = validation::parse_mechanism_file(args.file);
-  json summary = validation::describe_mechanism(f);
   if (args.t_end <= 0.0) {
     if (!args.out.empty()) throw std::invalid_argument("--out needs --t-end (a run to write)");
+    const json summary = validation::describe_mechanism(f);
     if (args.as_json) std::cout << summary.dump(2) << "\n";
     else print_description(summary);
     return kExitOk;
