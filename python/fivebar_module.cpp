@@ -22,6 +22,7 @@
 #include "model/reduced_dynamics.hpp"
 #include "report/mechanism_report.hpp"
 #include "report/report.hpp"
+#include "validation/linkage_scenario.hpp"
 #include "validation/mechanism_output.hpp"
 #include "validation/output.hpp"
 #include "validation/run_directory.hpp"
@@ -361,6 +362,9 @@ class PythonLaw final : public model::MechanismLaw {
 /// controller), writing the run directory (with report.html) when out is
 /// not empty; the GIL is released while it integrates, unless a Python
 /// controller is to be called.
+std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::MechanismFile& file, validation::MechanismRunOptions o,
+                                                      const py::object& controller, const std::string& out, bool force, bool with_report);
+
 std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& file, double t_end, double output_dt, double rtol,
                                               long max_steps, const std::string& formulation, const std::optional<std::vector<double>>& kp,
                                               const std::optional<std::vector<double>>& kd,
@@ -399,6 +403,22 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
     *field = value.cast<double>();
   }
   if (gravity && !o.pd) throw py::value_error("run_mechanism: gravity=True needs the PD law it adds to: kp, kd and target");
+  return execute_mechanism_run(file, o, controller, out, force, with_report);
+}
+
+/// A linkage scenario's run (validation/linkage_scenario.hpp), written into
+/// out when it is not empty.
+std::shared_ptr<MechanismRunPy> run_linkage_scenario(const std::string& path, const std::string& out, bool force, bool with_report) {
+  const validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
+  return execute_mechanism_run(s.mechanism, s.options, py::none(), out, force, with_report);
+}
+
+/// The run of file with the options (and a Python controller unless it is
+/// None), its rows collected, written into out when it is not empty; the
+/// GIL is released while it integrates, unless a Python controller is to
+/// be called.
+std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::MechanismFile& file, validation::MechanismRunOptions o,
+                                                      const py::object& controller, const std::string& out, bool force, bool with_report) {
   auto r = std::make_shared<MechanismRunPy>();
   const model::PlanarLinkage& m = *file.mechanism;
   r->coordinates = m.coordinate_names();
@@ -536,6 +556,7 @@ names the key that is wrong.)")
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
         "gravity"_a, "compensator"_a, "requirements"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
+  m.def("_run_linkage_scenario", &run_linkage_scenario, "path"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")
       .def_readonly("plant", &MechanismRows::plant)

@@ -25,7 +25,7 @@ from ._core import ControllerError, Mechanism, MechanismPlantRun, MechanismRun, 
 
 __version__ = _core.__version__
 __all__ = ["Controller", "ControllerError", "Mechanism", "MechanismPlantRun", "MechanismRun", "PlantRun", "Result", "Scenario",
-           "load_mechanism", "load_scenario", "run_mechanism", "validate"]
+           "load_mechanism", "load_scenario", "run_linkage_scenario", "run_mechanism", "validate"]
 
 
 def load_scenario(path):
@@ -131,6 +131,19 @@ def _write(self, out_dir, *, force=False, report=True):
 
 Result.write = _write
 del _write
+
+
+def run_linkage_scenario(path, *, out=None, force=False, report=True):
+    """Runs a scenario on a linkage (a scenario file whose robot is
+    {kind: linkage, ...}: docs/mechanisms.md, "Scenarios on a linkage") as
+    `fivebar validate` does, and returns a fivebar.MechanismRun; with out,
+    writes its run directory (as run_mechanism). Raises ValueError naming
+    the file, line and key of a bad entry."""
+    if not isinstance(path, (str, _os.PathLike)):
+        raise TypeError(f"run_linkage_scenario: path must be a str or os.PathLike, got {type(path).__name__}")
+    if out is not None and not isinstance(out, (str, _os.PathLike)):
+        raise TypeError(f"run_linkage_scenario: out must be a str, os.PathLike or None, got {type(out).__name__}")
+    return _core._run_linkage_scenario(_os.fspath(path), "" if out is None else _os.fspath(out), bool(force), bool(report))
 
 
 def load_mechanism(path):

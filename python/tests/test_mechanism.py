@@ -391,3 +391,19 @@ def test_a_stateful_python_controller_that_misbehaves_stops_the_run_by_name():
     bad.state_size = -1
     with pytest.raises(ValueError, match="state_size must be an int"):
         fivebar.run_mechanism(FOUR_BAR, 0.1, controller=bad)
+
+
+def test_a_linkage_scenario_runs_from_python_as_the_command_runs_it(tmp_path):
+    # the shipped slider-crank scenario: the run directory's dae.csv is the
+    # one run_mechanism writes for the same options, byte for byte
+    scenario = ROBOTS.parent / "linkages" / "slider-crank-pd-gravity.yaml"
+    run = fivebar.run_linkage_scenario(scenario, out=tmp_path / "a", report=False)
+    assert (run.verdict, run.controller_verdict) == ("pass", "pass")
+    same = fivebar.run_mechanism(ROBOTS / "slider-crank.yaml", 3.0, kp=[2.0], kd=[0.2], target=[np.radians(120.0)], gravity=True,
+                                 requirements={"final_error": 1e-6, "max_input": 5.0}, out=tmp_path / "b", report=False)
+    assert (tmp_path / "a" / "dae.csv").read_bytes() == (tmp_path / "b" / "dae.csv").read_bytes()
+    assert same.summary["checks"] == run.summary["checks"]
+    with pytest.raises(ValueError, match="robot.file"):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("name: x\nrobot: {kind: linkage, file: nowhere.yaml}\nsimulation: {t_end: 1}\n")
+        fivebar.run_linkage_scenario(bad)
