@@ -9,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "controller/mechanism_compensator.hpp"
 #include "model/five_bar_mechanism.hpp"
 #include "model/kinematics.hpp"
 #include "model/reduced_dynamics.hpp"
@@ -72,12 +73,16 @@ void BM_FiveBarReducedRhsClosedForm(benchmark::State& bench) {
 }
 BENCHMARK(BM_FiveBarReducedRhsClosedForm);
 
-void reduced_rhs(benchmark::State& bench, const model::Mechanism& m, const VecX& q, const VecX& v) {
-  fivebar::ode::MechanismOde plant(m, {});
+void reduced_rhs(benchmark::State& bench, const model::Mechanism& m, const VecX& q, const VecX& v, const model::MechanismLaw* law = nullptr) {
+  fivebar::ode::MechanismOde plant(m, {}, law);
   plant.reset(0.0, q, v);
   const int ni = m.nq() - m.nc();
-  VecX x(2 * ni), dx(2 * ni);
+  // x = [q_i, v_i, xi, W] (xi and W only with a law)
+  const int ns = law ? law->state_size() : 0;
+  const int nx = 2 * ni + ns + (law ? 1 : 0);
+  VecX x = VecX::Zero(nx), dx(nx);
   for (int k = 0; k < ni; ++k) x(k) = q(m.independent()[model::ix(k)]), x(ni + k) = v(m.independent()[model::ix(k)]);
+  for (int k = 0; k < ns; ++k) x(2 * ni + k) = plant.law_state()(k);
   for (auto _ : bench) {
     plant.rhs(0.0, x.data(), dx.data());
     benchmark::DoNotOptimize(dx.data());
@@ -97,6 +102,18 @@ void BM_FiveBarReducedRhsLinkage(benchmark::State& bench) {
   reduced_rhs(bench, model::PlanarLinkage(model::make_five_bar_linkage(s.p)), s.q_full, s.v_full);
 }
 BENCHMARK(BM_FiveBarReducedRhsLinkage);
+
+/// the same under the paper's compensator (L = 20, the paper's target): the
+/// law's assembly of q' from the angles and its reduced terms at rest on top
+void BM_FiveBarReducedRhsLinkageCompensator(benchmark::State& bench) {
+  const FiveBarState s;
+  const model::PlanarLinkage m(model::make_five_bar_linkage(s.p));
+  fivebar::controller::OutputFeedbackGains g;
+  g.L = 20.0;
+  const fivebar::controller::MechanismCompensator law(m, VecX(Vec2(150.0, 160.0) * (std::numbers::pi / 180.0)), g);
+  reduced_rhs(bench, m, s.q_full, s.v_full, &law);
+}
+BENCHMARK(BM_FiveBarReducedRhsLinkageCompensator);
 
 void BM_AndrewsReducedRhsLinkage(benchmark::State& bench) {
   namespace a = fivebar::testing::andrews;
