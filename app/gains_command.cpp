@@ -13,6 +13,7 @@
 
 #include "app/exit_codes.hpp"
 #include "controller/mechanism_compensator.hpp"
+#include "validation/linkage_scenario.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/mechanism_output.hpp"
 
@@ -102,8 +103,28 @@ void print_gain_table(std::ostream& os, const controller::GainDesign& d, const K
   os.flags(flags);
 }
 
+namespace {
+
+int design_for(const validation::MechanismFile& f, const MechanismGainsArgs& args, std::ostream& out);
+
+}  // namespace
+
 int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out) {
-  const validation::MechanismFile f = validation::parse_mechanism_file(args.file);
+  return design_for(validation::parse_mechanism_file(args.file), args, out);
+}
+
+int run_linkage_scenario_gains(const std::string& path, bool as_json, std::ostream& out) {
+  const validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
+  if (!s.options.compensator) throw std::invalid_argument(path + ": controller.type is not output_feedback; gain design applies to it only");
+  MechanismGainsArgs args;
+  args.gains = s.options.compensator->gains;
+  args.as_json = as_json;
+  return design_for(s.mechanism, args, out);
+}
+
+namespace {
+
+int design_for(const validation::MechanismFile& f, const MechanismGainsArgs& args, std::ostream& out) {
   const model::Mechanism& m = *f.mechanism;
   const std::vector<int>& ind = m.independent();
   const auto ni = ind.size();
@@ -151,5 +172,7 @@ int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out) {
   }
   return kExitOk;
 }
+
+}  // namespace
 
 }  // namespace fivebar::app

@@ -42,4 +42,9 @@ struct MechanismGainsArgs {
 /// Prints the design (table or JSON) to out; returns the exit code.
 int run_mechanism_gains(const MechanismGainsArgs& args, std::ostream& out);
 
+/// `fivebar gains SCENARIO` for a scenario on a linkage: the design for its
+/// mechanism (assembled at the scenario's start) with its output_feedback
+/// gains, over the default box about that start.
+int run_linkage_scenario_gains(const std::string& path, bool as_json, std::ostream& out);
+
 }  // namespace fivebar::app

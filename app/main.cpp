@@ -20,6 +20,7 @@
 #include "app/exit_codes.hpp"
 #include "app/gains_command.hpp"
 #include "app/mechanism_command.hpp"
+#include "validation/linkage_scenario.hpp"
 #include "app/model_command.hpp"
 #include "app/sweep_command.hpp"
 #include "app/validate_command.hpp"
@@ -291,6 +292,9 @@ int main(int argc, char** argv) {
       mech_gains.velocity_bound = gains_args.velocity_bound;
       mech_gains.as_json = gains_args.as_json;
       return fivebar::app::run_mechanism_gains(mech_gains, std::cout);
+    }
+    if (gains->parsed() && !gains_args.scenario.empty() && fivebar::validation::is_linkage_scenario(gains_args.scenario)) {
+      return fivebar::app::run_linkage_scenario_gains(gains_args.scenario, gains_args.as_json, std::cout);
     }
     if (gains->parsed()) return run_gains(gains_args);
     if (mechanism->parsed()) {

@@ -241,6 +241,9 @@ int run_validate(const ValidateArgs& args) {
 }
 
 int run_simulate(const ValidateArgs& args) {
+  if (!args.scenario.empty() && validation::is_linkage_scenario(args.scenario)) {
+    throw std::invalid_argument(args.scenario + ": a scenario on a linkage runs on both general plants: use `fivebar validate`");
+  }
   const validation::Scenario s = load(args);
   validation::preflight(s);
   validation::RunDirectory out(out_dir(args, s), args.force);

@@ -153,6 +153,11 @@ fivebar_cli_exits(validate_linkage_pd_gravity_scenario_passes 0 validate ${linka
 add_test(NAME cli.linkage_scenario_is_the_mechanism_commands_run
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${linkages}/five-bar-compensator.yaml --out ${cli_runs}/ls-a --force >/dev/null && $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 1 --compensator --L 20 --target-deg 150,160 --settle-within 1 --final-error 1e-4 --out ${cli_runs}/ls-b --force >/dev/null && cmp ${cli_runs}/ls-a/dae.csv ${cli_runs}/ls-b/dae.csv && cmp ${cli_runs}/ls-a/ode.csv ${cli_runs}/ls-b/ode.csv && echo same-rows")
 set_tests_properties(cli.linkage_scenario_is_the_mechanism_commands_run PROPERTIES PASS_REGULAR_EXPRESSION "same-rows")
+fivebar_cli_rejects(simulate_refuses_a_linkage_scenario "a scenario on a linkage runs on both general plants: use .fivebar validate." simulate ${linkages}/slider-crank-pd-gravity.yaml --model dae)
+fivebar_cli_rejects(gains_of_a_linkage_scenario_need_the_compensator "controller.type is not output_feedback" gains ${linkages}/slider-crank-pd-gravity.yaml)
+# gains SCENARIO on a linkage: the scenario's mechanism, its start and its compensator's gains (the same design as --mechanism on its file)
+add_test(NAME cli.gains_of_a_linkage_scenario_are_its_mechanisms_design
+  COMMAND sh -c "a=$($<TARGET_FILE:fivebar> gains ${linkages}/five-bar-compensator.yaml | grep 'k_phi estimate') && b=$($<TARGET_FILE:fivebar> gains --mechanism ${robots}/five-bar.yaml --L 20 | grep 'k_phi estimate') && echo \"$a\" && [ \"$a\" = \"$b\" ]")
 add_test(NAME cli.linkage_scenario_refuses_an_unknown_controller_by_line_and_key
   COMMAND sh -c "printf 'name: x\\nrobot: {kind: linkage, file: ${robots}/four-bar.yaml}\\ncontroller: {type: lqr}\\nsimulation: {t_end: 1}\\n' > ${cli_runs}/bad-linkage.yaml && ${expect_exit} 2 'bad-linkage.yaml:3:.*controller.type: unknown type .lqr. for a linkage' -- $<TARGET_FILE:fivebar> validate ${cli_runs}/bad-linkage.yaml --out ${cli_runs}/bad-l --force")
 add_test(NAME cli.linkage_scenario_refuses_a_start_that_cannot_be_assembled

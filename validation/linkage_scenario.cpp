@@ -78,10 +78,7 @@ LinkageScenario parse_linkage_scenario_file(const std::string& path) {
   LinkageScenario s;
   s.source = path;
   if (!root["name"]) r.fail(root, "", "missing 'name'");
-  s.name = r.text(root["name"], "name");
-  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..") {
-    r.fail(root["name"], "name", "must be a non-empty file name without '/' (it names the output directory)");
-  }
+  s.name = r.run_name(root["name"]);
   // the robot: a mechanism file, relative to this file's directory, or the
   // mechanism file's keys inline
   const YAML::Node robot = root["robot"];

@@ -289,10 +289,7 @@ Scenario parse(const YAML::Node& root, const std::string& source) {
   for (const char* key : {"name", "initial", "target"}) {
     if (!root[key]) r.fail(root, "", std::string("missing '") + key + "'");
   }
-  s.name = r.text(root["name"], "name");
-  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos || s.name == "." || s.name == "..") {
-    r.fail(root["name"], "name", "must be a non-empty file name without '/' (it names the output directory)");
-  }
+  s.name = r.run_name(root["name"]);
   if (root["robot"]) read_robot(r, root["robot"], &s.robot);
   const YAML::Node initial = root["initial"];
   r.require_map(initial, "initial", {"q", "q_deg", "dq"},

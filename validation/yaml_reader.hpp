@@ -135,6 +135,16 @@ class Reader {
     return n.Scalar();
   }
 
+  /// A run's name (a scenario's `name`): a non-empty file name without '/',
+  /// since it names the output directory runs/<name>/.
+  std::string run_name(const YAML::Node& n) const {
+    const std::string name = text(n, "name");
+    if (name.empty() || name.find_first_of("/\\") != std::string::npos || name == "." || name == "..") {
+      fail(n, "name", "must be a non-empty file name without '/' (it names the output directory)");
+    }
+    return name;
+  }
+
   /// q or q_deg (exactly one) under `parent`, in radians.
   Vec2 angles(const YAML::Node& parent, const std::string& path, const std::string& key, bool required) const {
     const YAML::Node rad = parent[key];
