@@ -85,7 +85,6 @@ int run_linkage_scenario(const std::string& path, const std::string& out, bool f
   validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
   if (formulation) s.options.formulation = dae::parse_formulation(*formulation);
   if (rtol) s.options.rtol = *rtol;
-  validation::validate_mechanism_run(s.mechanism, s.options);
   return write_and_print(s.mechanism, s.options, out.empty() ? "runs/" + s.name : out, force, false);
 }
 

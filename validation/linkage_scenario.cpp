@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "validation/input_file.hpp"
+#include "validation/mechanism_output.hpp"
 #include "validation/scenario.hpp"
 #include "validation/yaml_reader.hpp"
 
@@ -17,10 +18,6 @@ namespace fivebar::validation {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-bool revolute(const MechanismFile& f, int coordinate) {
-  return f.mechanism->description().joints[model::ix(coordinate)].type == model::LinkageJointType::revolute;
-}
 
 /// q or q_deg (exactly one) under node, n values for the coordinates
 /// `which` (degrees converted for the revolute ones), in SI.
@@ -38,7 +35,7 @@ std::vector<double> coordinates(const Reader& r, const YAML::Node& node, const s
   std::vector<double> out;
   for (std::size_t k = 0; k < which.size(); ++k) {
     const double v = r.number(list[k], at + "[" + std::to_string(k) + "]");
-    out.push_back(deg && revolute(f, which[k]) ? v * kDeg : v);
+    out.push_back(deg && is_revolute(f, which[k]) ? v * kDeg : v);
   }
   return out;
 }

@@ -103,8 +103,9 @@ TEST(MechanismCompensator, OnTheLinkageFollowsTheFiveBarsOwnClosedLoop) {
   // own ODE plant under its closed-form compensator against the linkage's
   // general plants under the mechanism compensator, all at rtol 1e-8. Two
   // independent integrations of a contracting loop, each within about
-  // 100 rtol of its scale: they agree within 1e-5 rad on the angles and
-  // 1e-5 of the observer states' largest value, every 1 ms.
+  // 100 rtol of its scale: they agree within 2e-6 rad on the angles and
+  // 2e-6 of the observer states' largest value, every 1 ms (measured 1.8e-7
+  // and 7.4e-8).
   const model::Parameters p;
   const model::PlanarLinkage linkage(model::make_five_bar_linkage(p));
   const Vec2 qd = testing::paper_final();
@@ -135,8 +136,8 @@ TEST(MechanismCompensator, OnTheLinkageFollowsTheFiveBarsOwnClosedLoop) {
   }
   std::printf("largest differences from the five-bar's own loop: q %.2e rad, xi %.2e of its scale %.2e\n", worst_q,
               worst_xi / xi_scale, xi_scale);
-  EXPECT_LT(worst_q, 1e-5);
-  EXPECT_LT(worst_xi, 1e-5 * xi_scale);
+  EXPECT_LT(worst_q, 2e-6);
+  EXPECT_LT(worst_xi, 2e-6 * xi_scale);
   // and the move is made: within 1e-2 rad of qd at 0.4 s (a check that the
   // comparison is of a loop that works)
   EXPECT_LT((ode.q().head<2>() - VecX(qd)).cwiseAbs().maxCoeff(), 1e-2);
