@@ -134,27 +134,6 @@ std::vector<VecX> sample_directions(int ni, int count) {
   return out;
 }
 
-/// Assembles the mechanism at the independent coordinates qi by continuation
-/// from `reference` along the straight line (steps of at most 0.02 in each
-/// coordinate); false where a step fails or the measure falls too low.
-bool assemble_along(const model::Mechanism& m, const VecX& reference, const VecX& qi, double threshold,
-                    model::MechanismData& d, VecX* q) {
-  const std::vector<int>& ind = m.independent();
-  const int ni = static_cast<int>(ind.size());
-  VecX start(ni);
-  for (int k = 0; k < ni; ++k) start(k) = reference(ind[ix(k)]);
-  const double span = (qi - start).cwiseAbs().maxCoeff();
-  const int steps = std::max(1, static_cast<int>(std::ceil(span / 0.02)));
-  *q = reference;
-  for (int s = 1; s <= steps; ++s) {
-    const double f = static_cast<double>(s) / steps;
-    for (int k = 0; k < ni; ++k) (*q)(ind[ix(k)]) = start(k) + f * (qi(k) - start(k));
-    if (m.assemble(q, d).outcome != model::AssemblyOutcome::ok) return false;
-    if (!(m.factor_dependent_block(d) >= threshold)) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 GainDesign design_mechanism_gains(const model::Mechanism& m, const VecX& reference, const MechanismBox& box,
@@ -190,7 +169,7 @@ GainDesign design_mechanism_gains(const model::Mechanism& m, const VecX& referen
       rest /= box.grid;
       qi(k) = box.q_min(k) + f * (box.q_max(k) - box.q_min(k));
     }
-    if (!assemble_along(m, reference, qi, singularity_threshold, *data, &q)) {
+    if (model::assemble_along(m, reference, qi, singularity_threshold, *data, &q).outcome != model::AssemblyOutcome::ok) {
       ++skipped;
       continue;
     }

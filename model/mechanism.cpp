@@ -220,4 +220,36 @@ bool calc_rest_inverse_dynamics(const Mechanism& m, const VecX& q, const VecX& a
   return solve_rest_inputs(m, q, &acc, d, terms, u);
 }
 
+AssemblyReport assemble_along(const Mechanism& m, const VecX& from, const VecX& qi, double threshold, MechanismData& d, VecX* q) {
+  const std::vector<int>& ind = m.independent();
+  const int ni = static_cast<int>(ind.size());
+  if (from.size() != m.nq() || qi.size() != ni) throw std::invalid_argument("assemble_along: from needs nq entries and qi ni");
+  VecX start(ni);
+  for (int k = 0; k < ni; ++k) start(k) = from(ind[ix(k)]);
+  const double span = ni > 0 ? (qi - start).cwiseAbs().maxCoeff() : 0.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / 0.02)));
+  *q = from;
+  AssemblyReport a;
+  // a step can pass the singularity between two of its points without a
+  // point near it: det Phi_d changes sign there (the branches meet)
+  double sign = 1.0;
+  if (m.nc() > 0) {
+    m.calc_constraint(from, d);
+    m.factor_dependent_block(d);
+    sign = d.lu.determinant() < 0.0 ? -1.0 : 1.0;
+  }
+  for (int s = 1; s <= steps; ++s) {
+    const double f = static_cast<double>(s) / steps;
+    // the last step lands on qi exactly, not on start + 1 * (qi - start)
+    for (int k = 0; k < ni; ++k) (*q)(ind[ix(k)]) = s == steps ? qi(k) : start(k) + f * (qi(k) - start(k));
+    a = m.assemble(q, d);
+    if (a.outcome != AssemblyOutcome::ok) return a;
+    if (m.nc() > 0 && (!(m.factor_dependent_block(d) >= threshold) || !(sign * d.lu.determinant() > 0.0))) {
+      a.outcome = AssemblyOutcome::singular;
+      return a;
+    }
+  }
+  return a;
+}
+
 }  // namespace fivebar::model

@@ -238,4 +238,15 @@ class Mechanism {
   virtual double assembly_tolerance() const { return 1e-13; }
 };
 
+/// Assembles *q at the independent coordinates qi (ni values) by
+/// continuation from the assembled configuration `from`: along the straight
+/// line in the independent coordinates, in steps of at most 0.02 (rad or m)
+/// each, Newton from the previous step's result, so that the result stays
+/// on from's branch where Newton from `from` itself can jump to another
+/// one. Ends at the first step that does not assemble (that step's outcome)
+/// or whose singularity measure falls below `threshold` or whose det Phi_d
+/// has the other sign than at `from` (singular: the path passed a singular
+/// configuration, where branches meet, and has no branch to follow).
+AssemblyReport assemble_along(const Mechanism& m, const VecX& from, const VecX& qi, double threshold, MechanismData& d, VecX* q);
+
 }  // namespace fivebar::model

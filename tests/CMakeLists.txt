@@ -29,6 +29,7 @@ add_executable(fivebar_tests
   validation/sweep_test.cpp
   validation/mechanism_file_test.cpp
   validation/linkage_scenario_test.cpp
+  validation/linkage_sweep_test.cpp
   report/report_test.cpp
   bench/work_precision_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -224,6 +225,11 @@ add_test(NAME cli.sweep_progress_line_on_a_terminal
 set_tests_properties(cli.sweep_progress_line_on_a_terminal PROPERTIES PASS_REGULAR_EXPRESSION "tiny: [1-6]/6 samples, [0-9.]+/s, ETA [0-9]+s, not_converged [1-6]")
 fivebar_cli_exits(sweep_complete 0 sweep ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep-tiny.yaml --out ${cli_runs}/sweep-tiny --force)
 fivebar_cli_rejects(sweep_needs_a_file "sweep: give a sweep file" sweep)
+# a sweep over a linkage scenario, and one of its samples extracted and
+# validated on its own (the robot written inline)
+fivebar_cli_exits(sweep_linkage 0 sweep ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep-linkage.yaml --out ${cli_runs}/sweep-linkage --force)
+add_test(NAME cli.sweep_linkage_extract_reproduces_the_row
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_linkage_extract.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_linkage_extract)
 # fivebar sweep on the command line: signals and --resume, shards and merge,
 # extract, memory, bad input (tests/cli/sweep_lifecycle.sh)
 foreach(case signals_then_resume_give_the_fresh_file shards_merge_to_the_threaded_file extract_reproduces_the_row
@@ -237,7 +243,8 @@ endforeach()
 # under a launcher is refused
 if(FIVEBAR_MPI)
   find_program(FIVEBAR_MPIRUN mpirun REQUIRED)
-  foreach(case same_samples_as_threads a_dead_rank_fails_clearly_and_keeps_the_samples bad_input_exits_2_once)
+  foreach(case same_samples_as_threads a_dead_rank_fails_clearly_and_keeps_the_samples bad_input_exits_2_once
+          a_linkage_sweep_gives_the_threads_samples)
     add_test(NAME cli.sweep_mpi.${case}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi.sh $<TARGET_FILE:fivebar> ${CMAKE_CURRENT_BINARY_DIR}/sweep_mpi ${case})
     set_tests_properties(cli.sweep_mpi.${case} PROPERTIES TIMEOUT 300 PROCESSORS 2)

@@ -52,11 +52,14 @@ std::vector<double> gains(const Reader& r, const YAML::Node& c, const std::strin
 
 }  // namespace
 
+bool is_linkage_scenario_node(const YAML::Node& root) {
+  return root.IsMap() && root["robot"] && root["robot"].IsMap() && root["robot"]["kind"] && root["robot"]["kind"].IsScalar() &&
+         root["robot"]["kind"].Scalar() == "linkage";
+}
+
 bool is_linkage_scenario(const std::string& path) {
   try {
-    const YAML::Node root = YAML::Load(read_bounded_file(path, kMaxScenarioBytes, "scenario file"));
-    return root.IsMap() && root["robot"] && root["robot"].IsMap() && root["robot"]["kind"] && root["robot"]["kind"].IsScalar() &&
-           root["robot"]["kind"].Scalar() == "linkage";
+    return is_linkage_scenario_node(YAML::Load(read_bounded_file(path, kMaxScenarioBytes, "scenario file")));
   } catch (const std::exception&) {
     return false;  // the five-bar's reader says what is wrong with it
   }
@@ -69,7 +72,10 @@ LinkageScenario parse_linkage_scenario_file(const std::string& path) {
   } catch (const InputFileError& e) {
     throw ScenarioError(e.what());
   }
-  const YAML::Node root = load_single_document(text, path, "a scenario file");
+  return parse_linkage_scenario_node(load_single_document(text, path, "a scenario file"), path, std::filesystem::path(path).parent_path());
+}
+
+LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::string& path, const std::filesystem::path& dir) {
   const Reader r(path);
   r.require_map(root, "", {"name", "robot", "initial", "target", "controller", "simulation", "requirements"});
   LinkageScenario s;
@@ -82,7 +88,7 @@ LinkageScenario parse_linkage_scenario_file(const std::string& path) {
   if (robot["file"]) {
     r.require_map(robot, "robot", {"kind", "file"});
     const std::string file = r.text(robot["file"], "robot.file");
-    const std::filesystem::path resolved = std::filesystem::path(path).parent_path() / file;
+    const std::filesystem::path resolved = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : dir / file;
     try {
       s.mechanism = parse_mechanism_file(resolved.string());
     } catch (const ScenarioError& e) {
@@ -99,10 +105,21 @@ LinkageScenario parse_linkage_scenario_file(const std::string& path) {
     const std::vector<double> q0 = coordinates(r, initial, "initial", s.mechanism, ind, "independent coordinate (actuated, then free)");
     model::VecX q = s.mechanism.configuration;
     bool same = true;
-    for (std::size_t k = 0; k < ind.size(); ++k) same = same && q(ind[k]) == q0[k], q(ind[k]) = q0[k];
+    for (std::size_t k = 0; k < ind.size(); ++k) same = same && q(ind[k]) == q0[k];
     auto d = m.make_data();
-    // the file's own start is kept as the file assembled it
-    const model::AssemblyReport a = same ? s.mechanism.assembly : m.assemble(&q, *d);
+    // the file's own start is kept as the file assembled it; another is
+    // reached by continuation from it, so that it is on the file's branch
+    // (Newton from the file's configuration alone can land on another)
+    model::AssemblyReport a = s.mechanism.assembly;
+    if (!same) {
+      a = model::assemble_along(m, s.mechanism.configuration, Eigen::Map<const model::VecX>(q0.data(), static_cast<Eigen::Index>(q0.size())),
+                                s.mechanism.singularity_threshold, *d, &q);
+    }
+    if (a.outcome == model::AssemblyOutcome::singular) {
+      r.fail_start(initial, "initial", "the straight path from the file's configuration to this start passes a singular configuration "
+                                       "(measure below the singularity threshold " + std::to_string(s.mechanism.singularity_threshold) +
+                                       "): no branch to follow there");
+    }
     if (a.outcome != model::AssemblyOutcome::ok) {
       r.fail_start(initial, "initial", "the mechanism cannot be assembled there from the file's configuration (max |phi| = " +
                                            std::to_string(a.residual) + " after " + std::to_string(a.iterations) + " Newton iterations)");

@@ -15,6 +15,7 @@
 /// prismatic ones are in metres either way, as in mechanism files. Every
 /// error names the file, line, column and key path (ScenarioError).
 
+#include <filesystem>
 #include <string>
 
 #include "validation/mechanism_file.hpp"
@@ -39,5 +40,12 @@ bool is_linkage_scenario(const std::string& path);
 /// (validate_mechanism_run). Throws ScenarioError (InfeasibleStartError for
 /// a start that cannot be assembled).
 LinkageScenario parse_linkage_scenario_file(const std::string& path);
+
+/// The same for a document already read (a sweep's sample): `source`
+/// names it in messages, `dir` resolves a relative robot.file.
+LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::string& source, const std::filesystem::path& dir);
+
+/// True when the document's `robot` is a mapping with `kind: linkage`.
+bool is_linkage_scenario_node(const YAML::Node& root);
 
 }  // namespace fivebar::validation

@@ -7,10 +7,12 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
 #include "validation/input_file.hpp"
+#include "validation/mechanism_output.hpp"
 #include "validation/run_directory.hpp"
 
 namespace fivebar::validation {
@@ -185,28 +187,48 @@ YAML::Node robot_node(const model::Parameters& p) {
   return r;
 }
 
-/// Makes the key an axis names explicit in the base: an angle list in the
-/// unit the axis uses (q_deg from q, or q from q_deg).
-void convert_angles(YAML::Node root, const std::vector<Segment>& segs) {
+/// The mapping that holds a path's last key, if the base has it.
+std::optional<YAML::Node> parent_of(YAML::Node root, const std::vector<Segment>& segs) {
   YAML::Node n = root;
   for (std::size_t k = 0; k + 1 < segs.size(); ++k) {
-    if (!n.IsMap() || !n[segs[k].key]) return;
+    if (!n.IsMap() || !n[segs[k].key]) return std::nullopt;
     n.reset(n[segs[k].key]);
   }
-  if (!n.IsMap()) return;
+  if (!n.IsMap()) return std::nullopt;
+  return n;
+}
+
+/// The key the base gives in the other angle unit where the path's own is
+/// absent (q_deg for an axis on q, q for one on q_deg), or nothing.
+std::optional<std::string> other_unit_key(YAML::Node root, const std::vector<Segment>& segs) {
+  const std::optional<YAML::Node> n = parent_of(root, segs);
   const std::string key = segs.back().key;
-  if (n[key]) return;
+  if (!n || (*n)[key]) return std::nullopt;
+  const bool deg = key.size() > 4 && key.substr(key.size() - 4) == "_deg";
+  const std::string other = deg ? key.substr(0, key.size() - 4) : key + "_deg";
+  const YAML::Node from = (*n)[other];
+  if (!from || !from.IsSequence()) return std::nullopt;
+  return other;
+}
+
+/// Makes the key an axis names explicit in the base: an angle list in the
+/// unit the axis uses (q_deg from q, or q from q_deg). On a linkage, whose
+/// lists mix radians and metres, that takes the mechanism's joint types:
+/// there the axis must use the base's unit (refused by the caller).
+void convert_angles(YAML::Node root, const std::vector<Segment>& segs) {
+  const std::optional<std::string> other = other_unit_key(root, segs);
+  if (!other) return;
+  YAML::Node n = *parent_of(root, segs);
+  const std::string key = segs.back().key;
   const bool to_deg = key.size() > 4 && key.substr(key.size() - 4) == "_deg";
-  const std::string other = to_deg ? key.substr(0, key.size() - 4) : key + "_deg";
-  const YAML::Node from = n[other];
-  if (!from || !from.IsSequence()) return;
+  const YAML::Node from = n[*other];
   YAML::Node list(YAML::NodeType::Sequence);
   for (std::size_t i = 0; i < from.size(); ++i) {
     const double v = from[i].as<double>();
     list.push_back(number_text(to_deg ? v * 180.0 / std::numbers::pi : v * std::numbers::pi / 180.0));
   }
   n[key] = list;
-  n.remove(other);
+  n.remove(*other);
 }
 
 /// A scenario parser's message about a document built here (a sample, or
@@ -260,6 +282,36 @@ const char* distribution_name(Distribution d) {
     case Distribution::relative_uniform: return "relative_uniform";
   }
   return "?";
+}
+
+/// A linkage base without `initial` starts from its robot's configuration:
+/// written out (its independent coordinates, in degrees for revolute ones
+/// when a path of the sweep file names initial.q_deg) when the sweep file
+/// names initial, so that an element axis finds its list.
+void make_linkage_start_explicit(const YAML::Node& root, const LinkageScenario& base_scenario, YAML::Node base) {
+  std::vector<std::string> paths;
+  if (const YAML::Node set = root["set"]; set && set.IsMap()) {
+    for (const auto& kv : set) paths.push_back(kv.first.IsScalar() ? kv.first.Scalar() : "");
+  }
+  for (const char* list : {"grid", "random"}) {
+    const YAML::Node axes = root[list];
+    if (!axes || !axes.IsSequence()) continue;
+    for (const YAML::Node& a : axes) {
+      if (a.IsMap() && a["path"] && a["path"].IsScalar()) paths.push_back(a["path"].Scalar());
+    }
+  }
+  auto names = [&](const std::string& prefix) {
+    return std::any_of(paths.begin(), paths.end(), [&](const std::string& p) { return p.rfind(prefix, 0) == 0; });
+  };
+  if (!names("initial.")) return;
+  const bool deg = names("initial.q_deg");
+  const MechanismFile& f = base_scenario.mechanism;
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const int j : f.mechanism->independent()) {
+    const double v = f.configuration(j);
+    list.push_back(number_text(deg && is_revolute(f, j) ? v * 180.0 / std::numbers::pi : v));
+  }
+  base["initial"][deg ? "q_deg" : "q"] = list;
 }
 
 bool is_sampled(const YAML::Node& base) {
@@ -359,9 +411,11 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   if (!base_at) fail(source, root, "", "missing 'base' (a scenario file, relative to this file, or a scenario mapping)");
   YAML::Node base;
   std::string base_text;
+  std::filesystem::path base_dir = dir;  // resolves a linkage base's robot.file
   if (base_at.IsScalar()) {
     const std::filesystem::path p = std::filesystem::path(base_at.Scalar()).is_absolute() ? std::filesystem::path(base_at.Scalar()) : dir / base_at.Scalar();
     spec.base_source = p.string();
+    base_dir = p.parent_path();
     try {
       base_text = read_bounded_file(spec.base_source, kMaxScenarioBytes, "base scenario");
       base = YAML::Load(base_text);
@@ -377,7 +431,42 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   } else {
     fail(source, base_at, "base", "expected a scenario file name or a scenario mapping");
   }
-  spec.base = parse_scenario_text(base_text, spec.base_source);  // its own errors name its file
+  // a scenario on a linkage runs on the general plants; its robot file is
+  // written inline, so that robot.* axes reach its keys, samples stand
+  // alone and the fingerprint follows the mechanism's content
+  const bool linkage = is_linkage_scenario_node(base);
+  auto parse_base = [&](const YAML::Node& n) {
+    if (linkage) {
+      spec.linkage = parse_linkage_scenario_node(n, spec.base_source, base_dir);
+    } else {
+      spec.base = parse_scenario_node(n, spec.base_source);
+    }
+  };
+  if (linkage) {
+    parse_base(base);  // its own errors name its files
+    if (const YAML::Node file = base["robot"]["file"]) {
+      const std::filesystem::path f = std::filesystem::path(file.Scalar()).is_absolute() ? std::filesystem::path(file.Scalar()) : base_dir / file.Scalar();
+      try {
+        base["robot"] = YAML::Load(read_bounded_file(f.string(), kMaxScenarioBytes, "mechanism file"));
+      } catch (const std::exception& e) {  // read and parsed a moment ago: a file changed under the sweep
+        fail(source, base_at, "base", f.string() + ": " + e.what());
+      }
+    }
+    if (!base["initial"]) make_linkage_start_explicit(root, *spec.linkage, base);
+  } else {
+    spec.base = parse_scenario_text(base_text, spec.base_source);  // its own errors name its file
+  }
+  // an angle axis in the other unit than the base's: converted on a
+  // five-bar scenario, refused on a linkage (see convert_angles)
+  auto match_units = [&](YAML::Node n, const std::vector<Segment>& segs, const YAML::Node& at, const std::string& path) {
+    if (!linkage) {
+      convert_angles(n, segs);
+      return;
+    }
+    if (const std::optional<std::string> other = other_unit_key(n, segs)) {
+      fail(source, at, path, "the base scenario gives '" + *other + "' here: on a linkage (radians and metres mixed) an axis uses the base's unit");
+    }
+  };
 
   // set: one value for every sample, written into the base before anything
   // else; each entry read by the scenario parser on its own, so that a value
@@ -397,10 +486,14 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
         fail(source, entry.first, at, e.what());
       }
       YAML::Node probe = YAML::Clone(base);
+      match_units(probe, segs, entry.first, at);
       try {
-        convert_angles(probe, segs);
         set_at(probe, segs, 0, entry.second.Scalar(), path);
-        (void)parse_scenario_node(probe, spec.base_source);
+        if (linkage) {
+          (void)parse_linkage_scenario_node(probe, spec.base_source, base_dir);
+        } else {
+          (void)parse_scenario_node(probe, spec.base_source);
+        }
       } catch (const InfeasibleStartError& e) {
         fail(source, entry.second, at, path + " = " + entry.second.Scalar() + " gives a start that cannot be assembled: " + without_location(e.what(), spec.base_source));
       } catch (const std::invalid_argument& e) {
@@ -412,7 +505,7 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       spec.set.emplace_back(path, entry.second.Scalar());
       set_paths.push_back(path);
     }
-    spec.base = parse_scenario_node(base, spec.base_source);
+    parse_base(base);
   }
 
   if (const YAML::Node p = root["plants"]) {
@@ -543,11 +636,31 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   // prepare the base: the robot in full for robot.* axes, the controller's
   // own nominal model, the angle lists in the axes' units
   const bool robot_axis = std::any_of(all_paths.begin(), all_paths.end(), [](const auto& p) { return p.first.front().key == "robot"; });
-  if (robot_axis) {
+  if (robot_axis && !linkage) {
     base["robot"] = robot_node(spec.base.robot);
     if (base["controller"] && base["controller"].IsMap() && !base["controller"]["model"]) base["controller"]["model"] = robot_node(spec.base.robot);
   }
-  for (const auto& [segs, at] : all_paths) convert_angles(base, segs);
+  for (const auto& [segs, at] : all_paths) match_units(base, segs, at, "path");
+  if (linkage) {
+    // run_mechanism runs both general plants, and a sample's outcome is
+    // whether it settles on the target
+    const MechanismRunOptions& o = spec.linkage->options;
+    if (spec.plants != Plants::both) {
+      fail(source, root["plants"], "plants", "a sweep over a linkage scenario runs both plants (dae or ode alone is for five-bar scenarios)");
+    }
+    if (!o.pd && !o.compensator) {
+      fail(source, base_at, "base", spec.base_source + " has no controller with a target (pd, pd_gravity or output_feedback): a sample's outcome is whether it settles on the target");
+    }
+    // a linkage controller's model is the robot itself: a robot axis would
+    // perturb the model-based law with the plant, not test it against a
+    // nominal model
+    for (const auto& [segs, at] : all_paths) {
+      if (segs.front().key == "robot" && (o.compensator || o.pd->gravity)) {
+        fail(source, at, "path", "'" + at.Scalar() + "': on a linkage the " + (o.compensator ? std::string("output_feedback") : std::string("pd_gravity")) +
+                                     " controller takes its model from the robot, so a robot axis would change both; robot axes on a linkage are for the pd controller");
+      }
+    }
+  }
 
   // the random axes: [*] expanded, relative bases read
   std::vector<YAML::Node> random_at;  // the sweep file's node of each
@@ -602,7 +715,11 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       a.values.push_back(r.path == path ? v : r.distribution == Distribution::uniform ? 0.5 * (r.a + r.b) : r.distribution == Distribution::normal ? r.a : r.base);
     }
     try {
-      (void)builder.scenario(a);
+      if (linkage) {
+        (void)builder.linkage(a);
+      } else {
+        (void)builder.scenario(a);
+      }
     } catch (const InfeasibleStartError&) {
       // a start that cannot be assembled is an outcome of the sample, not an error of the sweep
     } catch (const std::invalid_argument& e) {
@@ -692,7 +809,13 @@ std::string SampleBuilder::yaml(const SampleAxes& a) const {
 // scalar string either way, so the scenario is the same as the extracted
 // file's (tested: SampleBuilder.NodeAndTextGiveTheSameScenario).
 Scenario SampleBuilder::scenario(const SampleAxes& a) const {
+  if (spec_.linkage) throw std::logic_error("SampleBuilder::scenario: " + spec_.source + " sweeps a linkage scenario (SampleBuilder::linkage)");
   return parse_scenario_node(node(a), spec_.source + " sample " + std::to_string(a.index));
+}
+
+// the robot is inline in the prepared base: no file to resolve
+LinkageScenario SampleBuilder::linkage(const SampleAxes& a) const {
+  return parse_linkage_scenario_node(node(a), spec_.source + " sample " + std::to_string(a.index), {});
 }
 
 Outcome classify(const Result& r, Plants plants) {
@@ -726,6 +849,39 @@ SampleRecord make_record(const SampleAxes& a, const Result& r, Plants plants, do
   if (dae) s.energy_dae = m.energy_balance_dae;
   if (ode) s.energy_ode = m.energy_balance_ode;
   for (const Check& c : r.failed_checks) s.failed_checks += (s.failed_checks.empty() ? "" : ";") + c.name;
+  s.wall_s = wall_s;
+  return s;
+}
+
+Outcome classify(const MechanismRunResult& r) {
+  const bool unsound = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.kind == "simulation" && c.status == "fail"; });
+  if (unsound) return Outcome::verification_failed;
+  if (r.dae_status == "singular" || r.ode_status == "singular") return Outcome::singular;
+  if (r.dae_status != "complete" || r.ode_status != "complete") return Outcome::solver_failure;
+  return r.dae_metrics.settling_time && r.ode_metrics.settling_time ? Outcome::converged : Outcome::not_converged;
+}
+
+SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, const LinkageRowPeaks& peaks, double wall_s) {
+  SampleRecord s;
+  s.axes = a;
+  s.outcome = classify(r);
+  s.simulation_verdict = s.outcome == Outcome::verification_failed ? "fail" : "pass";
+  s.controller_verdict = r.controller_verdict == "none" ? "not_checked" : r.controller_verdict;
+  s.settling_time = r.dae_metrics.settling_time;
+  s.final_error = r.dae_metrics.final_error;
+  s.peak_torque = r.dae_metrics.peak_input;
+  s.peak_velocity = peaks.peak_velocity;
+  s.min_margin = peaks.min_margin;
+  for (const MechanismCheck& c : r.checks) {
+    if (c.name == "max_constraint_drift_position") s.drift = c.value;
+    if (c.name == "max_model_disagreement_q") s.disagreement = c.value;
+    if (c.name == "energy_balance_dae") s.energy_dae = c.value;
+    if (c.name == "energy_balance_ode") s.energy_ode = c.value;
+    if (c.status == "fail") {
+      if (!s.failed_checks.empty()) s.failed_checks += ';';
+      s.failed_checks += c.name;
+    }
+  }
   s.wall_s = wall_s;
   return s;
 }

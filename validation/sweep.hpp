@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "validation/linkage_scenario.hpp"
 #include "validation/runner.hpp"
 #include "validation/scenario.hpp"
 
@@ -89,8 +90,13 @@ struct SweepSpec {
   /// robot in full when an axis names robot.*, controller.model, angles in
   /// the unit the axes use)
   std::string prepared_base;
-  /// the base scenario as parsed (its name, t_end, checks)
+  /// the base scenario as parsed (its name, t_end, checks); unused when
+  /// the base is a scenario on a linkage
   Scenario base;
+  /// the base when it is a scenario on a linkage (robot: {kind: linkage}):
+  /// its samples run on the general plants (run_mechanism), its robot is
+  /// written inline in prepared_base
+  std::optional<LinkageScenario> linkage;
   /// FNV-1a 64 of the description (axes, seed, count, plants, group_by) and
   /// the prepared base, not of the files' paths: runs of the same sweep agree
   /// wherever they were started
@@ -140,6 +146,8 @@ class SampleBuilder {
   YAML::Node node(const SampleAxes& a) const;
   /// The sample's scenario. Throws ScenarioError if the values are refused.
   Scenario scenario(const SampleAxes& a) const;
+  /// The same for a sweep over a linkage scenario (SweepSpec::linkage).
+  LinkageScenario linkage(const SampleAxes& a) const;
 
  private:
   const SweepSpec& spec_;
@@ -171,6 +179,19 @@ struct SampleRecord {
 Outcome classify(const Result& r, Plants plants);
 /// The record of a run of sample a.
 SampleRecord make_record(const SampleAxes& a, const Result& r, Plants plants, double wall_s);
+
+/// What a sweep reads from a linkage run's DAE rows that the run's own
+/// metrics do not hold (docs/sweeps.md, "Sweeps over a linkage").
+struct LinkageRowPeaks {
+  double peak_velocity = 0.0;  ///< max over rows of |v| of the actuated coordinates [rad/s or m/s]
+  double min_margin = 1.0;     ///< min over rows of the mechanism's singularity measure
+};
+/// The outcome of a linkage run (both plants): as classify, with the
+/// general plants' statuses (singular; solver_failure or assembly_failure)
+/// and settled meaning within kMechanismSettleTolerance of the target on both.
+Outcome classify(const MechanismRunResult& r);
+/// The record of a linkage run of sample a.
+SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, const LinkageRowPeaks& peaks, double wall_s);
 
 /// samples.csv: its header and one row (both end in '\n'; empty cells for
 /// absent values, never NaN).

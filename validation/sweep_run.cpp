@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstring>
 #include <exception>
@@ -258,6 +259,34 @@ class OrderedWriter final : public SampleSink {
   std::size_t written_ = 0, buffered_ = 0;
 };
 
+/// A sample of a sweep over a linkage scenario: both general plants, the
+/// rows folded into the peaks the run's metrics do not hold.
+template <typename Infeasible, typename Elapsed>
+SampleRecord run_linkage_sample(const SampleBuilder& builder, const SampleAxes& axes, Infeasible infeasible, Elapsed elapsed) {
+  LinkageScenario s;
+  try {
+    s = builder.linkage(axes);
+  } catch (const InfeasibleStartError&) {
+    return infeasible();
+  }
+  const model::PlanarLinkage& m = *s.mechanism.mechanism;
+  auto d = m.make_data();
+  // the reduced ODE cannot start below its threshold: a start the
+  // mechanism file's own run would refuse
+  if (m.singularity_measure(s.mechanism.configuration, *d) < s.mechanism.singularity_threshold) return infeasible();
+  LinkageRowPeaks peaks;
+  const std::vector<int> actuated(m.independent().begin(), m.independent().begin() + m.nu());
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
+    if (plant == "dae") {
+      double v2 = 0.0;
+      for (const int j : actuated) v2 += row.v(j) * row.v(j);
+      peaks.peak_velocity = std::max(peaks.peak_velocity, std::sqrt(v2));
+    }
+    peaks.min_margin = std::min(peaks.min_margin, m.singularity_measure(row.q, *d));
+  });
+  return make_record(axes, r, peaks, elapsed());
+}
+
 }  // namespace
 
 SampleRecord run_sweep_sample(const SweepSpec& spec, const SampleBuilder& builder, std::size_t index) {
@@ -271,6 +300,7 @@ SampleRecord run_sweep_sample(const SweepSpec& spec, const SampleBuilder& builde
     r.wall_s = elapsed();
     return r;
   };
+  if (spec.linkage) return run_linkage_sample(builder, axes, infeasible, elapsed);
   // a value the scenario refuses (past the checks of parse_sweep_text: a
   // normal draw beyond 6 std) propagates and stops the sweep, naming the sample
   Scenario s;

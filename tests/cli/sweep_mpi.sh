@@ -48,6 +48,13 @@ case $case in
     out=$(mpi 2 sweep sweep.yaml --out cut --resume 2>&1) || fail "resume under mpirun: $out"
     grep -q "205 of 205 samples, $kept of them from the earlier run" <<<"$out" || fail "resume said: $out"
     diff <(strip_wall fresh/samples.csv) <(strip_wall cut/samples.csv) >/dev/null || fail "resumed samples.csv differs from the fresh one" ;;
+  a_linkage_sweep_gives_the_threads_samples)
+    # the general plants' samples are as deterministic as the five-bar's
+    linkage=$(dirname "${BASH_SOURCE[0]}")/sweep-linkage.yaml
+    "$fivebar" sweep "$linkage" --out threads --jobs 2 >/dev/null || fail "threaded run"
+    out=$(mpi 2 sweep "$linkage" --out mpi2 2>&1) || fail "mpirun -n 2: $out"
+    grep -q "6 of 6 samples" <<<"$out" || fail "mpirun -n 2 said: $out"
+    diff <(strip_wall threads/samples.csv) <(strip_wall mpi2/samples.csv) >/dev/null || fail "samples.csv differs from the threaded one" ;;
   bad_input_exits_2_once)
     sed 's/path: initial.q_deg\[0\]/path: controller.nope/' sweep.yaml >bad.yaml
     mpi 2 sweep bad.yaml --out b >out 2>err; rc=$?

@@ -11,6 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "model/kinematics.hpp"
 #include "validation/linkage_scenario.hpp"
 #include "validation/mechanism_run.hpp"
 #include "validation/scenario.hpp"
@@ -58,6 +59,31 @@ TEST(LinkageScenario, AnInlinePendulumHoldsItsTargetWithItsStaticLoad) {
   const double load = 1.0 * 9.81 * 0.25 * std::cos(std::numbers::pi / 4.0);
   EXPECT_NEAR(last.u(0), load, 1e-9 * load);
   EXPECT_NEAR(last.q(0), std::numbers::pi / 4.0, 1e-9);
+}
+
+TEST(LinkageScenario, AStartFarFromTheFilesConfigurationStaysOnItsBranch) {
+  // Newton from robots/five-bar.yaml's configuration (90, 100) deg straight
+  // to (110, 70) deg lands on another branch; continuation from the file's
+  // configuration keeps the closed form's (docs/model.md: P above the elbows)
+  for (const auto& [q1, q2] : {std::pair{110.0, 70.0}, {60.0, 130.0}, {120.0, 130.0}}) {
+    const std::string text = "name: far\nrobot: {kind: linkage, file: " + std::string(FIVEBAR_SCENARIO_DIR) +
+                             "/robots/five-bar.yaml}\ninitial: {q_deg: [" + std::to_string(q1) + ", " + std::to_string(q2) +
+                             "]}\nsimulation: {t_end: 0.1}\n";
+    const LinkageScenario s = parse_linkage_scenario_file(write_temp("far.yaml", text));
+    const Vec4 closed = model::calc_sigma(model::Parameters{}, Vec2(q1, q2) * (std::numbers::pi / 180.0));
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(std::remainder(s.mechanism.configuration(i) - closed(i), 2.0 * std::numbers::pi), 0.0, 1e-12) << q1 << ", " << q2 << " q" << i + 1;
+    }
+  }
+  // a path through the parallel singularity has no branch to follow
+  const std::string through = "name: through\nrobot:\n  kind: linkage\n  file: " + std::string(FIVEBAR_SCENARIO_DIR) +
+                              "/robots/five-bar.yaml\ninitial: {q_deg: [10, 150]}\nsimulation: {t_end: 0.1}\n";
+  try {
+    parse_linkage_scenario_file(write_temp("through.yaml", through));
+    ADD_FAILURE() << "accepted a start across the singularity";
+  } catch (const InfeasibleStartError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("initial: the straight path from the file's configuration to this start passes a singular configuration"));
+  }
 }
 
 TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {

@@ -12,6 +12,8 @@
 
 #include <unistd.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -200,6 +202,7 @@ TEST(SweepFile, EveryShippedSweepParsesAndDefinesWhatItsCommentSays) {
   EXPECT_EQ(samples.at("robust-mass"), 2000u);
   EXPECT_EQ(samples.at("robust-mass-pd"), 2000u);
   EXPECT_EQ(samples.at("noise-delay"), 4u * 4u * 20u);
+  EXPECT_EQ(samples.at("five-bar-linkage-basin"), 7u * 7u);
 }
 
 TEST(SweepFile, ReplicatesOfANoisyLoopDifferThroughTheirSeeds) {
@@ -224,6 +227,17 @@ TEST(SampleBuilder, NodeAndTextGiveTheSameScenario) {
     const SampleBuilder b(s);
     for (const std::size_t i : {std::size_t{0}, s.samples() / 3, s.samples() - 1}) {
       const SampleAxes a = sample_axes(s, i);
+      if (s.linkage) {  // a sweep over a linkage: its sample's start and set point alike
+        const LinkageScenario node = b.linkage(a);
+        const LinkageScenario text = parse_linkage_scenario_node(YAML::Load(b.yaml(a)), node.source, {});
+        EXPECT_EQ(node.mechanism.configuration, text.mechanism.configuration) << s.name << " sample " << i;
+        EXPECT_EQ(node.mechanism.singularity_threshold, text.mechanism.singularity_threshold) << s.name << " sample " << i;
+        ASSERT_TRUE(node.options.compensator && text.options.compensator);
+        EXPECT_EQ(node.options.compensator->target, text.options.compensator->target);
+        EXPECT_EQ(node.options.t_end, text.options.t_end);
+        ++compared;
+        continue;
+      }
       Result from_node, from_text;
       from_node.scenario = b.scenario(a);
       from_text.scenario = parse_scenario_text(b.yaml(a), from_node.scenario.source);
