@@ -35,6 +35,11 @@
 namespace fivebar::app {
 namespace {
 
+/// --rtol, whichever kind of scenario it is given for.
+void check_rtol_option(const ValidateArgs& args) {
+  if (args.rtol && !(*args.rtol > 0.0 && *args.rtol < 1.0)) throw std::invalid_argument("--rtol must be in (0, 1)");
+}
+
 validation::Scenario load(const ValidateArgs& args) {
   validation::Scenario s = args.scenario.empty() ? validation::builtin_paper_fig3()
                                                  : validation::parse_scenario_file(args.scenario);
@@ -49,7 +54,7 @@ validation::Scenario load(const ValidateArgs& args) {
     throw std::invalid_argument(std::string("--stepper: ") + e.what());
   }
   if (args.rtol) {
-    if (!(*args.rtol > 0.0 && *args.rtol < 1.0)) throw std::invalid_argument("--rtol must be in (0, 1)");
+    check_rtol_option(args);
     s.dae.rtol = s.ode.rtol = *args.rtol;
     s.dae.atol = s.ode.atol = *args.rtol * 1e-2;
   }
@@ -208,7 +213,7 @@ bool interrupted(const validation::Result& r) { return r.dae.status == "interrup
 int run_validate(const ValidateArgs& args) {
   if (!args.scenario.empty() && validation::is_linkage_scenario(args.scenario)) {
     if (args.stepper || args.timeout_s) throw std::invalid_argument("--stepper and --timeout are not for a scenario on a linkage");
-    if (args.rtol && !(*args.rtol > 0.0 && *args.rtol < 1.0)) throw std::invalid_argument("--rtol must be in (0, 1)");
+    check_rtol_option(args);
     return run_linkage_scenario(args.scenario, args.out, args.force, args.formulation, args.rtol);
   }
   const validation::Scenario s = load(args);
