@@ -157,6 +157,11 @@ class PlanarLinkage final : public Mechanism {
   double length_scale() const { return length_scale_; }
   /// The bodies' total mass [kg].
   double mass_scale() const { return mass_scale_; }
+  /// The mechanism's own energy scale [J]: its total mass lifted by its
+  /// size against gravity, plus the kinetic energy of that mass moving at
+  /// its size per second, m L (g + L / (2 s^2)) (the five-bar's E_ref of
+  /// docs/validation.md, with the linkage's total mass and size).
+  double energy_reference() const { return mass_scale_ * length_scale_ * (desc_.gravity + 0.5 * length_scale_); }
 
   /// A point of body b (or the ground) in the world frame at q [m]: for
   /// drawings and for tests. Evaluates the body poses into d.

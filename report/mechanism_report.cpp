@@ -178,7 +178,7 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
     FigureSpec f = make_spec("energy", "Energy balance of both plants",
                              "T + V minus its value at the start minus W, the work the inputs did less what the dampers took out "
                              "(each plant integrates W with its state), per plant: zero but for integration error. The checks "
-                             "energy_balance_dae and energy_balance_ode judge its largest value relative to max(T, |W|).",
+                             "energy_balance_dae and energy_balance_ode judge its largest value relative to max(T, |W|, E_m), E_m the mechanism's own energy scale.",
                              "E - E(0) - W [J]");
     for (const Plant& p : plants) {
       const std::vector<double>& e = (*p.table)["energy"];

@@ -302,11 +302,14 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   r.checks.push_back(check("max_model_disagreement_q", "DAE vs ODE coordinates", gap, 1e4 * o.rtol * q_scale));
   // the energy balance E(t) - E0 = W(t) (W: the inputs' work less the
   // dampers' dissipation, integrated by each plant), relative to the
-  // motion's energy scale: the larger of the peak kinetic energy and |W|
-  const double e_scale = std::max({peak_kinetic, peak_work, 1e-12});
+  // largest of the peak kinetic energy, |W| and the mechanism's own scale
+  // E_m (PlanarLinkage::energy_reference): an integration error in E goes
+  // with m g dq, not with T, which is next to nothing in a short run from
+  // rest (a passive four-bar's 2 ms failed the check against T alone)
+  const double e_scale = std::max({peak_kinetic, peak_work, file.mechanism->energy_reference(), 1e-12});
   for (const auto& [name, value] : {std::pair{"energy_balance_dae", energy_dae}, {"energy_balance_ode", energy_ode}}) {
     r.checks.push_back(check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
-                                       " energy max |E - E0 - W| / max(T, |W|)", value / e_scale, 1e3 * o.rtol));
+                                       " energy max |E - E0 - W| / max(T, |W|, E_m)", value / e_scale, 1e3 * o.rtol));
   }
   const bool complete = r.dae_status == "complete" && r.ode_status == "complete";
   // a check of a plant that stopped read only the rows before its stop

@@ -517,6 +517,23 @@ TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalan
   EXPECT_GT(largest_change, 1e-2);
 }
 
+TEST(MechanismRun, AShortPassiveRunFromRestHoldsItsEnergyBalance) {
+  // 2 ms from rest: T reaches only ~1e-5 J while the integration error in E
+  // goes with m g dq; judged against T alone the DAE's balance read 5e-5
+  // (a false failure). The scale E_m = m L (g + L / 2 s^-2) of the
+  // four-bar: 0.6 kg in all, its size 0.35 m (the coupler's far pin).
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  EXPECT_NEAR(f.mechanism->energy_reference(), 0.6 * 0.35 * (9.81 + 0.175), 1e-12);
+  MechanismRunOptions o;
+  o.t_end = 0.002;
+  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  EXPECT_EQ(r.verdict, "pass");
+  for (const MechanismCheck& c : r.checks) {
+    if (c.name.rfind("energy_balance", 0) != 0) continue;
+    EXPECT_LT(c.value, 10 * o.rtol) << c.name;  // integration error, 100 times inside the limit
+  }
+}
+
 TEST(MechanismFile, TheSingularityThresholdOfTheFileStopsTheOdeWhereItSays) {
   // the free five-bar's measure |sin(q1 + q3 - q2 - q4)| falls from 0.52
   // at t = 0.99 s to 0 at 1.03 s (0.013 per 1 ms output step there): with
