@@ -347,7 +347,10 @@ class Page {
     o_ << "<h2>The worst samples</h2>\n<table id=\"worst-table\">\n<tr><th>index</th>";
     for (const std::string& a : grid_) o_ << "<th>" << escape_xml(a) << "</th>";
     for (const std::string& a : random_) o_ << "<th>" << escape_xml(a) << "</th>";
-    o_ << "<th>outcome</th><th>final error [rad]</th><th>settling [s]</th><th>peak torque [N m]</th><th>least margin</th><th>failed checks</th></tr>\n";
+    // a linkage's coordinates and inputs may be prismatic: metres and newtons
+    const bool linkage = description_.at("sweep").value("base_kind", std::string()) == "linkage";
+    o_ << "<th>outcome</th><th>final error " << (linkage ? "[rad or m]" : "[rad]") << "</th><th>settling [s]</th><th>"
+       << (linkage ? "peak input [N m or N]" : "peak torque [N m]") << "</th><th>least margin</th><th>failed checks</th></tr>\n";
     auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("-"); };
     for (const Sample& s : order) {
       o_ << "<tr><td class=\"num\">" << s.index << "</td>";

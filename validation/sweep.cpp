@@ -370,6 +370,8 @@ nlohmann::json SweepSpec::describe() const {
           {"seed", seed},           {"plants", plant_names[static_cast<int>(plants)]},
           {"group_by", group_by},   {"samples", samples()},
           {"grid_points", grid_points()}};
+  // only for a linkage: the five-bar sweeps' fingerprints stay as they were
+  if (linkage) d["base_kind"] = "linkage";
   // only when given: the fingerprints of sweeps without it stay as they were
   if (!set.empty()) {
     nlohmann::json j = nlohmann::json::array();

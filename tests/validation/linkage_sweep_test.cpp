@@ -13,6 +13,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "report/run_files.hpp"
+#include "report/sweep_report.hpp"
 #include "validation/linkage_scenario.hpp"
 #include "validation/sweep.hpp"
 #include "validation/sweep_run.hpp"
@@ -169,6 +171,11 @@ TEST(LinkageSweep, ARunWritesEverySampleAndItsSummary) {
   int rows = -1;  // the header
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 4);
+  // the page names a linkage's units (its coordinates may be prismatic)
+  EXPECT_EQ(read_sweep_json(dir / "sweep.json")["sweep"]["base_kind"], "linkage");
+  const std::string html = report::read_text_file(report::write_sweep_report(dir));
+  EXPECT_THAT(html, HasSubstr("<th>peak input [N m or N]</th>"));
+  EXPECT_THAT(html, HasSubstr("<th>final error [rad or m]</th>"));
   fs::remove_all(dir);
 }
 
