@@ -22,6 +22,12 @@ struct LinkageData final : MechanismData {
   MatX origin_acc0;   ///< 2 x nb, origin accelerations at a = 0 [m/s^2]
   MatX angle_jac;     ///< nb x nq, d theta_b / dq (rows of 0 and 1)
   MatX origin_jac;    ///< 2 nb x nq, d o_b / dq
+  MatX arm_parent;    ///< 2 x nb, R_p rho of each body's joint (its parent point, moved along a prismatic axis)
+  MatX arm_child;     ///< 2 x nb, R_c r_c of each body's joint
+  MatX axis_world;    ///< 2 x nb, a prismatic joint's axis in the world (R_p axis)
+  /// the q the poses above are of (empty: none yet): posing again at the
+  /// same q is skipped (calc_dynamics after assemble() ended there)
+  VecX posed_q;
   Eigen::Matrix<double, 2, Eigen::Dynamic> point_jac, point_jac_b;  ///< 2 x nq scratch
 };
 
@@ -197,6 +203,9 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
   d->origin_acc0 = MatX::Zero(2, nb);
   d->angle_jac = MatX::Zero(nb, n);
   d->origin_jac = MatX::Zero(2 * nb, n);
+  d->arm_parent = MatX::Zero(2, nb);
+  d->arm_child = MatX::Zero(2, nb);
+  d->axis_world = MatX::Zero(2, nb);
   d->point_jac = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
   d->point_jac_b = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
   for (int k = 0; k < nu(); ++k) d->actuation(desc_.actuated[ix(k)], k) = 1.0;
@@ -205,8 +214,8 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
 
 namespace {
 
-/// Body poses (and, with v, rates and accelerations at a = 0) down the tree.
-void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, const VecX& q, const VecX* v, LinkageData& d) {
+/// Body poses and their Jacobians down the tree, at q.
+void calc_positions(const LinkageDescription& desc, const std::vector<int>& order, const VecX& q, LinkageData& d) {
   for (int j : order) {
     const LinkageJoint& joint = desc.joints[ix(j)];
     const int c = joint.child;
@@ -227,6 +236,8 @@ void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, c
     d.cos_angle(c) = cc;
     d.sin_angle(c) = sc;
     d.origin.col(c) = origin_p + arm_p - arm_c;
+    d.arm_parent.col(c) = arm_p;
+    d.arm_child.col(c) = arm_c;
     // Jacobians: theta_c = theta_p (+ q_j); o_c = o_p + R_p rho - R_c r_c
     if (ground) {
       d.angle_jac.row(c).setZero();
@@ -239,21 +250,38 @@ void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, c
     if (revolute) {
       d.angle_jac(c, j) += 1.0;
     } else {
-      d.origin_jac.middleRows(2 * c, 2).col(j) += rotate(cp, sp, joint.axis);
+      d.axis_world.col(c) = rotate(cp, sp, joint.axis);
+      d.origin_jac.middleRows(2 * c, 2).col(j) += Vec2(d.axis_world.col(c));
     }
     add_outer(d.origin_jac, 2 * c, -perp(arm_c), d.angle_jac, c);
-    if (v == nullptr) continue;
-    // rates and the accelerations at a = 0 (every theta is linear in q, so
-    // its second derivative at a = 0 is zero)
+  }
+  d.posed_q = q;
+}
+
+/// Body rates and origin accelerations at a = 0 (every theta is linear in
+/// q, so its second derivative at a = 0 is zero), from the poses.
+void calc_rates(const LinkageDescription& desc, const std::vector<int>& order, const VecX& v, LinkageData& d) {
+  for (int j : order) {
+    const LinkageJoint& joint = desc.joints[ix(j)];
+    const int c = joint.child;
+    const int p = joint.parent;
+    const bool ground = p == kGround;
     const double w_p = ground ? 0.0 : d.rate(p);
-    const double w_c = d.angle_jac.row(c).dot(*v);
+    const double w_c = d.angle_jac.row(c).dot(v);
     d.rate(c) = w_c;
     Vec2 acc = ground ? Vec2::Zero() : Vec2(d.origin_acc0.col(p));
-    acc -= w_p * w_p * arm_p;
-    if (!revolute) acc += 2.0 * w_p * (*v)(j) * perp(rotate(cp, sp, joint.axis));
-    acc += w_c * w_c * arm_c;
+    acc -= w_p * w_p * Vec2(d.arm_parent.col(c));
+    if (joint.type != LinkageJointType::revolute) acc += 2.0 * w_p * v(j) * perp(Vec2(d.axis_world.col(c)));
+    acc += w_c * w_c * Vec2(d.arm_child.col(c));
     d.origin_acc0.col(c) = acc;
   }
+}
+
+/// Body poses (and, with v, rates and accelerations at a = 0) down the
+/// tree; the poses only where q differs from the last posed one.
+void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, const VecX& q, const VecX* v, LinkageData& d) {
+  if (!(d.posed_q.size() == q.size() && d.posed_q == q)) calc_positions(desc, order, q, d);
+  if (v != nullptr) calc_rates(desc, order, *v, d);
 }
 
 /// Position, acceleration at a = 0 and Jacobian (into jac) of a body point.
