@@ -60,6 +60,10 @@ void MechanismCompensator::initial_state(const VecX& q0, const VecX& /*v0*/, Vec
 }
 
 void MechanismCompensator::input(double /*t*/, const VecX& xi, const VecX& q, const VecX& /*v*/, VecX* u) {
+  if (last_q_.size() == q.size() && last_xi_.size() == xi.size() && last_q_ == q && last_xi_ == xi) {
+    *u = last_u_;  // the same arguments: the same value, bit for bit
+    return;
+  }
   // q' = sigma(y): the measured independent coordinates, the dependent ones
   // assembled from the plant's (which only pick the branch)
   assembled_ = q;
@@ -73,6 +77,9 @@ void MechanismCompensator::input(double /*t*/, const VecX& xi, const VecX& q, co
   if (!model::calc_rest_inverse_dynamics(*m_, assembled_, v_, *data_, &terms_, u)) {
     throw std::runtime_error("the compensator's model is singular at the measured coordinates");
   }
+  last_xi_ = xi;
+  last_q_ = q;
+  last_u_ = *u;
 }
 
 void MechanismCompensator::derivative(double /*t*/, const VecX& xi, const VecX& q, const VecX& /*v*/, VecX* dxi) {

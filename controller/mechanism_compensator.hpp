@@ -65,6 +65,10 @@ class MechanismCompensator final : public model::MechanismLaw {
   std::unique_ptr<model::MechanismData> data_;
   model::ReducedMechanismTerms terms_;
   model::VecX assembled_, z1hat_, z2hat_, v_;
+  /// the last input's arguments (xi, q) and value: u depends on nothing
+  /// else, and a plant's difference Jacobian asks again at the same ones
+  /// for every column of v, the multipliers and W
+  model::VecX last_xi_, last_q_, last_u_;
 };
 
 /// Where k_phi is sampled on a mechanism: a box of its independent

@@ -80,6 +80,28 @@ TEST(MechanismCompensator, GivesTheFiveBarLawsInputsAndObserverRatesOnItsLinkage
   EXPECT_EQ(checked, 50);
 }
 
+TEST(MechanismCompensator, RemembersItsLastInputOnlyForTheSameStateAndCoordinates) {
+  // u depends on xi and q alone: asked again at both it gives its last value;
+  // a change of either (xi only, q only) is computed afresh, as a new law would
+  const model::Parameters p;
+  const model::PlanarLinkage linkage(model::make_five_bar_linkage(p));
+  MechanismCompensator law(linkage, VecX(testing::paper_final()), gains_with(20.0));
+  const VecX q = full(model::calc_sigma(p, Vec2(1.6, 1.8)));
+  const VecX q2 = full(model::calc_sigma(p, Vec2(1.5, 1.8)));
+  VecX xi(4), xi2(4), v = VecX::Zero(4), u(2), again(2), fresh(2);
+  xi << 0.1, -0.2, 0.3, 0.05;
+  xi2 << 0.1, -0.2, 0.3, 0.06;
+  law.input(0.0, xi, q, v, &u);
+  law.input(0.0, xi, q, VecX::Ones(4), &again);  // v is not read
+  EXPECT_EQ(again, u);
+  for (const auto& [x, at] : {std::pair{xi2, q}, {xi2, q2}, {xi, q2}}) {
+    law.input(0.0, x, at, v, &again);
+    MechanismCompensator(linkage, VecX(testing::paper_final()), gains_with(20.0)).input(0.0, x, at, v, &fresh);
+    EXPECT_EQ(again, fresh);
+    EXPECT_NE(again, u);
+  }
+}
+
 TEST(MechanismCompensator, ReadsOnlyTheMeasuredCoordinates) {
   // output feedback: the plant's dependent coordinates only pick the branch;
   // moved off the closure by 1e-3 rad the input is the same to round-off
