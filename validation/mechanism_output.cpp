@@ -148,7 +148,11 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
   auto metrics = [](const MechanismMetrics& m) {
     auto value = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
-    return json{{"peak_input", m.peak_input}, {"final_error", value(m.final_error)}, {"settling_time", value(m.settling_time)}};
+    return json{{"peak_input", m.peak_input},
+                {"peak_velocity", m.peak_velocity},
+                {"min_margin", m.min_margin},
+                {"final_error", value(m.final_error)},
+                {"settling_time", value(m.settling_time)}};
   };
   summary["metrics"] = {{"dae", metrics(r.dae_metrics)}, {"ode", metrics(r.ode_metrics)},
                         {"settle_tolerance", kMechanismSettleTolerance}};

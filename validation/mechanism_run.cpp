@@ -67,6 +67,7 @@ void complete_row(const model::Mechanism& m, model::MechanismLaw* law, model::Me
   m.calc_constraint(r->q, d);
   r->closure = m.nc() > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
   r->velocity_closure = m.nc() > 0 ? (d.phi_q * r->v).cwiseAbs().maxCoeff() : 0.0;
+  r->margin = m.factor_dependent_block(d);  // from the phi_q just evaluated (1 for nc = 0)
 }
 
 /// Folds a plant's rows into its MechanismMetrics as they come.
@@ -77,6 +78,10 @@ class MetricsFold {
   }
   void add(const MechanismRow& row) {
     if (row.u.size() > 0) out_.peak_input = std::max(out_.peak_input, row.u.cwiseAbs().maxCoeff());
+    double rates = 0.0;
+    for (const int j : actuated_) rates += row.v(j) * row.v(j);
+    out_.peak_velocity = std::max(out_.peak_velocity, std::sqrt(rates));
+    out_.min_margin = std::min(out_.min_margin, row.margin);
     if (!target_) return;
     double error = 0.0;
     for (std::size_t k = 0; k < actuated_.size(); ++k) error = std::max(error, std::abs((*target_)[k] - row.q(actuated_[k])));

@@ -84,6 +84,7 @@ struct MechanismRow {
   double work = 0.0;          ///< W: the inputs' work less the dampers' dissipation since the start [J]
   double closure = 0.0;       ///< max |phi| [m or rad]
   double velocity_closure = 0.0;  ///< max |Phi_q v|
+  double margin = 1.0;        ///< the singularity measure at q (1 without a loop)
 };
 
 struct MechanismCheck {
@@ -101,6 +102,10 @@ inline constexpr double kMechanismSettleTolerance = 1e-3;
 /// How one plant's motion served the input law, over its rows.
 struct MechanismMetrics {
   double peak_input = 0.0;  ///< max |u_k| [N m or N]
+  /// max over the rows of the norm of the actuated coordinates' rates [rad/s or m/s]
+  double peak_velocity = 0.0;
+  /// min over the rows of the singularity measure (Mechanism::singularity_measure)
+  double min_margin = 1.0;
   /// with a target (PD or compensator): max_k |target_k - q_a,k| at the last row [rad or m]
   std::optional<double> final_error;
   /// with a target: the first output time from which that error stays

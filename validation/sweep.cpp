@@ -863,7 +863,7 @@ Outcome classify(const MechanismRunResult& r) {
   return r.dae_metrics.settling_time && r.ode_metrics.settling_time ? Outcome::converged : Outcome::not_converged;
 }
 
-SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, const LinkageRowPeaks& peaks, double wall_s) {
+SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, double wall_s) {
   SampleRecord s;
   s.axes = a;
   s.outcome = classify(r);
@@ -872,8 +872,8 @@ SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, const
   s.settling_time = r.dae_metrics.settling_time;
   s.final_error = r.dae_metrics.final_error;
   s.peak_torque = r.dae_metrics.peak_input;
-  s.peak_velocity = peaks.peak_velocity;
-  s.min_margin = peaks.min_margin;
+  s.peak_velocity = r.dae_metrics.peak_velocity;
+  s.min_margin = std::min(r.dae_metrics.min_margin, r.ode_metrics.min_margin);
   for (const MechanismCheck& c : r.checks) {
     if (c.name == "max_constraint_drift_position") s.drift = c.value;
     if (c.name == "max_model_disagreement_q") s.disagreement = c.value;

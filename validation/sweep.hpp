@@ -180,18 +180,12 @@ Outcome classify(const Result& r, Plants plants);
 /// The record of a run of sample a.
 SampleRecord make_record(const SampleAxes& a, const Result& r, Plants plants, double wall_s);
 
-/// What a sweep reads from a linkage run's DAE rows that the run's own
-/// metrics do not hold (docs/sweeps.md, "Sweeps over a linkage").
-struct LinkageRowPeaks {
-  double peak_velocity = 0.0;  ///< max over rows of |v| of the actuated coordinates [rad/s or m/s]
-  double min_margin = 1.0;     ///< min over rows of the mechanism's singularity measure
-};
 /// The outcome of a linkage run (both plants): as classify, with the
 /// general plants' statuses (singular; solver_failure or assembly_failure)
 /// and settled meaning within kMechanismSettleTolerance of the target on both.
 Outcome classify(const MechanismRunResult& r);
 /// The record of a linkage run of sample a.
-SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, const LinkageRowPeaks& peaks, double wall_s);
+SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, double wall_s);
 
 /// samples.csv: its header and one row (both end in '\n'; empty cells for
 /// absent values, never NaN).

@@ -259,8 +259,7 @@ class OrderedWriter final : public SampleSink {
   std::size_t written_ = 0, buffered_ = 0;
 };
 
-/// A sample of a sweep over a linkage scenario: both general plants, the
-/// rows folded into the peaks the run's metrics do not hold.
+/// A sample of a sweep over a linkage scenario: both general plants.
 template <typename Infeasible, typename Elapsed>
 SampleRecord run_linkage_sample(const SampleBuilder& builder, const SampleAxes& axes, Infeasible infeasible, Elapsed elapsed) {
   LinkageScenario s;
@@ -274,17 +273,8 @@ SampleRecord run_linkage_sample(const SampleBuilder& builder, const SampleAxes& 
   // the reduced ODE cannot start below its threshold: a start the
   // mechanism file's own run would refuse
   if (m.singularity_measure(s.mechanism.configuration, *d) < s.mechanism.singularity_threshold) return infeasible();
-  LinkageRowPeaks peaks;
-  const std::vector<int> actuated(m.independent().begin(), m.independent().begin() + m.nu());
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
-    if (plant == "dae") {
-      double v2 = 0.0;
-      for (const int j : actuated) v2 += row.v(j) * row.v(j);
-      peaks.peak_velocity = std::max(peaks.peak_velocity, std::sqrt(v2));
-    }
-    peaks.min_margin = std::min(peaks.min_margin, m.singularity_measure(row.q, *d));
-  });
-  return make_record(axes, r, peaks, elapsed());
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+  return make_record(axes, r, elapsed());
 }
 
 }  // namespace

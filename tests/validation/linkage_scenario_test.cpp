@@ -2,6 +2,7 @@
 // read and run, a mechanism given inline, a tree without loops, and bad
 // files refused with file, line and key path.
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,28 @@ TEST(LinkageScenario, AnInlinePendulumHoldsItsTargetWithItsStaticLoad) {
   const double load = 1.0 * 9.81 * 0.25 * std::cos(std::numbers::pi / 4.0);
   EXPECT_NEAR(last.u(0), load, 1e-9 * load);
   EXPECT_NEAR(last.q(0), std::numbers::pi / 4.0, 1e-9);
+}
+
+TEST(LinkageScenario, TheMetricsPeakRateAndLeastMarginAreTheRowsOwn) {
+  // the paper's move on the five-bar linkage for 0.3 s: peak_velocity is the
+  // largest |(q1', q2')| of the rows handed out, min_margin the smallest
+  // five-bar margin |sin(q1 + q3 - q2 - q4)| (docs/model.md) over them
+  LinkageScenario s = parse_linkage_scenario_file(linkages("five-bar-compensator.yaml"));
+  s.options.t_end = 0.3;
+  s.options.requirements = {};  // it would not settle in 0.3 s
+  double peak[2] = {0.0, 0.0}, least[2] = {1.0, 1.0};
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
+    const int k = plant == "dae" ? 0 : 1;
+    peak[k] = std::max(peak[k], std::hypot(row.v(0), row.v(1)));
+    least[k] = std::min(least[k], std::abs(std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3))));
+  });
+  ASSERT_EQ(r.verdict, "pass");
+  EXPECT_NEAR(r.dae_metrics.peak_velocity, peak[0], 1e-12 * peak[0]);
+  EXPECT_NEAR(r.ode_metrics.peak_velocity, peak[1], 1e-12 * peak[1]);
+  EXPECT_NEAR(r.dae_metrics.min_margin, least[0], 1e-12);
+  EXPECT_NEAR(r.ode_metrics.min_margin, least[1], 1e-12);
+  EXPECT_GT(peak[0], 1.0);      // the move is under way
+  EXPECT_LT(least[0], 0.9);     // and the margin moved from its start
 }
 
 TEST(LinkageScenario, AStartFarFromTheFilesConfigurationStaysOnItsBranch) {
