@@ -119,7 +119,8 @@ int run_linkage_scenario_gains(const std::string& path, bool as_json, std::ostre
   MechanismGainsArgs args;
   args.gains = s.options.compensator->gains;
   args.as_json = as_json;
-  return design_for(s.mechanism, args, out);
+  // the design is the controller's: on its own model where it has one
+  return design_for(s.controller_model ? *s.controller_model : s.mechanism, args, out);
 }
 
 namespace {

@@ -138,11 +138,11 @@ LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::s
     if (type == "none") {
       r.require_map(c, "controller", {"type"});
     } else if (type == "pd" || type == "pd_gravity") {
-      r.require_map(c, "controller", {"type", "kp", "kd"}, {{"L", "L is the output_feedback compensator's gain"}});
+      r.require_map(c, "controller", {"type", "kp", "kd", "model"}, {{"L", "L is the output_feedback compensator's gain"}});
       if (!target) r.fail(c, "controller", "a " + type + " controller needs 'target'");
       o.pd = MechanismPd{gains(r, c, "kp", actuated.size()), gains(r, c, "kd", actuated.size()), *target, type == "pd_gravity"};
     } else if (type == "output_feedback") {
-      r.require_map(c, "controller", {"type", "L", "a", "b", "c1"}, {{"kp", "the compensator has no kp: its gains are L, a, b, c1"}});
+      r.require_map(c, "controller", {"type", "L", "a", "b", "c1", "model"}, {{"kp", "the compensator has no kp: its gains are L, a, b, c1"}});
       if (!target) r.fail(c, "controller", "the output_feedback controller needs 'target'");
       MechanismCompensatorSpec spec;
       spec.target = *target;
@@ -152,6 +152,33 @@ LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::s
       o.compensator = spec;
     } else {
       r.fail(c["type"], "controller.type", "unknown type '" + type + "' for a linkage: expected none, pd, pd_gravity or output_feedback");
+    }
+    // the controller's own model: a mechanism file (relative to this file) or its keys inline
+    if (const YAML::Node mn = c["model"]) {
+      if (mn.IsScalar()) {
+        const std::string file = r.text(mn, "controller.model");
+        const std::filesystem::path resolved = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : dir / file;
+        try {
+          s.controller_model = parse_mechanism_file(resolved.string());
+        } catch (const ScenarioError& e) {
+          r.fail(mn, "controller.model", e.what());
+        }
+      } else {
+        s.controller_model = parse_mechanism_node(mn, path, "controller.model");
+      }
+      o.controller_model = s.controller_model->mechanism;
+      // at the scenario's start, on the model's own branch (where it has the robot's coordinates)
+      MechanismFile& cm = *s.controller_model;
+      if (cm.mechanism->independent() == ind) {
+        model::VecX qi(static_cast<Eigen::Index>(ind.size()));
+        for (std::size_t k = 0; k < ind.size(); ++k) qi(static_cast<Eigen::Index>(k)) = s.mechanism.configuration(ind[k]);
+        auto md = cm.mechanism->make_data();
+        model::VecX q = cm.configuration;
+        const model::AssemblyReport a = model::assemble_along(*cm.mechanism, cm.configuration, qi, cm.singularity_threshold, *md, &q);
+        if (a.outcome != model::AssemblyOutcome::ok) r.fail_start(mn, "controller.model", "the controller's model cannot be assembled at the scenario's start");
+        cm.configuration = q;
+        cm.assembly = a;
+      }
     }
   }
   if (target && type == "none") r.fail(root["target"], "target", "a target needs a controller that drives to it (pd, pd_gravity or output_feedback)");

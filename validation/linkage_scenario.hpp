@@ -16,6 +16,7 @@
 /// error names the file, line, column and key path (ScenarioError).
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "validation/mechanism_file.hpp"
@@ -27,6 +28,10 @@ struct LinkageScenario {
   std::string name;          ///< the scenario's name (runs/<name>/ by default)
   std::string source;        ///< the scenario file
   MechanismFile mechanism;   ///< the robot, assembled at the scenario's start
+  /// controller.model, assembled at the scenario's start (its independent
+  /// coordinates, by continuation from its own configuration); its
+  /// mechanism is options.controller_model
+  std::optional<MechanismFile> controller_model;
   MechanismRunOptions options;
 };
 

@@ -144,6 +144,8 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
   } else {
     summary["input"] = {{"law", o.input || o.law ? "user" : "none"}};
   }
+  // a model-based law on a model of its own (a scenario's controller.model)
+  if (o.controller_model) summary["input"]["own_model"] = true;
   summary["plants"] = {{"dae", {{"status", r.dae_status}, {"reason", r.dae_reason}, {"t_reached", r.dae_t}}},
                        {"ode", {{"status", r.ode_status}, {"reason", r.ode_reason}, {"t_reached", r.ode_t}}}};
   auto metrics = [](const MechanismMetrics& m) {

@@ -19,12 +19,16 @@ namespace {
 
 using model::VecX;
 
-/// u = kp (target - q_a) - kd v_a, plus the static load with gravity.
+/// u = kp (target - q_a) - kd v_a, plus the static load with gravity; with
+/// a model of its own (`own_model`: not the plant's mechanism), the load at
+/// q' assembled on it from the measured independent coordinates.
 class PdLaw final : public model::MechanismLaw {
  public:
-  PdLaw(const model::Mechanism& m, MechanismPd pd)
-      : m_(&m), pd_(std::move(pd)), actuated_(m.independent().begin(), m.independent().begin() + m.nu()), d_(m.make_data()) {}
-  PdLaw(const PdLaw& o) : model::MechanismLaw(o), m_(o.m_), pd_(o.pd_), actuated_(o.actuated_), d_(o.m_->make_data()) {}
+  PdLaw(const model::Mechanism& m, MechanismPd pd, bool own_model)
+      : m_(&m), pd_(std::move(pd)), actuated_(m.independent().begin(), m.independent().begin() + m.nu()), d_(m.make_data()),
+        own_model_(own_model) {}
+  PdLaw(const PdLaw& o)
+      : model::MechanismLaw(o), m_(o.m_), pd_(o.pd_), actuated_(o.actuated_), d_(o.m_->make_data()), own_model_(o.own_model_) {}
   PdLaw& operator=(const PdLaw&) = delete;
 
   void input(double /*t*/, const VecX& /*xi*/, const VecX& q, const VecX& v, VecX* u) override {
@@ -33,9 +37,17 @@ class PdLaw final : public model::MechanismLaw {
       (*u)(static_cast<Eigen::Index>(k)) = pd_.kp[k] * (pd_.target[k] - q(j)) - pd_.kd[k] * v(j);
     }
     if (!pd_.gravity) return;
+    const model::VecX* at = &q;
+    if (own_model_) {
+      assembled_ = q;  // the plant's dependent coordinates only pick the branch
+      if (m_->assemble(&assembled_, *d_).outcome != model::AssemblyOutcome::ok) {
+        throw std::runtime_error("the controller's model cannot be assembled at the measured coordinates");
+      }
+      at = &assembled_;
+    }
     // a plant evaluates the input at its trial states; at a singular one the
     // reduced model has no load to give, and the plant's own step fails there
-    if (!model::calc_static_load(*m_, q, *d_, &terms_, &load_)) {
+    if (!model::calc_static_load(*m_, *at, *d_, &terms_, &load_)) {
       throw std::runtime_error("the static load is undefined at a singular configuration");
     }
     *u += load_;
@@ -47,8 +59,9 @@ class PdLaw final : public model::MechanismLaw {
   MechanismPd pd_;
   std::vector<int> actuated_;
   std::unique_ptr<model::MechanismData> d_;
+  bool own_model_;
   model::ReducedMechanismTerms terms_;
-  VecX load_;
+  VecX load_, assembled_;
 };
 
 /// The set point the metrics measure against: the PD's or the compensator's.
@@ -185,6 +198,17 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
     throw std::invalid_argument(
         "requirements.settle_within and final_error (--settle-within, --final-error) need a target: the PD law or the compensator");
   }
+  if (o.controller_model) {
+    const model::PlanarLinkage& a = *file.mechanism;
+    const model::PlanarLinkage& b = *o.controller_model;
+    if (!o.compensator && !(o.pd && o.pd->gravity)) {
+      throw std::invalid_argument("controller.model: only a model-based law (pd_gravity, the compensator) has a model of its own");
+    }
+    if (a.coordinate_names() != b.coordinate_names() || a.independent() != b.independent() || a.nc() != b.nc() || a.nu() != b.nu()) {
+      throw std::invalid_argument("controller.model: the controller's model must have the robot's joints, closures and actuators "
+                                  "(the same coordinates, independent ones and inputs); only its parameters may differ");
+    }
+  }
   if (!o.pd) return;
   if (nu == 0) throw std::invalid_argument("kp, kd, target (--kp/--kd/--target-deg): the mechanism has no actuated joint");
   const auto ni = file.mechanism->independent().size();
@@ -206,10 +230,10 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
 
 std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& file, const MechanismRunOptions& o) {
   validate_mechanism_run(file, o);
-  const model::Mechanism& m = *file.mechanism;
+  const model::Mechanism& m = o.controller_model ? *o.controller_model : *file.mechanism;
   if (o.input) return model::make_law(o.input);
   if (o.law) return o.law->clone();
-  if (o.pd) return std::make_unique<PdLaw>(m, *o.pd);
+  if (o.pd) return std::make_unique<PdLaw>(m, *o.pd, o.controller_model != nullptr);
   if (o.compensator) {
     return std::make_unique<controller::MechanismCompensator>(
         m, Eigen::Map<const VecX>(o.compensator->target.data(), static_cast<Eigen::Index>(o.compensator->target.size())),

@@ -16,6 +16,7 @@
 #include "controller/output_feedback.hpp"
 #include "dae/options.hpp"
 #include "model/mechanism.hpp"
+#include "model/planar_linkage.hpp"
 #include "validation/mechanism_file.hpp"
 
 namespace fivebar::validation {
@@ -72,6 +73,12 @@ struct MechanismRunOptions {
   /// each plant runs its own clone), instead of input; summary.json calls
   /// it, as input, law "user".
   std::shared_ptr<const model::MechanismLaw> law;
+  /// The model the PD's static load and the compensator are designed on
+  /// (a scenario's `controller.model`): the same joints, closures and
+  /// actuators as the run's mechanism, other parameters; both plants run
+  /// the run's mechanism, so a model error is the difference. Null: the
+  /// run's mechanism itself.
+  std::shared_ptr<const model::PlanarLinkage> controller_model;
 };
 
 /// One output row of one plant.

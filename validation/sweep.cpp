@@ -642,6 +642,12 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
     base["robot"] = robot_node(spec.base.robot);
     if (base["controller"] && base["controller"].IsMap() && !base["controller"]["model"]) base["controller"]["model"] = robot_node(spec.base.robot);
   }
+  // a model-based linkage controller keeps the base's robot as its model
+  // (inline, as the robot is) while robot axes change the plants
+  if (robot_axis && linkage && (spec.linkage->options.compensator || (spec.linkage->options.pd && spec.linkage->options.pd->gravity)) &&
+      !base["controller"]["model"]) {
+    base["controller"]["model"] = YAML::Clone(base["robot"]);
+  }
   for (const auto& [segs, at] : all_paths) match_units(base, segs, at, "path");
   if (linkage) {
     // run_mechanism runs both general plants, and a sample's outcome is
@@ -652,15 +658,6 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
     }
     if (!o.pd && !o.compensator) {
       fail(source, base_at, "base", spec.base_source + " has no controller with a target (pd, pd_gravity or output_feedback): a sample's outcome is whether it settles on the target");
-    }
-    // a linkage controller's model is the robot itself: a robot axis would
-    // perturb the model-based law with the plant, not test it against a
-    // nominal model
-    for (const auto& [segs, at] : all_paths) {
-      if (segs.front().key == "robot" && (o.compensator || o.pd->gravity)) {
-        fail(source, at, "path", "'" + at.Scalar() + "': on a linkage the " + (o.compensator ? std::string("output_feedback") : std::string("pd_gravity")) +
-                                     " controller takes its model from the robot, so a robot axis would change both; robot axes on a linkage are for the pd controller");
-      }
     }
   }
 

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -19,6 +20,8 @@
 
 namespace fivebar::validation {
 namespace {
+
+using model::VecX;
 
 std::string linkages(const std::string& name) { return std::string(FIVEBAR_SCENARIO_DIR) + "/linkages/" + name; }
 
@@ -109,6 +112,32 @@ TEST(LinkageScenario, AStartFarFromTheFilesConfigurationStaysOnItsBranch) {
   }
 }
 
+TEST(LinkageScenario, AControllerModelOfItsOwnIsAssembledAtTheStart) {
+  // the compensator on the five-bar file's own model from (100, 110) deg:
+  // the model (the same file here) is taken to the scenario's start by
+  // continuation from its configuration, and closes there
+  const std::string robot = std::string(FIVEBAR_SCENARIO_DIR) + "/robots/five-bar.yaml";
+  const std::string text = "name: own\nrobot: {kind: linkage, file: " + robot + "}\ninitial: {q_deg: [100, 110]}\ntarget: {q_deg: [150, 160]}\n"
+                           "controller: {type: output_feedback, L: 20, model: " + robot + "}\nsimulation: {t_end: 0.1}\n";
+  const LinkageScenario s = parse_linkage_scenario_file(write_temp("own.yaml", text));
+  ASSERT_TRUE(s.controller_model && s.options.controller_model);
+  EXPECT_EQ(s.options.controller_model, s.controller_model->mechanism);
+  const VecX& q = s.controller_model->configuration;
+  EXPECT_EQ(q(0), s.mechanism.configuration(0));
+  EXPECT_EQ(q(1), s.mechanism.configuration(1));
+  auto d = s.controller_model->mechanism->make_data();
+  s.controller_model->mechanism->calc_constraint(q, *d);
+  EXPECT_LT(d->phi.cwiseAbs().maxCoeff(), 1e-12);
+  // the same robot as its model: the run is the one without a model of its own, row for row
+  LinkageScenario plain = s;
+  plain.options.controller_model.reset();
+  std::vector<VecX> a, b;
+  run_mechanism(s.mechanism, s.options, [&](const std::string&, const MechanismRow& r) { a.push_back(r.u); });
+  run_mechanism(plain.mechanism, plain.options, [&](const std::string&, const MechanismRow& r) { b.push_back(r.u); });
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << k;
+}
+
 TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {
   const std::string head = "name: x\nrobot:\n  kind: linkage\n";
   const std::string pendulum = "  joints:\n    - {name: t, parent: ground, child: bar}\n  actuated: [t]\n  configuration: {q: [0]}\n";
@@ -129,6 +158,18 @@ TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {
        "requirements.max_torque: unknown key 'max_torque': a linkage's inputs are torques or forces: the key is max_input"},
       {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\nrequirements: {final_error: 1}\n",
        "need a target"},
+      // a model of its own is for the model-based laws, and has the robot's joints
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum +
+           "target: {q: [1]}\ncontroller: {type: pd, kp: [1], kd: [1], model: " + std::string(FIVEBAR_SCENARIO_DIR) +
+           "/robots/four-bar.yaml}\nsimulation: {t_end: 1}\n",
+       "controller.model: only a model-based law (pd_gravity, the compensator) has a model of its own"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum +
+           "target: {q: [1]}\ncontroller: {type: pd_gravity, kp: [1], kd: [1], model: " + std::string(FIVEBAR_SCENARIO_DIR) +
+           "/robots/four-bar.yaml}\nsimulation: {t_end: 1}\n",
+       "controller.model: the controller's model must have the robot's joints, closures and actuators"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum +
+           "target: {q: [1]}\ncontroller: {type: pd_gravity, kp: [1], kd: [1], model: missing.yaml}\nsimulation: {t_end: 1}\n",
+       "controller.model: "},
   };
   for (const Case& c : cases) {
     const std::string path = write_temp("bad.yaml", c.text);

@@ -92,6 +92,37 @@ TEST(LinkageSweep, PdAloneEndsAtTheStaticEquilibriumOfEachGain) {
   EXPECT_EQ(run_sweep_sample(spec, builder, 2).outcome, Outcome::converged);
 }
 
+TEST(LinkageSweep, RobotAxesChangeThePlantsWhileTheStaticLoadStaysNominal) {
+  // PD plus the static load of the base's bar (1 kg) on bars of other
+  // masses: the load misses (m - 1 kg) g (l / 2) cos q, so the bar stops
+  // where kp (target - q) makes it up (solved here by bisection; 0 for the
+  // nominal bar). Bound as for PD alone: 100 rtol rad.
+  std::string base = kPendulum;
+  base.replace(base.find("type: pd,"), 9, "type: pd_gravity,");
+  const SweepSpec spec = parse_sweep_text("name: s\n" + base + "grid:\n  - {path: \"robot.bodies[0].mass\", values: [0.8, 1.0, 1.3]}\n",
+                                          "s.yaml", ".");
+  const SampleBuilder builder(spec);
+  const double target = 45.0 * kDeg, kp = 20.0;
+  for (std::size_t i = 0; i < spec.samples(); ++i) {
+    const double mass = spec.grid[0].values[i];
+    const LinkageScenario sample = builder.linkage(sample_axes(spec, i));
+    ASSERT_TRUE(sample.options.controller_model);
+    EXPECT_EQ(sample.mechanism.mechanism->mass_scale(), mass);         // the plants' bar
+    EXPECT_EQ(sample.options.controller_model->mass_scale(), 1.0);     // the controller's, nominal
+    const double missing = (mass - 1.0) * 9.81 * 0.25;
+    double lo = target - 0.5, hi = target + 0.5;  // f(q) = kp (target - q) - missing cos q, decreasing in q here
+    for (int k = 0; k < 200; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (kp * (target - mid) - missing * std::cos(mid) > 0.0 ? lo : hi) = mid;
+    }
+    const SampleRecord r = run_sweep_sample(spec, builder, i);
+    ASSERT_TRUE(r.final_error.has_value()) << "mass " << mass;
+    EXPECT_NEAR(*r.final_error, std::abs(target - 0.5 * (lo + hi)), 1e-6) << "mass " << mass;
+  }
+  EXPECT_EQ(run_sweep_sample(spec, builder, 1).outcome, Outcome::converged);
+  EXPECT_EQ(run_sweep_sample(spec, builder, 2).outcome, Outcome::not_converged);
+}
+
 TEST(LinkageSweep, TheFiveBarAsALinkageGivesTheClosedFormSweepsOutcomes) {
   // the same starts under the paper's compensator (L = 20) on the closed-form
   // five-bar (paper-fig3) and on robots/five-bar.yaml through the general
@@ -183,9 +214,6 @@ TEST(LinkageSweep, WhatALinkageSweepCannotTakeIsRefusedByKeyPath) {
   const std::string base = "name: s\nbase: ../linkages/slider-crank-pd-gravity.yaml\n";
   EXPECT_THAT(refusal(base + "plants: dae\ngrid:\n  - {path: \"initial.q_deg[0]\", values: [140]}\n"),
               HasSubstr("s.yaml:3:9: plants: a sweep over a linkage scenario runs both plants"));
-  // the model-based controller would take the perturbed robot as its model
-  EXPECT_THAT(refusal(base + "grid:\n  - {path: \"robot.bodies[0].mass\", values: [0.1]}\n"),
-              HasSubstr("'robot.bodies[0].mass': on a linkage the pd_gravity controller takes its model from the robot"));
   // radians and metres mixed: no conversion of the base's degrees
   EXPECT_THAT(refusal(base + "grid:\n  - {path: \"target.q[0]\", values: [2.0]}\n"),
               HasSubstr("path: the base scenario gives 'q_deg' here"));
