@@ -171,8 +171,8 @@ def _gains(name, value):
 
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
-                  target=None, gravity=False, compensator=None, requirements=None, controller=None, out=None, force=False,
-                  report=True):
+                  target=None, gravity=False, compensator=None, requirements=None, controller_model=None, controller=None,
+                  out=None, force=False, report=True):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -193,6 +193,11 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     b = 1, c1 = 1), with target its set point. It reads the actuated
     coordinates alone; its observer's state is in each plant's xi, named by
     the run's law_states.
+    controller_model: with gravity=True or the compensator, a model of the
+    law's own (a fivebar.Mechanism or a path) with the mechanism's joints,
+    closures and actuators and other parameters: the static load or the
+    compensator is computed on it while both plants run the mechanism, so
+    a model error is the difference (docs/mechanisms.md, controller.model).
     requirements: a dict of what the law must achieve on the DAE plant
     (settle_within [s], final_error [rad or m], both needing a target, and
     max_input [N m or N]), judged into run.controller_verdict; a failed one
@@ -225,6 +230,11 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
             raise TypeError(f"run_mechanism: {name} must be a number, got {type(value).__name__}")
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, _np.integer)):
         raise TypeError(f"run_mechanism: max_steps must be an int, got {type(max_steps).__name__}")
+    if isinstance(controller_model, (str, _os.PathLike)):
+        controller_model = load_mechanism(controller_model)
+    if controller_model is not None and not isinstance(controller_model, Mechanism):
+        raise TypeError("run_mechanism: controller_model must be a fivebar.Mechanism, a path or None, "
+                        f"got {type(controller_model).__name__}")
     if compensator is not None and not isinstance(compensator, dict):
         raise TypeError(f"run_mechanism: compensator must be a dict of gains (L, a, b, c1), got {type(compensator).__name__}")
     if requirements is not None and not isinstance(requirements, dict):
@@ -240,6 +250,7 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
                                 _gains("kp", kp),
                                 _gains("kd", kd), _gains("target", target), bool(gravity),
                                 None if compensator is None else {str(k): float(v) for k, v in compensator.items()},
-                                None if requirements is None else {str(k): float(v) for k, v in requirements.items()}, controller,
+                                None if requirements is None else {str(k): float(v) for k, v in requirements.items()},
+                                controller_model, controller,
                                 "" if out is None else _os.fspath(out),
                                 bool(force), bool(report))

@@ -407,3 +407,34 @@ def test_a_linkage_scenario_runs_from_python_as_the_command_runs_it(tmp_path):
         bad = tmp_path / "bad.yaml"
         bad.write_text("name: x\nrobot: {kind: linkage, file: nowhere.yaml}\nsimulation: {t_end: 1}\n")
         fivebar.run_linkage_scenario(bad)
+
+
+def test_a_controller_model_of_its_own_keeps_the_static_load_nominal(tmp_path):
+    # a uniform 0.5 m bar on an actuated pivot, 1.3 kg in the plants, 1 kg in
+    # the controller's model: PD plus the model's static load stops where
+    # kp (target - q) makes up the missing (1.3 - 1) g (l / 2) cos q (solved
+    # here by bisection); with the plant's own bar as the model it ends on
+    # target. Bound: 100 rtol rad, the plants' accuracy at rtol 1e-8.
+    bar = ("kind: linkage\ngravity: 9.81\nbodies:\n  - {{name: bar, mass: {m}, com: [0.25, 0], inertia: 0.0208333}}\n"
+           "joints:\n  - {{name: theta, parent: ground, child: bar, parent_point: [0, 0]}}\nactuated: [theta]\n"
+           "configuration: {{q: [0]}}\n")
+    for m in (1.0, 1.3):
+        (tmp_path / f"bar-{m}.yaml").write_text(bar.format(m=m))
+    target, kp = np.radians(45.0), 20.0
+    lo, hi = 0.0, target  # kp (target - q) - missing cos q: positive at 0, negative at the target
+    missing = 0.3 * G * 0.25
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if kp * (target - mid) - missing * np.cos(mid) > 0 else (lo, mid)
+    offset = target - 0.5 * (lo + hi)
+    plant = tmp_path / "bar-1.3.yaml"
+    nominal = fivebar.run_mechanism(plant, 3.0, kp=[kp], kd=[2.0], target=[target], gravity=True,
+                                    controller_model=tmp_path / "bar-1.0.yaml")
+    assert nominal.summary["input"]["own_model"] is True
+    assert abs((target - nominal.dae.q[-1, 0]) - offset) < 1e-6
+    exact = fivebar.run_mechanism(plant, 3.0, kp=[kp], kd=[2.0], target=[target], gravity=True, controller_model=plant)
+    assert abs(target - exact.dae.q[-1, 0]) < 1e-6 < offset
+    with pytest.raises(TypeError, match="controller_model must be a fivebar.Mechanism"):
+        fivebar.run_mechanism(plant, 0.1, controller_model=3)
+    with pytest.raises(ValueError, match="only a model-based law"):
+        fivebar.run_mechanism(plant, 0.1, kp=[kp], kd=[2.0], target=[target], controller_model=plant)
