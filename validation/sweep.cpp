@@ -491,11 +491,7 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
       match_units(probe, segs, entry.first, at);
       try {
         set_at(probe, segs, 0, entry.second.Scalar(), path);
-        if (linkage) {
-          (void)parse_linkage_scenario_node(probe, spec.base_source, base_dir);
-        } else {
-          (void)parse_scenario_node(probe, spec.base_source);
-        }
+        parse_base(probe);  // the base with every entry is parsed again after the loop
       } catch (const InfeasibleStartError& e) {
         fail(source, entry.second, at, path + " = " + entry.second.Scalar() + " gives a start that cannot be assembled: " + without_location(e.what(), spec.base_source));
       } catch (const std::invalid_argument& e) {
