@@ -6,6 +6,7 @@
 /// interface, and Andrews' seven bodies.
 
 #include <numbers>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -62,13 +63,24 @@ void BM_AndrewsTermsLinkage(benchmark::State& bench) {
 }
 BENCHMARK(BM_AndrewsTermsLinkage);
 
+/// Every reduced right-hand side below is evaluated at kStages states in
+/// turn, the independent coordinates kStageStep apart (as an integrator's
+/// stages are), so that the general route's Newton has a step to take from
+/// the last evaluation's dependent coordinates (one state over and over
+/// would leave it nothing to do and measure no assembly at all).
+constexpr int kStages = 8;
+constexpr double kStageStep = 1e-3;  // [rad or m]
+
 /// the closed-form reduced right-hand side: D^-1 (u - C dq - g) of (5)
 void BM_FiveBarReducedRhsClosedForm(benchmark::State& bench) {
   const FiveBarState s;
   model::ReducedTerms t;
+  int k = 0;
   for (auto _ : bench) {
-    model::calc_reduced_terms(s.p, s.q, s.dq, &t, model::PassiveAngles::skipped);
+    const Vec2 q = s.q + Vec2::Constant(k * kStageStep);
+    model::calc_reduced_terms(s.p, q, s.dq, &t, model::PassiveAngles::skipped);
     benchmark::DoNotOptimize(model::calc_reduced_acceleration(t, Vec2::Zero()));
+    k = (k + 1) % kStages;
   }
 }
 BENCHMARK(BM_FiveBarReducedRhsClosedForm);
@@ -83,9 +95,13 @@ void reduced_rhs(benchmark::State& bench, const model::Mechanism& m, const VecX&
   VecX x = VecX::Zero(nx), dx(nx);
   for (int k = 0; k < ni; ++k) x(k) = q(m.independent()[model::ix(k)]), x(ni + k) = v(m.independent()[model::ix(k)]);
   for (int k = 0; k < ns; ++k) x(2 * ni + k) = plant.law_state()(k);
+  std::vector<VecX> stages(kStages, x);
+  for (int k = 0; k < kStages; ++k) stages[model::ix(k)].head(ni).array() += k * kStageStep;
+  int k = 0;
   for (auto _ : bench) {
-    plant.rhs(0.0, x.data(), dx.data());
+    plant.rhs(0.0, stages[model::ix(k)].data(), dx.data());
     benchmark::DoNotOptimize(dx.data());
+    k = (k + 1) % kStages;
   }
   bench.counters["newton_per_rhs"] =
       static_cast<double>(plant.stats().newton_iterations) / static_cast<double>(std::max(1L, plant.stats().rhs));

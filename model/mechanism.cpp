@@ -68,11 +68,17 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   const std::vector<int>& dep = dependent();
   constexpr int kMaxIterations = 50;
   const double tol = assembly_tolerance();
-  // Newton on the dependent coordinates; once |phi| is within the tolerance
-  // one more step polishes the result to the rounding floor (kept only if it
-  // did not make the residual worse).
-  bool polishing = false;
   VecX& step = d.step;
+  auto move = [&](double sign) {
+    for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*q)(dep[ix(k)]) -= sign * step(k);
+  };
+  // Newton on the dependent coordinates. A q that closes within the
+  // tolerance on entry is left as it is. Once a Newton step has brought
+  // |phi| within the tolerance, one more step with the same factors (a chord
+  // step: Phi_d has moved by the order of the last step, so the residual
+  // shrinks by that factor again) takes it to the rounding floor without a
+  // factorisation; it is kept only where it did not make the residual worse.
+  bool factored = false;  // d.lu holds Phi_d of the previous iterate
   for (int it = 0; it <= kMaxIterations; ++it) {
     calc_constraint(*q, d);
     report.residual = d.phi.cwiseAbs().maxCoeff();
@@ -80,23 +86,29 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
       report.outcome = AssemblyOutcome::not_converged;
       return report;
     }
-    if (polishing) {
-      if (report.residual > tol) {  // the polish step made it worse: undo it
-        for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*q)(dep[ix(k)]) += step(k);
-        calc_constraint(*q, d);
-        report.residual = d.phi.cwiseAbs().maxCoeff();
-      }
+    if (report.residual <= tol) {
       report.outcome = AssemblyOutcome::ok;
+      if (!factored) return report;
+      step.noalias() = d.lu.solve(d.phi);
+      move(1.0);
+      calc_constraint(*q, d);
+      const double polished = d.phi.cwiseAbs().maxCoeff();
+      if (polished <= report.residual) {
+        report.residual = polished;
+      } else {  // worse: back to the Newton iterate, and its phi and phi_q
+        move(-1.0);
+        calc_constraint(*q, d);
+      }
       return report;
     }
-    if (report.residual <= tol) polishing = true;
     if (it == kMaxIterations) break;
     if (!(factor_dependent_block(d) > kSingularBlock)) {
-      report.outcome = polishing ? AssemblyOutcome::ok : AssemblyOutcome::singular;
+      report.outcome = AssemblyOutcome::singular;
       return report;
     }
+    factored = true;
     step.noalias() = d.lu.solve(d.phi);
-    for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*q)(dep[ix(k)]) -= step(k);
+    move(1.0);
     report.iterations = it + 1;
   }
   report.outcome = AssemblyOutcome::not_converged;
