@@ -27,6 +27,7 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       data_(mechanism.make_data()),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
+      dq_(VecX::Zero(nq_)),
       u_(VecX::Zero(mechanism.nu())),
       xi_(VecX::Zero(ns_)),
       dxi_(VecX::Zero(ns_)),
@@ -49,6 +50,17 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
 
 void MechanismOde::complete(const double* x) const {
   const std::vector<int>& ind = mechanism_.independent();
+  if (tangent_ready_ && nc_ > 0) {
+    // Newton's first guess on the manifold's tangent at the last
+    // evaluation, q_d + rho_d (q_i - q_i,last), from the factors of Phi_d
+    // that evaluation left in the data: a start O(|dq_i|^2) off the manifold
+    // instead of O(|dq_i|), which saves an iteration at an integrator's
+    // stage spacing (the same solve as the rates' completion below)
+    for (int k = 0; k < ni_; ++k) dq_(ind[model::ix(k)]) = x[k] - q_(ind[model::ix(k)]);
+    mechanism_.complete_velocity_factored(&dq_, *data_);
+    for (int j : mechanism_.dependent()) q_(j) += dq_(j);
+  }
+  tangent_ready_ = false;
   for (int k = 0; k < ni_; ++k) {
     q_(ind[model::ix(k)]) = x[k];
     v_(ind[model::ix(k)]) = x[ni_ + k];
@@ -76,6 +88,7 @@ void MechanismOde::complete(const double* x) const {
     throw MechanismStateError(os.str(), true);
   }
   mechanism_.complete_velocity_factored(&v_, *data_);
+  tangent_ready_ = true;
 }
 
 void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
@@ -135,6 +148,7 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
   }
   if (with_work_) x_(nx_ - 1) = 0.0;  // W from t0
   anchor_.resize(0);
+  tangent_ready_ = false;  // q0's own dependent values pick the branch
   complete(x_.data());
   if (ns_ > 0) {
     law_->initial_state(q_, v_, &xi_out_);

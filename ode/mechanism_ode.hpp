@@ -93,9 +93,10 @@ class MechanismOde final : public OdeFunctions {
 
  private:
   /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError).
-  /// Newton starts from the last evaluation's dependent coordinates, and
-  /// again from the last accepted step's when that fails (a large trial
-  /// step can leave the first start outside Newton's basin).
+  /// Newton starts from the last evaluation's dependent coordinates moved
+  /// along its tangent (a first-order predictor), and again from the last
+  /// accepted step's when that fails (a large trial step can leave the
+  /// first start outside Newton's basin).
   void complete(const double* x) const;
 
   const model::Mechanism& mechanism_;
@@ -109,10 +110,12 @@ class MechanismOde final : public OdeFunctions {
   std::unique_ptr<DenseStepper> stepper_;
   double t_ = 0.0;
   // the evaluations' workspace (rhs is const for odeint, warm start is not)
-  mutable model::VecX q_, v_, u_, xi_, dxi_, rhs_, solution_, x_probe_, f0_, f1_;
+  mutable model::VecX q_, v_, dq_, u_, xi_, dxi_, rhs_, solution_, x_probe_, f0_, f1_;
   mutable model::MatX kkt_;
   mutable Eigen::PartialPivLU<model::MatX> kkt_lu_;
   mutable MechanismOdeStats stats_;
+  /// the data's factors of Phi_d are those of q_ (the last evaluation completed)
+  mutable bool tangent_ready_ = false;
   model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, xi_out_, x_;
 };

@@ -132,7 +132,10 @@ fivebar_cli_exits(mechanism_pd_run_passes 0 mechanism ${robots}/five-bar.yaml --
 # the free five-bar swings into its parallel singularity: the ODE stops there (3), the DAE goes on
 fivebar_cli_exits(mechanism_free_five_bar_stops_the_ode_at_the_singularity 3 mechanism ${robots}/five-bar.yaml --t-end 1.5 --out ${cli_runs}/mech-singular --force)
 # at rtol 1e-4 the ODE's Newton leaves Andrews' branch: its energy check fails (1)
-fivebar_cli_exits(mechanism_loose_tolerance_fails_its_energy_check 1 mechanism ${robots}/andrews.yaml --t-end 0.05 --rtol 1e-4 --out ${cli_runs}/mech-loose --force)
+# a failed check is exit 1: index1's drift on Andrews (docs/mechanisms.md, the DAE forms' table)
+fivebar_cli_exits(mechanism_index1_drift_fails_its_check 1 mechanism ${robots}/andrews.yaml --t-end 0.03 --formulation index1 --out ${cli_runs}/mech-i1 --force)
+# at rtol 1e-4 the ODE's Newton stays on Andrews' branch (the tangent predictor): its energy balance holds
+fivebar_cli_exits(mechanism_loose_tolerance_keeps_the_branch 0 mechanism ${robots}/andrews.yaml --t-end 0.05 --rtol 1e-4 --out ${cli_runs}/mech-loose --force)
 fivebar_cli_rejects(mechanism_unknown_formulation "unknown DAE formulation .index2.: expected ggl, index1 or index3" mechanism ${robots}/four-bar.yaml --t-end 0.1 --formulation index2 --out ${cli_runs}/mech-f --force)
 fivebar_cli_rejects(mechanism_gravity_needs_the_pd_law "--gravity needs the PD law it adds to" mechanism ${robots}/four-bar.yaml --t-end 0.1 --gravity --out ${cli_runs}/mech-g --force)
 fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "kp .--kp. needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)
