@@ -9,7 +9,8 @@ add_library(fivebar_model
   mechanism.cpp
   planar_linkage.cpp
   five_bar_mechanism.cpp
-  cross_check.cpp)
+  cross_check.cpp
+  lu_kernels.cpp)
 add_library(fivebar::model ALIAS fivebar_model)
 # Headers are included by their room's path ("model/parameters.hpp"), from
 # the source tree when building and from <prefix>/include/fivebar installed.

@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include <Eigen/LU>
+#include "model/lu_kernels.hpp"
 
 namespace fivebar::model {
 
@@ -51,16 +51,35 @@ void Mechanism::size_data(MechanismData& d) const {
   d.phi = VecX::Zero(c);
   d.phi_q = MatX::Zero(c, n);
   d.gamma = VecX::Zero(c);
-  d.dependent_block = MatX::Zero(c, c);
-  d.lu = Eigen::PartialPivLU<MatX>(c);
   d.step = VecX::Zero(c);
   d.rhs = VecX::Zero(c);
 }
 
-void Mechanism::gather_dependent_block(MechanismData& d) const {
-  const std::vector<int>& dep = dependent();
-  for (int k = 0; k < static_cast<int>(dep.size()); ++k) d.dependent_block.col(k) = d.phi_q.col(dep[ix(k)]);
+bool SmallLu::compute(const MatX& a, const std::vector<int>* cols) {
+  n_ = static_cast<int>(a.rows());
+  const auto n = static_cast<std::size_t>(n_);
+  lu_.resize(n * n);
+  pivot_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    pivot_[i] = i;
+    for (std::size_t j = 0; j < n; ++j) lu_[i * n + j] = a(static_cast<Eigen::Index>(i), cols ? (*cols)[j] : static_cast<Eigen::Index>(j));
+  }
+  singular_ = lu_factorize_in_place(lu_.data(), n, pivot_.data()) != 0;
+  return !singular_;
 }
+
+double SmallLu::determinant() const {
+  if (singular_) return 0.0;
+  const auto n = static_cast<std::size_t>(n_);
+  double det = 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    det *= lu_[i * n + i];
+    if (pivot_[i] != i) det = -det;
+  }
+  return det;
+}
+
+void SmallLu::solve_in_place(VecX& b) const { lu_substitute_in_place(lu_.data(), pivot_.data(), static_cast<std::size_t>(n_), b.data()); }
 
 AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   AssemblyReport report;
@@ -89,7 +108,8 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
     if (report.residual <= tol) {
       report.outcome = AssemblyOutcome::ok;
       if (!factored) return report;
-      step.noalias() = d.lu.solve(d.phi);
+      step = d.phi;
+      d.lu.solve_in_place(step);
       move(1.0);
       calc_constraint(*q, d);
       const double polished = d.phi.cwiseAbs().maxCoeff();
@@ -107,7 +127,8 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
       return report;
     }
     factored = true;
-    step.noalias() = d.lu.solve(d.phi);
+    step = d.phi;
+    d.lu.solve_in_place(step);
     move(1.0);
     report.iterations = it + 1;
   }
@@ -131,19 +152,24 @@ bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) cons
 
 double Mechanism::factor_dependent_block(MechanismData& d) const {
   if (nc() == 0) return 1.0;
-  gather_dependent_block(d);
   double norms = 1.0;
-  for (int k = 0; k < nc(); ++k) norms *= d.dependent_block.col(k).norm();
-  d.lu.compute(d.dependent_block);
+  for (int j : dependent()) norms *= d.phi_q.col(j).norm();
+  d.lu.compute(d.phi_q, &dependent());
   if (!(norms > 0.0)) return 0.0;
   return std::min(1.0, std::abs(d.lu.determinant()) / norms);
 }
 
 void Mechanism::complete_velocity_factored(VecX* v, MechanismData& d) const {
   if (nc() == 0) return;
-  d.rhs.setZero();
-  for (int i : independent()) d.rhs += d.phi_q.col(i) * (*v)(i);
-  d.step.noalias() = d.lu.solve(d.rhs);
+  // Phi_d v_d = -Phi_i v_i, in loops (at these sizes Eigen's dynamic
+  // expressions cost more than the arithmetic)
+  const std::vector<int>& ind = independent();
+  for (int r = 0; r < nc(); ++r) {
+    double sum = 0.0;
+    for (int i : ind) sum += d.phi_q(r, i) * (*v)(i);
+    d.step(r) = sum;
+  }
+  d.lu.solve_in_place(d.step);
   const std::vector<int>& dep = dependent();
   for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
 }
@@ -167,33 +193,62 @@ void calc_acceleration_system(const MechanismData& d, const VecX& u, MatX* k, Ve
 }
 
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out) {
+  m.calc_dynamics(q, v, d);
+  if (m.nc() > 0 && !(m.factor_dependent_block(d) > kSingularBlock)) return false;
+  calc_reduced_terms_factored(m, d, out);
+  return true;
+}
+
+void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out) {
   const std::vector<int>& ind = m.independent();
   const std::vector<int>& dep = m.dependent();
   const int ni = static_cast<int>(ind.size());
-  m.calc_dynamics(q, v, d);
-  if (!dep.empty() && !(m.factor_dependent_block(d) > kSingularBlock)) return false;
-  out->rho = MatX::Zero(m.nq(), ni);
-  out->acc0 = VecX::Zero(m.nq());
+  const int nc = static_cast<int>(dep.size());
+  const int nq = m.nq();
+  // in loops over what is not zero (rho's independent rows are the
+  // identity, a0's independent entries zero): at these sizes Eigen's
+  // dynamic products and solves cost more in dispatch than in arithmetic
+  out->rho.setZero(nq, ni);
+  out->acc0.setZero(nq);
+  out->dependent_solve.resize(nc);
+  VecX& x = out->dependent_solve;
   for (int k = 0; k < ni; ++k) {
     out->rho(ind[ix(k)], k) = 1.0;
-    if (dep.empty()) continue;
-    d.rhs = d.phi_q.col(ind[ix(k)]);
-    d.step.noalias() = d.lu.solve(d.rhs);
-    for (int j = 0; j < static_cast<int>(dep.size()); ++j) out->rho(dep[ix(j)], k) = -d.step(j);
+    if (nc == 0) continue;
+    x = d.phi_q.col(ind[ix(k)]);
+    d.lu.solve_in_place(x);
+    for (int j = 0; j < nc; ++j) out->rho(dep[ix(j)], k) = -x(j);
   }
-  if (!dep.empty()) {
-    d.step.noalias() = d.lu.solve(d.gamma);
-    for (int j = 0; j < static_cast<int>(dep.size()); ++j) out->acc0(dep[ix(j)]) = -d.step(j);
+  if (nc > 0) {
+    x = d.gamma;
+    d.lu.solve_in_place(x);
+    for (int j = 0; j < nc; ++j) out->acc0(dep[ix(j)]) = -x(j);
   }
-  out->mass_rho.resize(m.nq(), ni);
-  out->mass_rho.noalias() = d.mass * out->rho;
-  out->mass.resize(ni, ni);
-  out->mass.noalias() = out->rho.transpose() * out->mass_rho;
+  // M rho = M(:, ind) + M(:, dep) rho_d;  h + M a0 = h + M(:, dep) a0_d
+  out->mass_rho.resize(nq, ni);
   out->force = d.bias;
-  out->force.noalias() += d.mass * out->acc0;
+  for (int r = 0; r < nq; ++r) {
+    for (int k = 0; k < ni; ++k) {
+      double sum = d.mass(r, ind[ix(k)]);
+      for (int j : dep) sum += d.mass(r, j) * out->rho(j, k);
+      out->mass_rho(r, k) = sum;
+    }
+    for (int j : dep) out->force(r) += d.mass(r, j) * out->acc0(j);
+  }
+  // D = rho^T (M rho), symmetric: its lower triangle mirrored; b = rho^T (h + M a0)
+  out->mass.resize(ni, ni);
   out->bias.resize(ni);
-  out->bias.noalias() = out->rho.transpose() * out->force;
-  return true;
+  for (int k = 0; k < ni; ++k) {
+    for (int l = 0; l <= k; ++l) {
+      double sum = out->mass_rho(ind[ix(k)], l);
+      for (int j : dep) sum += out->rho(j, k) * out->mass_rho(j, l);
+      out->mass(k, l) = sum;
+      out->mass(l, k) = sum;
+    }
+    double sum = out->force(ind[ix(k)]);
+    for (int j : dep) sum += out->rho(j, k) * out->force(j);
+    out->bias(k) = sum;
+  }
 }
 
 namespace {

@@ -80,6 +80,27 @@ class MechanismLaw {
 /// clone a copy of the function); null for an empty function.
 std::unique_ptr<MechanismLaw> make_law(MechanismInput input);
 
+/// LU factors with partial pivoting of a small square matrix, in plain
+/// loops (model/lu_kernels.hpp), for the dependent block of Phi_q and the
+/// reduced mass matrix. Sized on first use; allocation-free after that.
+class SmallLu {
+ public:
+  /// Factors the n x n matrix a(i, cols[j]) (the columns cols of a; all
+  /// of a's columns when cols is null). False where a pivot is zero.
+  bool compute(const MatX& a, const std::vector<int>* cols = nullptr);
+  /// det of the factored matrix (0 where a pivot was zero)
+  double determinant() const;
+  /// b = A^-1 b in place (b has n entries)
+  void solve_in_place(VecX& b) const;
+  int size() const { return n_; }
+
+ private:
+  int n_ = 0;
+  std::vector<double> lu_;          ///< row-major factors
+  std::vector<std::size_t> pivot_;  ///< the kernels' row swaps
+  bool singular_ = false;
+};
+
 /// What one evaluation writes. The sizes are fixed by make_data().
 struct MechanismData {
   virtual ~MechanismData() = default;
@@ -92,8 +113,7 @@ struct MechanismData {
   /// the power the dampers take out at (q, v) [W], >= 0 (h holds their forces)
   double dissipation = 0.0;
   /// Newton's workspace of assemble() and singularity_measure()
-  MatX dependent_block;                ///< Phi_q's dependent columns, nc x nc
-  Eigen::PartialPivLU<MatX> lu;        ///< its factors
+  SmallLu lu;                          ///< the factors of Phi_q's dependent columns, nc x nc
   VecX step;                           ///< the Newton step, nc
   VecX rhs;                            ///< a right-hand side for lu, nc
 };
@@ -129,6 +149,7 @@ struct ReducedMechanismTerms {
   MatX mass_rho;       ///< M rho, nq x ni
   VecX force;          ///< h + M a0, nq
   VecX rest;           ///< a zero velocity, nq (calc_static_load)
+  VecX dependent_solve; ///< a solve with Phi_d, nc
   MatX reduced_input;  ///< rho^T B, ni x nu (calc_static_load)
   Eigen::PartialPivLU<MatX> input_lu;  ///< of reduced_input
 };
@@ -136,6 +157,12 @@ struct ReducedMechanismTerms {
 /// Fills *out at (q, v) (v on the manifold: Phi_q v = 0); false where the
 /// dependent block of Phi_q is singular. Evaluates the dynamics into d.
 bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, MechanismData& d, ReducedMechanismTerms* out);
+
+/// The same from what d already holds: the dynamics at (q, v)
+/// (calc_dynamics) and the factors of the dependent block at q
+/// (factor_dependent_block, not singular). The reduced ODE's evaluation has
+/// both after its assembly, and factors nothing again.
+void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out);
 
 /// The inputs that hold a fully actuated mechanism (nu equal to its number
 /// of independent coordinates) at rest at q: u with rho^T B u = rho^T h(q,
@@ -230,8 +257,6 @@ class Mechanism {
   void complete_velocity_factored(VecX* v, MechanismData& d) const;
 
  protected:
-  /// Fills d.dependent_block from d.phi_q.
-  void gather_dependent_block(MechanismData& d) const;
   /// Sizes the common fields of d for this mechanism.
   void size_data(MechanismData& d) const;
   /// Newton's tolerance on |phi| in assemble() [m or rad]

@@ -15,33 +15,37 @@ Vec2 rotate(double c, double s, const Vec2& v) { return {c * v.x() - s * v.y(), 
 
 std::string indexed(const char* list, std::size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
 
-/// The poses, velocities and Jacobians of every body at one (q, v).
+/// A tree joint on the path from the ground to a body.
+struct ChainLink {
+  int joint = 0;          ///< its coordinate
+  int body = 0;           ///< its child body (whose pivot or axis it moves about)
+  bool revolute = true;
+};
+
+/// The poses and velocities of every body at one (q, v), and the tree's
+/// constant structure the point Jacobians are built from.
 struct LinkageData final : MechanismData {
   VecX angle, cos_angle, sin_angle, rate;  ///< per body: theta, its cos/sin, omega
   MatX origin;        ///< 2 x nb, body origins in the world [m]
+  MatX pivot;         ///< 2 x nb, each body's joint point in the world [m]
   MatX origin_acc0;   ///< 2 x nb, origin accelerations at a = 0 [m/s^2]
-  MatX angle_jac;     ///< nb x nq, d theta_b / dq (rows of 0 and 1)
-  MatX origin_jac;    ///< 2 nb x nq, d o_b / dq
   MatX arm_parent;    ///< 2 x nb, R_p rho of each body's joint (its parent point, moved along a prismatic axis)
   MatX arm_child;     ///< 2 x nb, R_c r_c of each body's joint
   MatX axis_world;    ///< 2 x nb, a prismatic joint's axis in the world (R_p axis)
-  /// the q the poses above are of (empty: none yet): posing again at the
-  /// same q is skipped (calc_dynamics after assemble() ended there)
+  /// the q the poses above are of (empty: none yet): a body is posed again
+  /// only where its joint's coordinate or its parent's pose changed
+  /// (Newton moves the dependent coordinates only; calc_dynamics after
+  /// assemble() poses nothing)
   VecX posed_q;
+  std::vector<char> moved;  ///< per body, calc_positions' scratch
+  /// constant: per body, the joints from the ground down to it, and
+  /// d theta_b / dq (nb x nq, ones at its revolute joints)
+  std::vector<std::vector<ChainLink>> chain;
+  MatX angle_jac;
   Eigen::Matrix<double, 2, Eigen::Dynamic> point_jac, point_jac_b;  ///< 2 x nq scratch
 };
 
 LinkageData& cast(MechanismData& d) { return static_cast<LinkageData&>(d); }
-
-/// rows (r, r + 1) of *out += u * row k of m, column by column (no temporary)
-template <typename Out>
-void add_outer(Out& out, Eigen::Index r, const Vec2& u, const MatX& m, Eigen::Index k) {
-  for (Eigen::Index j = 0; j < m.cols(); ++j) {
-    const double a = m(k, j);
-    out(r, j) += u.x() * a;
-    out(r + 1, j) += u.y() * a;
-  }
-}
 
 /// A point of a body, evaluated from the data's poses.
 struct PointEval {
@@ -200,12 +204,23 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
   d->sin_angle = VecX::Zero(nb);
   d->rate = VecX::Zero(nb);
   d->origin = MatX::Zero(2, nb);
+  d->pivot = MatX::Zero(2, nb);
   d->origin_acc0 = MatX::Zero(2, nb);
-  d->angle_jac = MatX::Zero(nb, n);
-  d->origin_jac = MatX::Zero(2 * nb, n);
   d->arm_parent = MatX::Zero(2, nb);
   d->arm_child = MatX::Zero(2, nb);
   d->axis_world = MatX::Zero(2, nb);
+  d->moved.assign(ix(nb), 1);
+  d->chain.assign(ix(nb), {});
+  d->angle_jac = MatX::Zero(nb, n);
+  for (int j : order_) {
+    const LinkageJoint& joint = desc_.joints[ix(j)];
+    std::vector<ChainLink>& chain = d->chain[ix(joint.child)];
+    if (joint.parent != kGround) chain = d->chain[ix(joint.parent)];
+    chain.push_back({j, joint.child, joint.type == LinkageJointType::revolute});
+    for (const ChainLink& link : chain) {
+      if (link.revolute) d->angle_jac(joint.child, link.joint) = 1.0;
+    }
+  }
   d->point_jac = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
   d->point_jac_b = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n);
   for (int k = 0; k < nu(); ++k) d->actuation(desc_.actuated[ix(k)], k) = 1.0;
@@ -214,13 +229,18 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
 
 namespace {
 
-/// Body poses and their Jacobians down the tree, at q.
+/// Body poses down the tree at q: those whose joint's coordinate or whose
+/// parent's pose changed since the last posing (all on the first).
 void calc_positions(const LinkageDescription& desc, const std::vector<int>& order, const VecX& q, LinkageData& d) {
+  const bool all = d.posed_q.size() != q.size();
   for (int j : order) {
     const LinkageJoint& joint = desc.joints[ix(j)];
     const int c = joint.child;
     const int p = joint.parent;
     const bool ground = p == kGround;
+    const bool moved = all || q(j) != d.posed_q(j) || (!ground && d.moved[ix(p)]);
+    d.moved[ix(c)] = moved;
+    if (!moved) continue;
     const double theta_p = ground ? 0.0 : d.angle(p);
     const double cp = ground ? 1.0 : d.cos_angle(p);
     const double sp = ground ? 0.0 : d.sin_angle(p);
@@ -235,25 +255,11 @@ void calc_positions(const LinkageDescription& desc, const std::vector<int>& orde
     d.angle(c) = theta_c;
     d.cos_angle(c) = cc;
     d.sin_angle(c) = sc;
+    d.pivot.col(c) = origin_p + arm_p;
     d.origin.col(c) = origin_p + arm_p - arm_c;
     d.arm_parent.col(c) = arm_p;
     d.arm_child.col(c) = arm_c;
-    // Jacobians: theta_c = theta_p (+ q_j); o_c = o_p + R_p rho - R_c r_c
-    if (ground) {
-      d.angle_jac.row(c).setZero();
-      d.origin_jac.middleRows(2 * c, 2).setZero();
-    } else {
-      d.angle_jac.row(c) = d.angle_jac.row(p);
-      d.origin_jac.middleRows(2 * c, 2) = d.origin_jac.middleRows(2 * p, 2);
-      add_outer(d.origin_jac, 2 * c, perp(arm_p), d.angle_jac, p);
-    }
-    if (revolute) {
-      d.angle_jac(c, j) += 1.0;
-    } else {
-      d.axis_world.col(c) = rotate(cp, sp, joint.axis);
-      d.origin_jac.middleRows(2 * c, 2).col(j) += Vec2(d.axis_world.col(c));
-    }
-    add_outer(d.origin_jac, 2 * c, -perp(arm_c), d.angle_jac, c);
+    if (!revolute) d.axis_world.col(c) = rotate(cp, sp, joint.axis);
   }
   d.posed_q = q;
 }
@@ -267,7 +273,7 @@ void calc_rates(const LinkageDescription& desc, const std::vector<int>& order, c
     const int p = joint.parent;
     const bool ground = p == kGround;
     const double w_p = ground ? 0.0 : d.rate(p);
-    const double w_c = d.angle_jac.row(c).dot(v);
+    const double w_c = w_p + (joint.type == LinkageJointType::revolute ? v(j) : 0.0);
     d.rate(c) = w_c;
     Vec2 acc = ground ? Vec2::Zero() : Vec2(d.origin_acc0.col(p));
     acc -= w_p * w_p * Vec2(d.arm_parent.col(c));
@@ -285,17 +291,22 @@ void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, c
 }
 
 /// Position, acceleration at a = 0 and Jacobian (into jac) of a body point.
+/// The Jacobian is the tree's geometric one: a revolute joint on the path
+/// from the ground turns the point about its pivot, d p / dq_j = perp(p -
+/// pivot_j); a prismatic one moves it along its axis, d p / dq_j = axis_j;
+/// the other columns are zero.
 PointEval eval_point(int body, const Vec2& r, const LinkageData& d, Eigen::Matrix<double, 2, Eigen::Dynamic>& jac, bool with_rates) {
   PointEval e;
+  jac.setZero();
   if (body == kGround) {
     e.position = r;
-    jac.setZero();
     return e;
   }
   const Vec2 arm = rotate(d.cos_angle(body), d.sin_angle(body), r);
   e.position = Vec2(d.origin.col(body)) + arm;
-  jac = d.origin_jac.middleRows(2 * body, 2);
-  add_outer(jac, 0, perp(arm), d.angle_jac, body);
+  for (const ChainLink& link : d.chain[ix(body)]) {
+    jac.col(link.joint) = link.revolute ? perp(e.position - Vec2(d.pivot.col(link.body))) : Vec2(d.axis_world.col(link.body));
+  }
   if (with_rates) e.acc0 = Vec2(d.origin_acc0.col(body)) - d.rate(body) * d.rate(body) * arm;
   return e;
 }
@@ -362,9 +373,22 @@ void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& m
   for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
     const LinkageBody& body = desc_.bodies[ix(b)];
     const PointEval com = eval_point(b, body.com, d, d.point_jac, true);
-    d.mass.noalias() += body.mass * d.point_jac.transpose() * d.point_jac;
-    d.mass.noalias() += body.inertia * d.angle_jac.row(b).transpose() * d.angle_jac.row(b);
-    d.bias.noalias() += body.mass * d.point_jac.transpose() * (com.acc0 + up);
+    // only the columns of the joints above the body are non-zero: the
+    // products over those pairs, the mass matrix's lower triangle mirrored
+    const std::vector<ChainLink>& chain = d.chain[ix(b)];
+    const Vec2 load = body.mass * (com.acc0 + up);
+    for (std::size_t k = 0; k < chain.size(); ++k) {
+      const int jk = chain[k].joint;
+      const Vec2 ck = d.point_jac.col(jk);
+      d.bias(jk) += ck.dot(load);
+      for (std::size_t l = 0; l <= k; ++l) {
+        const int jl = chain[l].joint;
+        double m = body.mass * ck.dot(Vec2(d.point_jac.col(jl)));
+        if (chain[k].revolute && chain[l].revolute) m += body.inertia;
+        d.mass(jk, jl) += m;
+        if (jl != jk) d.mass(jl, jk) += m;
+      }
+    }
   }
   for (const LinkageSpring& s : desc_.springs) {
     const PointEval a = eval_point(s.body_a, s.point_a, d, d.point_jac, false);

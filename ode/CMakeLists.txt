@@ -22,7 +22,7 @@ target_link_libraries(fivebar_odeint_backend PRIVATE Boost::headers fivebar_flag
 # self-checks in every build type, so both see the same uBLAS.
 target_compile_definitions(fivebar_odeint_backend PRIVATE BOOST_UBLAS_NDEBUG)
 
-add_library(fivebar_ode system.cpp ode_plant.cpp stepper_choice.cpp lu_kernels.cpp mechanism_ode.cpp $<TARGET_OBJECTS:fivebar_odeint_backend>)
+add_library(fivebar_ode system.cpp ode_plant.cpp stepper_choice.cpp mechanism_ode.cpp $<TARGET_OBJECTS:fivebar_odeint_backend>)
 add_library(fivebar::ode ALIAS fivebar_ode)
 target_link_libraries(fivebar_ode PUBLIC fivebar_ode_options fivebar_model fivebar_controller fivebar_plant
                       PRIVATE $<BUILD_INTERFACE:fivebar_flags>)

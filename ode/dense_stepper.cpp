@@ -9,22 +9,22 @@
 #include <boost/numeric/ublas/matrix.hpp>
 #include <boost/numeric/ublas/vector.hpp>
 
-#include "ode/lu_kernels.hpp"
+#include "model/lu_kernels.hpp"
 
 // rosenbrock4's LU factorisation and solves, and its I / (gamma h) added to
 // -J, on fivebar's loops for exactly the types rosenbrock4 uses
-// (ode/lu_kernels.hpp says why and what stays the same). Declared before odeint is included, so that every use below
+// (model/lu_kernels.hpp says why and what stays the same). Declared before odeint is included, so that every use below
 // instantiates these.
 namespace boost::numeric::ublas {
 template <>
 matrix<double>::size_type lu_factorize<matrix<double>, permutation_matrix<std::size_t>>(
     matrix<double>& m, permutation_matrix<std::size_t>& pm) {
-  return fivebar::ode::lu_factorize_in_place(&m.data()[0], m.size1(), &pm.data()[0]);
+  return fivebar::model::lu_factorize_in_place(&m.data()[0], m.size1(), &pm.data()[0]);
 }
 template <>
 void lu_substitute<matrix<double>, std::size_t, unbounded_array<std::size_t>, vector<double>>(
     const matrix<double>& m, const permutation_matrix<std::size_t>& pm, vector<double>& v) {
-  fivebar::ode::lu_substitute_in_place(&m.data()[0], &pm.data()[0], m.size1(), &v[0]);
+  fivebar::model::lu_substitute_in_place(&m.data()[0], &pm.data()[0], m.size1(), &v[0]);
 }
 using ScaledIdentity = matrix_binary_scalar1<const double, identity_matrix<double>, scalar_multiplies<double, double>>;
 // the type of rosenbrock4's `1.0 / gamma / dt * identity_matrix<double>(n)`
@@ -34,7 +34,7 @@ template <>
 matrix<double>& matrix<double>::operator+= <ScaledIdentity>(const matrix_expression<ScaledIdentity>& ae) {
   // the expression's entries are c * I_ij: its (0, 0) entry is c
   if (size1() == 0) return *this;
-  fivebar::ode::add_scaled_identity_in_place(&data()[0], size1(), ae()(0, 0));
+  fivebar::model::add_scaled_identity_in_place(&data()[0], size1(), ae()(0, 0));
   return *this;
 }
 }  // namespace boost::numeric::ublas

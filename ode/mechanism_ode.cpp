@@ -31,13 +31,11 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       u_(VecX::Zero(mechanism.nu())),
       xi_(VecX::Zero(ns_)),
       dxi_(VecX::Zero(ns_)),
-      rhs_(VecX::Zero(nq_ + nc_)),
-      solution_(VecX::Zero(nq_ + nc_)),
+      reduced_force_(VecX::Zero(ni_)),
+      input_force_(VecX::Zero(nq_)),
       x_probe_(VecX::Zero(nx_)),
       f0_(VecX::Zero(nx_)),
       f1_(VecX::Zero(nx_)),
-      kkt_(MatX::Zero(nq_ + nc_, nq_ + nc_)),
-      kkt_lu_(nq_ + nc_),
       q_out_(VecX::Zero(nq_)),
       v_out_(VecX::Zero(nq_)),
       xi_out_(VecX::Zero(ns_)),
@@ -101,13 +99,18 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     law_->input(t, xi_, q_, v_, &u_);
     if (ns_ > 0) law_->derivative(t, xi_, q_, v_, &dxi_);
   }
-  model::calc_acceleration_system(d, u_, &kkt_, &rhs_);
-  kkt_lu_.compute(kkt_);
-  solution_.noalias() = kkt_lu_.solve(rhs_);
-  const std::vector<int>& ind = mechanism_.independent();
+  // D a_i = rho^T B u - b, with the factors of Phi_d that complete() left
+  model::calc_reduced_terms_factored(mechanism_, *data_, &terms_);
+  reduced_force_ = -terms_.bias;
+  if (u_.size() > 0) {
+    input_force_.noalias() = d.actuation * u_;
+    reduced_force_.noalias() += terms_.rho.transpose() * input_force_;
+  }
+  if (!mass_lu_.compute(terms_.mass)) throw MechanismStateError("the reduced mass matrix rho^T M rho is singular", true);
+  mass_lu_.solve_in_place(reduced_force_);  // a_i
   for (int k = 0; k < ni_; ++k) {
     dxdt[k] = x[ni_ + k];
-    dxdt[ni_ + k] = solution_(ind[model::ix(k)]);
+    dxdt[ni_ + k] = reduced_force_(k);
   }
   for (int k = 0; k < ns_; ++k) dxdt[2 * ni_ + k] = dxi_(k);
   if (with_work_) dxdt[nx_ - 1] = model::calc_nonconservative_power(d, u_, v_);  // W' = P

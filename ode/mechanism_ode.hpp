@@ -10,15 +10,19 @@
 ///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
 ///       sigma, warm-started from the last evaluation: it follows one branch),
 ///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
-///   a from [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
+///   a_i from the reduced model D a_i + b = rho^T B u, D = rho^T M rho,
+///       b = rho^T (h + M a0), a0 the accelerations at a_i = 0
+///       (Phi_q a0 + gamma = 0; model::calc_reduced_terms_factored, on the
+///       factors of Phi_d the assembly left), D by LU,
 ///   x' = [ v_i | a_i | xi' | P ],  P = (B u) . v - dissipation
 ///       (model::calc_nonconservative_power; E - E0 - W is the energy balance).
 ///
-/// Solving the acceleration-level system for all of a is the same as
-/// rho^T M rho a_i = rho^T (B u - h - M rho-dot v_i): both are Lagrange's
-/// equations on the constraint manifold. An evaluation refuses (throws
-/// model::AssemblyFailure) where Newton fails or the mechanism's
-/// singularity measure falls below the threshold.
+/// The reduced model's a_i are those of the acceleration-level system
+/// [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma] (both are
+/// Lagrange's equations on the constraint manifold), at an ni x ni solve
+/// instead of an (nq + nc)-square one. An evaluation refuses (throws
+/// MechanismStateError) where Newton fails or the mechanism's singularity
+/// measure falls below the threshold.
 ///
 /// Integrated by Boost.Odeint's dopri5 or rosenbrock4 (its Jacobian by
 /// forward differences of x'), through the same DenseStepper as the
@@ -28,7 +32,6 @@
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/LU>
 
 #include "model/mechanism.hpp"
 #include "ode/dense_stepper.hpp"
@@ -110,9 +113,9 @@ class MechanismOde final : public OdeFunctions {
   std::unique_ptr<DenseStepper> stepper_;
   double t_ = 0.0;
   // the evaluations' workspace (rhs is const for odeint, warm start is not)
-  mutable model::VecX q_, v_, dq_, u_, xi_, dxi_, rhs_, solution_, x_probe_, f0_, f1_;
-  mutable model::MatX kkt_;
-  mutable Eigen::PartialPivLU<model::MatX> kkt_lu_;
+  mutable model::VecX q_, v_, dq_, u_, xi_, dxi_, reduced_force_, input_force_, x_probe_, f0_, f1_;
+  mutable model::ReducedMechanismTerms terms_;
+  mutable model::SmallLu mass_lu_;
   mutable MechanismOdeStats stats_;
   /// the data's factors of Phi_d are those of q_ (the last evaluation completed)
   mutable bool tangent_ready_ = false;

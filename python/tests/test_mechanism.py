@@ -343,7 +343,10 @@ def test_a_python_controller_with_a_state_of_its_own_integrates_it_on_both_plant
     # with gravity=True reads from the model (calc_static_load, checked by
     # virtual work elsewhere): within 1e-5 N m (the residual pull kp |e| is
     # 4e-7 N m of a 0.115 N m load). Each plant's xi is the integral of the
-    # error over its own rows, by Simpson's rule to 1e-8 (h^4 error).
+    # error over its own rows, by Simpson's rule (its h^4 error is negligible
+    # here): the rows' q carry the plant's global error, a few rtol |q|, so
+    # over T = 4 s the two integrals may part by T 10 rtol max |q| (4.8e-7;
+    # 1.2e-8 measured on the DAE, 2.5e-11 on the ODE).
     target = 1.2
     run = fivebar.run_mechanism(FOUR_BAR, 4.0, controller=_IntegralPd(0.5, 1.0, 0.05, target))
     pd = fivebar.run_mechanism(FOUR_BAR, 4.0, controller=_IntegralPd(0.5, 0.0, 0.05, target))
@@ -355,7 +358,7 @@ def test_a_python_controller_with_a_state_of_its_own_integrates_it_on_both_plant
         h = p.t[1] - p.t[0]
         assert len(e) % 2 == 1
         simpson = h / 3 * (e[0] + e[-1] + 4 * e[1:-1:2].sum() + 2 * e[2:-1:2].sum())
-        assert p.xi[-1, 0] == pytest.approx(simpson, abs=1e-8)
+        assert p.xi[-1, 0] == pytest.approx(simpson, abs=4.0 * 10 * 1e-8 * np.abs(p.q[:, 0]).max())
         assert abs(e[-1]) < 1e-5
         assert abs(1.0 * p.xi[-1, 0] - load) < 1e-5
 

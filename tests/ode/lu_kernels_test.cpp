@@ -5,7 +5,7 @@
 // bit for bit. uBLAS runs here on storage types other than rosenbrock4's
 // (std::vector storage), so these calls reach uBLAS's generic templates,
 // not the specialisations of dense_stepper.cpp.
-#include "ode/lu_kernels.hpp"
+#include "model/lu_kernels.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -17,7 +17,7 @@
 #include <boost/numeric/ublas/vector.hpp>
 #include <gtest/gtest.h>
 
-namespace fivebar::ode {
+namespace fivebar::model {
 namespace {
 
 namespace ublas = boost::numeric::ublas;
@@ -119,4 +119,4 @@ TEST(LuKernels, ScaledIdentitySameBitsAsUblas) {
 }
 
 }  // namespace
-}  // namespace fivebar::ode
+}  // namespace fivebar::model

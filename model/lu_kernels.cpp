@@ -1,9 +1,9 @@
-#include "ode/lu_kernels.hpp"
+#include "model/lu_kernels.hpp"
 
 #include <cmath>
 #include <utility>
 
-namespace fivebar::ode {
+namespace fivebar::model {
 
 std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot) {
   std::size_t singular = 0;
@@ -67,4 +67,4 @@ void add_scaled_identity_in_place(double* a, std::size_t n, double c) {
   }
 }
 
-}  // namespace fivebar::ode
+}  // namespace fivebar::model

@@ -1,6 +1,9 @@
 #pragma once
-/// The linear-algebra kernels of odeint's rosenbrock4, compiled as plain
-/// loops over a row-major array.
+/// LU kernels compiled as plain loops over a row-major array: odeint's
+/// rosenbrock4 runs on them, and so does model::SmallLu, the factors of a
+/// mechanism's dependent block and reduced mass matrix (at their sizes,
+/// 2 x 2 to 12 x 12, Eigen's dynamic-size LU and triangular solves spent
+/// more on dispatch than on arithmetic: docs/benchmarks.md).
 ///
 /// Why: rosenbrock4 factors I / (gamma h) - J and solves with it six times
 /// per step through uBLAS's lu_factorize and lu_substitute, whose generic
@@ -17,7 +20,7 @@
 
 #include <cstddef>
 
-namespace fivebar::ode {
+namespace fivebar::model {
 
 /// LU with partial pivoting of the n x n row-major matrix a, in place (unit
 /// lower factor below the diagonal, upper on and above it). pivot must hold
@@ -38,4 +41,4 @@ void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::siz
 /// (tests/ode/lu_kernels_test.cpp).
 void add_scaled_identity_in_place(double* a, std::size_t n, double c);
 
-}  // namespace fivebar::ode
+}  // namespace fivebar::model
