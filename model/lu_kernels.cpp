@@ -5,7 +5,16 @@
 
 namespace fivebar::model {
 
-std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot) {
+namespace {
+
+// The loops of both kernels with the order n as a template argument: N > 0
+// fixes it at compile time (the loops unrolled: at a mechanism's n of 2 to
+// 4, the generic loops' bookkeeping cost several times their arithmetic),
+// N = 0 takes it from n. The operations and their order are the same for
+// every N, so the numbers are too (tests/ode/lu_kernels_test.cpp).
+template <std::size_t N>
+std::size_t factorize(double* a, std::size_t n_runtime, std::size_t* pivot) {
+  const std::size_t n = N > 0 ? N : n_runtime;
   std::size_t singular = 0;
   for (std::size_t i = 0; i < n; ++i) {
     std::size_t p = i;
@@ -37,7 +46,9 @@ std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot) 
   return singular;
 }
 
-void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::size_t n, double* b) {
+template <std::size_t N>
+void substitute(const double* lu, const std::size_t* pivot, std::size_t n_runtime, double* b) {
+  const std::size_t n = N > 0 ? N : n_runtime;
   for (std::size_t i = 0; i < n; ++i) {
     if (pivot[i] != i) std::swap(b[i], b[pivot[i]]);
   }
@@ -52,6 +63,28 @@ void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::siz
     double t = b[i];
     for (std::size_t k = i + 1; k < n; ++k) t -= row[k] * b[k];
     b[i] = t / row[i];
+  }
+}
+
+}  // namespace
+
+std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot) {
+  switch (n) {
+    case 1: return factorize<1>(a, n, pivot);
+    case 2: return factorize<2>(a, n, pivot);
+    case 3: return factorize<3>(a, n, pivot);
+    case 4: return factorize<4>(a, n, pivot);
+    default: return factorize<0>(a, n, pivot);
+  }
+}
+
+void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::size_t n, double* b) {
+  switch (n) {
+    case 1: return substitute<1>(lu, pivot, n, b);
+    case 2: return substitute<2>(lu, pivot, n, b);
+    case 3: return substitute<3>(lu, pivot, n, b);
+    case 4: return substitute<4>(lu, pivot, n, b);
+    default: return substitute<0>(lu, pivot, n, b);
   }
 }
 

@@ -79,7 +79,7 @@ double SmallLu::determinant() const {
   return det;
 }
 
-void SmallLu::solve_in_place(VecX& b) const { lu_substitute_in_place(lu_.data(), pivot_.data(), static_cast<std::size_t>(n_), b.data()); }
+void SmallLu::solve_in_place(double* b) const { lu_substitute_in_place(lu_.data(), pivot_.data(), static_cast<std::size_t>(n_), b); }
 
 AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   AssemblyReport report;
@@ -206,48 +206,57 @@ void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMe
   const int nc = static_cast<int>(dep.size());
   const int nq = m.nq();
   // in loops over what is not zero (rho's independent rows are the
-  // identity, a0's independent entries zero): at these sizes Eigen's
-  // dynamic products and solves cost more in dispatch than in arithmetic
+  // identity, a0's independent entries zero), on raw arrays: at these sizes
+  // Eigen's dynamic products and solves cost more in dispatch than in
+  // arithmetic. s = Phi_d^-1 [Phi_i | gamma] (nc x (ni + 1), column by
+  // column) holds -rho_d and -a0_d.
+  out->dependent_solve.resize(nc * (ni + 1));
+  double* sol = out->dependent_solve.data();
+  for (int k = 0; k <= ni; ++k) {
+    double* col = sol + k * nc;
+    for (int j = 0; j < nc; ++j) col[j] = k < ni ? d.phi_q(j, ind[ix(k)]) : d.gamma(j);
+    if (nc > 0) d.lu.solve_in_place(col);
+  }
   out->rho.setZero(nq, ni);
   out->acc0.setZero(nq);
-  out->dependent_solve.resize(nc);
-  VecX& x = out->dependent_solve;
   for (int k = 0; k < ni; ++k) {
     out->rho(ind[ix(k)], k) = 1.0;
-    if (nc == 0) continue;
-    x = d.phi_q.col(ind[ix(k)]);
-    d.lu.solve_in_place(x);
-    for (int j = 0; j < nc; ++j) out->rho(dep[ix(j)], k) = -x(j);
+    for (int j = 0; j < nc; ++j) out->rho(dep[ix(j)], k) = -sol[k * nc + j];
   }
-  if (nc > 0) {
-    x = d.gamma;
-    d.lu.solve_in_place(x);
-    for (int j = 0; j < nc; ++j) out->acc0(dep[ix(j)]) = -x(j);
-  }
-  // M rho = M(:, ind) + M(:, dep) rho_d;  h + M a0 = h + M(:, dep) a0_d
+  for (int j = 0; j < nc; ++j) out->acc0(dep[ix(j)]) = -sol[ni * nc + j];
+  // M rho = M(:, ind) - M(:, dep) s_rho;  f = h + M a0 = h - M(:, dep) s_a0
   out->mass_rho.resize(nq, ni);
   out->force = d.bias;
-  for (int r = 0; r < nq; ++r) {
-    for (int k = 0; k < ni; ++k) {
-      double sum = d.mass(r, ind[ix(k)]);
-      for (int j : dep) sum += d.mass(r, j) * out->rho(j, k);
-      out->mass_rho(r, k) = sum;
+  const double* mass = d.mass.data();  // column-major, nq x nq
+  double* mass_rho = out->mass_rho.data();
+  double* force = out->force.data();
+  for (int k = 0; k <= ni; ++k) {
+    double* target = k < ni ? mass_rho + k * nq : force;
+    if (k < ni) {
+      const double* m_col = mass + ind[ix(k)] * nq;
+      for (int r = 0; r < nq; ++r) target[r] = m_col[r];
     }
-    for (int j : dep) out->force(r) += d.mass(r, j) * out->acc0(j);
+    for (int j = 0; j < nc; ++j) {
+      const double* m_col = mass + dep[ix(j)] * nq;
+      const double c = sol[k * nc + j];
+      for (int r = 0; r < nq; ++r) target[r] -= m_col[r] * c;
+    }
   }
-  // D = rho^T (M rho), symmetric: its lower triangle mirrored; b = rho^T (h + M a0)
+  // D = rho^T (M rho), symmetric: its lower triangle mirrored; b = rho^T f
   out->mass.resize(ni, ni);
   out->bias.resize(ni);
-  for (int k = 0; k < ni; ++k) {
-    for (int l = 0; l <= k; ++l) {
-      double sum = out->mass_rho(ind[ix(k)], l);
-      for (int j : dep) sum += out->rho(j, k) * out->mass_rho(j, l);
-      out->mass(k, l) = sum;
-      out->mass(l, k) = sum;
+  for (int k = 0; k <= ni; ++k) {
+    const double* column = k < ni ? mass_rho + k * nq : force;
+    for (int l = 0; l < (k < ni ? k + 1 : ni); ++l) {
+      double sum = column[ind[ix(l)]];
+      for (int j = 0; j < nc; ++j) sum -= sol[l * nc + j] * column[dep[ix(j)]];
+      if (k < ni) {
+        out->mass(k, l) = sum;
+        out->mass(l, k) = sum;
+      } else {
+        out->bias(l) = sum;
+      }
     }
-    double sum = out->force(ind[ix(k)]);
-    for (int j : dep) sum += out->rho(j, k) * out->force(j);
-    out->bias(k) = sum;
   }
 }
 

@@ -91,7 +91,8 @@ class SmallLu {
   /// det of the factored matrix (0 where a pivot was zero)
   double determinant() const;
   /// b = A^-1 b in place (b has n entries)
-  void solve_in_place(VecX& b) const;
+  void solve_in_place(double* b) const;
+  void solve_in_place(VecX& b) const { solve_in_place(b.data()); }
   int size() const { return n_; }
 
  private:
@@ -149,7 +150,7 @@ struct ReducedMechanismTerms {
   MatX mass_rho;       ///< M rho, nq x ni
   VecX force;          ///< h + M a0, nq
   VecX rest;           ///< a zero velocity, nq (calc_static_load)
-  VecX dependent_solve; ///< a solve with Phi_d, nc
+  VecX dependent_solve; ///< Phi_d^-1 [Phi_i | gamma], nc x (ni + 1) column-major
   MatX reduced_input;  ///< rho^T B, ni x nu (calc_static_load)
   Eigen::PartialPivLU<MatX> input_lu;  ///< of reduced_input
 };

@@ -25,19 +25,22 @@ struct ChainLink {
 /// The poses and velocities of every body at one (q, v), and the tree's
 /// constant structure the point Jacobians are built from.
 struct LinkageData final : MechanismData {
-  VecX angle, cos_angle, sin_angle, rate;  ///< per body: theta, its cos/sin, omega
-  MatX origin;        ///< 2 x nb, body origins in the world [m]
-  MatX pivot;         ///< 2 x nb, each body's joint point in the world [m]
-  MatX origin_acc0;   ///< 2 x nb, origin accelerations at a = 0 [m/s^2]
-  MatX arm_parent;    ///< 2 x nb, R_p rho of each body's joint (its parent point, moved along a prismatic axis)
-  MatX arm_child;     ///< 2 x nb, R_c r_c of each body's joint
-  MatX axis_world;    ///< 2 x nb, a prismatic joint's axis in the world (R_p axis)
+  // per body, in fixed-size 2-vectors (Eigen's dynamic 2 x nb blocks cost
+  // more to address than these small sums to compute)
+  std::vector<double> angle, cos_angle, sin_angle, rate;  ///< theta, its cos/sin, omega
+  std::vector<Vec2> origin;       ///< body origins in the world [m]
+  std::vector<Vec2> pivot;        ///< each body's joint point in the world [m]
+  std::vector<Vec2> origin_acc0;  ///< origin accelerations at a = 0 [m/s^2]
+  std::vector<Vec2> arm_parent;   ///< R_p rho of each body's joint (its parent point, moved along a prismatic axis)
+  std::vector<Vec2> arm_child;    ///< R_c r_c of each body's joint
+  std::vector<Vec2> axis_world;   ///< a prismatic joint's axis in the world (R_p axis)
   /// the q the poses above are of (empty: none yet): a body is posed again
   /// only where its joint's coordinate or its parent's pose changed
   /// (Newton moves the dependent coordinates only; calc_dynamics after
   /// assemble() poses nothing)
   VecX posed_q;
   std::vector<char> moved;  ///< per body, calc_positions' scratch
+  bool closures_current = false;  ///< phi and phi_q are those of posed_q
   /// constant: per body, the joints from the ground down to it, and
   /// d theta_b / dq (nb x nq, ones at its revolute joints)
   std::vector<std::vector<ChainLink>> chain;
@@ -199,16 +202,10 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
   size_data(*d);
   const int nb = static_cast<int>(desc_.bodies.size());
   const int n = nq();
-  d->angle = VecX::Zero(nb);
-  d->cos_angle = VecX::Zero(nb);
-  d->sin_angle = VecX::Zero(nb);
-  d->rate = VecX::Zero(nb);
-  d->origin = MatX::Zero(2, nb);
-  d->pivot = MatX::Zero(2, nb);
-  d->origin_acc0 = MatX::Zero(2, nb);
-  d->arm_parent = MatX::Zero(2, nb);
-  d->arm_child = MatX::Zero(2, nb);
-  d->axis_world = MatX::Zero(2, nb);
+  for (std::vector<double>* v : {&d->angle, &d->cos_angle, &d->sin_angle, &d->rate}) v->assign(ix(nb), 0.0);
+  for (std::vector<Vec2>* v : {&d->origin, &d->pivot, &d->origin_acc0, &d->arm_parent, &d->arm_child, &d->axis_world}) {
+    v->assign(ix(nb), Vec2::Zero());
+  }
   d->moved.assign(ix(nb), 1);
   d->chain.assign(ix(nb), {});
   d->angle_jac = MatX::Zero(nb, n);
@@ -241,10 +238,10 @@ void calc_positions(const LinkageDescription& desc, const std::vector<int>& orde
     const bool moved = all || q(j) != d.posed_q(j) || (!ground && d.moved[ix(p)]);
     d.moved[ix(c)] = moved;
     if (!moved) continue;
-    const double theta_p = ground ? 0.0 : d.angle(p);
-    const double cp = ground ? 1.0 : d.cos_angle(p);
-    const double sp = ground ? 0.0 : d.sin_angle(p);
-    const Vec2 origin_p = ground ? Vec2::Zero() : Vec2(d.origin.col(p));
+    const double theta_p = ground ? 0.0 : d.angle[ix(p)];
+    const double cp = ground ? 1.0 : d.cos_angle[ix(p)];
+    const double sp = ground ? 0.0 : d.sin_angle[ix(p)];
+    const Vec2 origin_p = ground ? Vec2::Zero() : d.origin[ix(p)];
     const bool revolute = joint.type == LinkageJointType::revolute;
     const Vec2 rho = revolute ? joint.parent_point : Vec2(joint.parent_point + q(j) * joint.axis);
     const Vec2 arm_p = rotate(cp, sp, rho);  // R_p rho
@@ -252,16 +249,17 @@ void calc_positions(const LinkageDescription& desc, const std::vector<int>& orde
     const double cc = std::cos(theta_c);
     const double sc = std::sin(theta_c);
     const Vec2 arm_c = rotate(cc, sc, joint.child_point);  // R_c r_c
-    d.angle(c) = theta_c;
-    d.cos_angle(c) = cc;
-    d.sin_angle(c) = sc;
-    d.pivot.col(c) = origin_p + arm_p;
-    d.origin.col(c) = origin_p + arm_p - arm_c;
-    d.arm_parent.col(c) = arm_p;
-    d.arm_child.col(c) = arm_c;
-    if (!revolute) d.axis_world.col(c) = rotate(cp, sp, joint.axis);
+    d.angle[ix(c)] = theta_c;
+    d.cos_angle[ix(c)] = cc;
+    d.sin_angle[ix(c)] = sc;
+    d.pivot[ix(c)] = origin_p + arm_p;
+    d.origin[ix(c)] = origin_p + arm_p - arm_c;
+    d.arm_parent[ix(c)] = arm_p;
+    d.arm_child[ix(c)] = arm_c;
+    if (!revolute) d.axis_world[ix(c)] = rotate(cp, sp, joint.axis);
   }
   d.posed_q = q;
+  d.closures_current = false;
 }
 
 /// Body rates and origin accelerations at a = 0 (every theta is linear in
@@ -272,14 +270,14 @@ void calc_rates(const LinkageDescription& desc, const std::vector<int>& order, c
     const int c = joint.child;
     const int p = joint.parent;
     const bool ground = p == kGround;
-    const double w_p = ground ? 0.0 : d.rate(p);
+    const double w_p = ground ? 0.0 : d.rate[ix(p)];
     const double w_c = w_p + (joint.type == LinkageJointType::revolute ? v(j) : 0.0);
-    d.rate(c) = w_c;
-    Vec2 acc = ground ? Vec2::Zero() : Vec2(d.origin_acc0.col(p));
-    acc -= w_p * w_p * Vec2(d.arm_parent.col(c));
-    if (joint.type != LinkageJointType::revolute) acc += 2.0 * w_p * v(j) * perp(Vec2(d.axis_world.col(c)));
-    acc += w_c * w_c * Vec2(d.arm_child.col(c));
-    d.origin_acc0.col(c) = acc;
+    d.rate[ix(c)] = w_c;
+    Vec2 acc = ground ? Vec2::Zero() : d.origin_acc0[ix(p)];
+    acc -= w_p * w_p * d.arm_parent[ix(c)];
+    if (joint.type != LinkageJointType::revolute) acc += 2.0 * w_p * v(j) * perp(d.axis_world[ix(c)]);
+    acc += w_c * w_c * d.arm_child[ix(c)];
+    d.origin_acc0[ix(c)] = acc;
   }
 }
 
@@ -295,35 +293,44 @@ void calc_poses(const LinkageDescription& desc, const std::vector<int>& order, c
 /// from the ground turns the point about its pivot, d p / dq_j = perp(p -
 /// pivot_j); a prismatic one moves it along its axis, d p / dq_j = axis_j;
 /// the other columns are zero.
-PointEval eval_point(int body, const Vec2& r, const LinkageData& d, Eigen::Matrix<double, 2, Eigen::Dynamic>& jac, bool with_rates) {
+/// A null jac: the position (and acceleration) only.
+PointEval eval_point(int body, const Vec2& r, const LinkageData& d, Eigen::Matrix<double, 2, Eigen::Dynamic>* jac, bool with_rates) {
   PointEval e;
-  jac.setZero();
+  if (jac) jac->setZero();
   if (body == kGround) {
     e.position = r;
     return e;
   }
-  const Vec2 arm = rotate(d.cos_angle(body), d.sin_angle(body), r);
-  e.position = Vec2(d.origin.col(body)) + arm;
-  for (const ChainLink& link : d.chain[ix(body)]) {
-    jac.col(link.joint) = link.revolute ? perp(e.position - Vec2(d.pivot.col(link.body))) : Vec2(d.axis_world.col(link.body));
+  const Vec2 arm = rotate(d.cos_angle[ix(body)], d.sin_angle[ix(body)], r);
+  e.position = d.origin[ix(body)] + arm;
+  if (jac) {
+    for (const ChainLink& link : d.chain[ix(body)]) {
+      jac->col(link.joint) = link.revolute ? perp(e.position - d.pivot[ix(link.body)]) : d.axis_world[ix(link.body)];
+    }
   }
-  if (with_rates) e.acc0 = Vec2(d.origin_acc0.col(body)) - d.rate(body) * d.rate(body) * arm;
+  if (with_rates) e.acc0 = d.origin_acc0[ix(body)] - d.rate[ix(body)] * d.rate[ix(body)] * arm;
   return e;
 }
 
-double body_angle(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.angle(body); }
-double body_rate(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.rate(body); }
+double body_angle(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.angle[ix(body)]; }
+double body_rate(int body, const LinkageData& d) { return body == kGround ? 0.0 : d.rate[ix(body)]; }
 
 /// phi, phi_q (and, with rates, gamma) of every closure.
 void calc_closures(const LinkageDescription& desc, const VecX* v, LinkageData& d) {
   int row = 0;
+  const bool rates = v != nullptr;
   for (const LinkageClosure& c : desc.closures) {
-    const bool rates = v != nullptr;
-    const PointEval a = eval_point(c.body_a, c.point_a, d, d.point_jac, rates);
-    const PointEval b = eval_point(c.body_b, c.point_b, d, d.point_jac_b, rates);
+    // phi and phi_q of a revolute cut are left as they are where they are
+    // of the posed q already (calc_dynamics after assemble()): gamma needs
+    // the points' accelerations only
+    const bool kinematics = !d.closures_current || c.type != LinkageJointType::revolute || !rates;
+    const PointEval a = eval_point(c.body_a, c.point_a, d, kinematics ? &d.point_jac : nullptr, rates);
+    const PointEval b = eval_point(c.body_b, c.point_b, d, kinematics ? &d.point_jac_b : nullptr, rates);
     if (c.type == LinkageJointType::revolute) {
-      d.phi.segment<2>(row) = a.position - b.position;
-      d.phi_q.middleRows(row, 2) = d.point_jac - d.point_jac_b;
+      if (kinematics) {
+        d.phi.segment<2>(row) = a.position - b.position;
+        d.phi_q.middleRows(row, 2) = d.point_jac - d.point_jac_b;
+      }
       if (rates) d.gamma.segment<2>(row) = a.acc0 - b.acc0;
     } else {
       const double ta = body_angle(c.body_a, d);
@@ -347,6 +354,7 @@ void calc_closures(const LinkageDescription& desc, const VecX* v, LinkageData& d
     }
     row += 2;
   }
+  d.closures_current = true;
 }
 
 }  // namespace
@@ -372,7 +380,7 @@ void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& m
   const Vec2 up(0.0, desc_.gravity);
   for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
     const LinkageBody& body = desc_.bodies[ix(b)];
-    const PointEval com = eval_point(b, body.com, d, d.point_jac, true);
+    const PointEval com = eval_point(b, body.com, d, &d.point_jac, true);
     // only the columns of the joints above the body are non-zero: the
     // products over those pairs, the mass matrix's lower triangle mirrored
     const std::vector<ChainLink>& chain = d.chain[ix(b)];
@@ -391,8 +399,8 @@ void PlanarLinkage::calc_dynamics(const VecX& q, const VecX& v, MechanismData& m
     }
   }
   for (const LinkageSpring& s : desc_.springs) {
-    const PointEval a = eval_point(s.body_a, s.point_a, d, d.point_jac, false);
-    const PointEval b = eval_point(s.body_b, s.point_b, d, d.point_jac_b, false);
+    const PointEval a = eval_point(s.body_a, s.point_a, d, &d.point_jac, false);
+    const PointEval b = eval_point(s.body_b, s.point_b, d, &d.point_jac_b, false);
     const Vec2 gap = b.position - a.position;
     const double length = gap.norm();
     if (!(length > 0.0)) continue;  // no direction: the force has no line to act on
@@ -411,9 +419,9 @@ double PlanarLinkage::kinetic_energy(const VecX& q, const VecX& v, MechanismData
   double t = 0.0;
   for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
     const LinkageBody& body = desc_.bodies[ix(b)];
-    eval_point(b, body.com, d, d.point_jac, false);
+    eval_point(b, body.com, d, &d.point_jac, false);
     const Vec2 velocity = d.point_jac * v;
-    t += 0.5 * body.mass * velocity.squaredNorm() + 0.5 * body.inertia * d.rate(b) * d.rate(b);
+    t += 0.5 * body.mass * velocity.squaredNorm() + 0.5 * body.inertia * d.rate[ix(b)] * d.rate[ix(b)];
   }
   return t;
 }
@@ -424,11 +432,11 @@ double PlanarLinkage::potential_energy(const VecX& q, MechanismData& md) const {
   double e = 0.0;
   for (int b = 0; b < static_cast<int>(desc_.bodies.size()); ++b) {
     const LinkageBody& body = desc_.bodies[ix(b)];
-    e += body.mass * desc_.gravity * eval_point(b, body.com, d, d.point_jac, false).position.y();
+    e += body.mass * desc_.gravity * eval_point(b, body.com, d, nullptr, false).position.y();
   }
   for (const LinkageSpring& s : desc_.springs) {
-    const double length = (eval_point(s.body_b, s.point_b, d, d.point_jac_b, false).position -
-                           eval_point(s.body_a, s.point_a, d, d.point_jac, false).position)
+    const double length = (eval_point(s.body_b, s.point_b, d, nullptr, false).position -
+                           eval_point(s.body_a, s.point_a, d, nullptr, false).position)
                               .norm();
     e += 0.5 * s.stiffness * (length - s.rest_length) * (length - s.rest_length);
   }
@@ -469,7 +477,7 @@ std::vector<std::vector<Vec2>> PlanarLinkage::outline_positions(const VecX& q, c
   calc_poses(desc_, order_, q, nullptr, d);
   std::vector<std::vector<Vec2>> world(outline.bodies.size());
   for (std::size_t b = 0; b < outline.bodies.size(); ++b) {
-    for (const Vec2& p : outline.bodies[b]) world[b].push_back(eval_point(static_cast<int>(b), p, d, d.point_jac, false).position);
+    for (const Vec2& p : outline.bodies[b]) world[b].push_back(eval_point(static_cast<int>(b), p, d, nullptr, false).position);
   }
   return world;
 }
@@ -477,7 +485,7 @@ std::vector<std::vector<Vec2>> PlanarLinkage::outline_positions(const VecX& q, c
 Vec2 PlanarLinkage::point_position(const VecX& q, int body, const Vec2& point, MechanismData& md) const {
   LinkageData& d = cast(md);
   calc_poses(desc_, order_, q, nullptr, d);
-  return eval_point(body, point, d, d.point_jac, false).position;
+  return eval_point(body, point, d, nullptr, false).position;
 }
 
 }  // namespace fivebar::model
