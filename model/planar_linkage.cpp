@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
 
@@ -40,6 +41,8 @@ struct LinkageData final : MechanismData {
   /// assemble() poses nothing)
   VecX posed_q;
   std::vector<char> moved;  ///< per body, calc_positions' scratch
+  /// per body, the last angle whose cos and sin the library gave, and those (turn())
+  std::vector<double> base_angle, base_cos, base_sin;
   bool closures_current = false;  ///< phi and phi_q are those of posed_q
   /// constant: per body, the joints from the ground down to it, and
   /// d theta_b / dq (nb x nq, ones at its revolute joints)
@@ -207,6 +210,9 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
     v->assign(ix(nb), Vec2::Zero());
   }
   d->moved.assign(ix(nb), 1);
+  d->base_angle.assign(ix(nb), std::numeric_limits<double>::quiet_NaN());
+  d->base_cos.assign(ix(nb), 1.0);
+  d->base_sin.assign(ix(nb), 0.0);
   d->chain.assign(ix(nb), {});
   d->angle_jac = MatX::Zero(nb, n);
   for (int j : order_) {
@@ -225,6 +231,34 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
 }
 
 namespace {
+
+/// cos and sin of body c's angle theta into *c, *s. Within kSmallTurn of
+/// the last angle the library's cos and sin were taken at (the body's base),
+/// they come from the base's by the angle-sum formulas, with the Taylor
+/// series of the turn's cos and sin carried to the rounding floor (at
+/// |delta| <= 1e-3 the first omitted terms, delta^6 / 720 and delta^7 /
+/// 5040, are below 1e-20): a Newton correction or an integrator's stage
+/// moves an angle by far less, and the library's sincos was a third of a
+/// reduced evaluation. Always from a library value, so errors of a few
+/// units in the last place do not accumulate.
+constexpr double kSmallTurn = 1e-3;  // [rad]
+void turn(double theta, int c, LinkageData& d, double* cos_theta, double* sin_theta) {
+  const double delta = theta - d.base_angle[ix(c)];
+  if (std::abs(delta) <= kSmallTurn) {  // false for the first pose (a NaN base)
+    const double d2 = delta * delta;
+    const double sin_delta = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0));  // delta - delta^3/6 + delta^5/120
+    const double cos_delta = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0);            // 1 - delta^2/2 + delta^4/24
+    const double cb = d.base_cos[ix(c)], sb = d.base_sin[ix(c)];
+    *cos_theta = cb * cos_delta - sb * sin_delta;
+    *sin_theta = sb * cos_delta + cb * sin_delta;
+    return;
+  }
+  *cos_theta = std::cos(theta);
+  *sin_theta = std::sin(theta);
+  d.base_angle[ix(c)] = theta;
+  d.base_cos[ix(c)] = *cos_theta;
+  d.base_sin[ix(c)] = *sin_theta;
+}
 
 /// Body poses down the tree at q: those whose joint's coordinate or whose
 /// parent's pose changed since the last posing (all on the first).
@@ -246,8 +280,8 @@ void calc_positions(const LinkageDescription& desc, const std::vector<int>& orde
     const Vec2 rho = revolute ? joint.parent_point : Vec2(joint.parent_point + q(j) * joint.axis);
     const Vec2 arm_p = rotate(cp, sp, rho);  // R_p rho
     const double theta_c = theta_p + joint.angle_offset + (revolute ? q(j) : 0.0);
-    const double cc = std::cos(theta_c);
-    const double sc = std::sin(theta_c);
+    double cc = 0.0, sc = 0.0;
+    turn(theta_c, c, d, &cc, &sc);
     const Vec2 arm_c = rotate(cc, sc, joint.child_point);  // R_c r_c
     d.angle[ix(c)] = theta_c;
     d.cos_angle[ix(c)] = cc;

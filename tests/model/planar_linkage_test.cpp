@@ -96,6 +96,44 @@ TEST(PlanarLinkage, TheFiveBarAgreesWithItsClosedFormsAtRandomStates) {
   }
 }
 
+TEST(PlanarLinkage, SmallTurnsPoseTheBodiesAsAFreshEvaluationDoes) {
+  // Angles within 1e-3 rad of the last one the library's cos and sin were
+  // taken at are turned from it by the angle-sum formulas (planar_linkage.cpp,
+  // turn()). A walk of 20000 small moves, as Newton's corrections and an
+  // integrator's stages make, must leave every body point where a data that
+  // never posed before puts it: both are a few rounding errors of a unit
+  // circle from the exact value (1e-15 m on a link of 0.2 m bounds 50 of
+  // them) and the walk's errors must not add up (each turn starts from a
+  // library value).
+  const Parameters p;
+  const PlanarLinkage linkage(make_five_bar_linkage(p));
+  const LinkageOutline outline = linkage_outline(linkage.description());
+  auto walked = linkage.make_data();
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> small(-4e-4, 4e-4);
+  VecX q(4);
+  q << 2.1, 2.3, 0.4, 1.0;
+  double largest = 0.0;
+  for (int step = 0; step < 20000; ++step) {
+    for (int k = 0; k < 4; ++k) q(k) += small(rng);
+    const auto a = linkage.outline_positions(q, outline, *walked);
+    if (step % 1000 != 999) continue;
+    auto fresh = linkage.make_data();
+    const auto b = linkage.outline_positions(q, outline, *fresh);
+    for (std::size_t body = 0; body < a.size(); ++body) {
+      for (std::size_t i = 0; i < a[body].size(); ++i) largest = std::max(largest, (a[body][i] - b[body][i]).norm());
+    }
+  }
+  EXPECT_LE(largest, 1e-15);
+  // and the turned poses' terms: the same at the walk's end to 1e-12 relative
+  auto fresh = linkage.make_data();
+  const VecX v = VecX::Constant(4, 0.3);
+  linkage.calc_dynamics(q, v, *walked);
+  linkage.calc_dynamics(q, v, *fresh);
+  EXPECT_TRUE(matrices_near(walked->mass, fresh->mass, kAgreement * scale_of(fresh->mass)));
+  EXPECT_TRUE(matrices_near(walked->bias, fresh->bias, kAgreement * scale_of(fresh->bias)));
+}
+
 TEST(PlanarLinkage, AndrewsMechanismHasThePublishedMassMatrixForcesAndConstraints) {
   namespace a = testing::andrews;
   const PlanarLinkage linkage(a::linkage());
