@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,27 +16,12 @@
 namespace fivebar::validation {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-/// q or q_deg (exactly one) under node, n values for the coordinates
-/// `which` (degrees converted for the revolute ones), in SI.
+/// q or q_deg under node for the coordinates `which` of the file's mechanism, in SI.
 std::vector<double> coordinates(const Reader& r, const YAML::Node& node, const std::string& path, const MechanismFile& f,
                                 const std::vector<int>& which, const std::string& what) {
-  r.require_map(node, path, {"q", "q_deg"});
-  const YAML::Node rad = node["q"], deg = node["q_deg"];
-  if (rad && deg) r.fail(deg, Reader::join_path(path, "q_deg"), "give either 'q' or 'q_deg', not both");
-  if (!rad && !deg) r.fail(node, path, "missing 'q' (radians and metres) or 'q_deg' (degrees for revolute joints, metres for prismatic)");
-  const YAML::Node list = rad ? rad : deg;
-  const std::string at = Reader::join_path(path, rad ? "q" : "q_deg");
-  if (!list.IsSequence() || list.size() != which.size()) {
-    r.fail(list, at, "expected a list of " + std::to_string(which.size()) + " numbers, one per " + what);
-  }
-  std::vector<double> out;
-  for (std::size_t k = 0; k < which.size(); ++k) {
-    const double v = r.number(list[k], at + "[" + std::to_string(k) + "]");
-    out.push_back(deg && is_revolute(f, which[k]) ? v * kDeg : v);
-  }
-  return out;
+  std::vector<bool> revolute;
+  for (int j : which) revolute.push_back(is_revolute(f, j));
+  return r.coordinates(node, path, revolute, what);
 }
 
 /// kp or kd: one number per actuator.

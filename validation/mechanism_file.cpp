@@ -244,22 +244,10 @@ class MechanismReader {
     const int nq = m.nq();
     const YAML::Node c = root_["configuration"];
     if (!c) r_.fail(root_, "", "missing 'configuration' (q or q_deg: all " + std::to_string(nq) + " coordinates, near the assembly wanted)");
-    r_.require_map(c, "configuration", {"q", "q_deg"});
-    const YAML::Node rad = c["q"];
-    const YAML::Node deg = c["q_deg"];
-    if (rad && deg) r_.fail(deg, "configuration.q_deg", "give either 'q' or 'q_deg', not both");
-    if (!rad && !deg) r_.fail(c, "configuration", "missing 'q' (radians and metres) or 'q_deg' (degrees for revolute joints, metres for prismatic)");
-    const YAML::Node q = rad ? rad : deg;
-    const std::string path = rad ? "configuration.q" : "configuration.q_deg";
-    if (!q.IsSequence() || static_cast<int>(q.size()) != nq) {
-      r_.fail(q, path, "expected a list of " + std::to_string(nq) + " numbers, one per joint in the order of 'joints'");
-    }
-    file->configuration = model::VecX::Zero(nq);
-    for (int i = 0; i < nq; ++i) {
-      double v = r_.number(q[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]");
-      if (deg && m.description().joints[model::ix(i)].type == model::LinkageJointType::revolute) v *= kDegToRad;
-      file->configuration(i) = v;
-    }
+    std::vector<bool> revolute;
+    for (const model::LinkageJoint& j : m.description().joints) revolute.push_back(j.type == model::LinkageJointType::revolute);
+    const std::vector<double> values = r_.coordinates(c, "configuration", revolute, "joint in the order of 'joints'");
+    file->configuration = Eigen::Map<const model::VecX>(values.data(), nq);
     auto data = m.make_data();
     file->assembly = m.assemble(&file->configuration, *data);
     if (file->assembly.outcome != model::AssemblyOutcome::ok) {
@@ -269,7 +257,8 @@ class MechanismReader {
                                                                          : "did not converge")
          << " after " << file->assembly.iterations << " iterations, max |phi| = " << file->assembly.residual
          << " (move the dependent coordinates nearer an assembly, or check the closures' points)";
-      r_.fail(q, path, os.str());
+      const bool rad = static_cast<bool>(c["q"]);
+      r_.fail(rad ? c["q"] : c["q_deg"], rad ? "configuration.q" : "configuration.q_deg", os.str());
     }
   }
 

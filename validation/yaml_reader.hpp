@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -154,6 +155,29 @@ class Reader {
     if (deg) return pair(deg, join_path(path, key + "_deg")) * kDegToRad;
     if (required) fail(parent, path, "missing '" + key + "' (radians) or '" + key + "_deg' (degrees)");
     return Vec2::Zero();
+  }
+
+  /// q or q_deg (exactly one) under the map `node` at `path`, a mechanism's
+  /// coordinates: one number per entry of `revolute`, which says which are
+  /// angles (q_deg gives those in degrees; the others are metres either
+  /// way), in SI. `what` names one entry, for the list's size error.
+  std::vector<double> coordinates(const YAML::Node& node, const std::string& path, const std::vector<bool>& revolute,
+                                  const std::string& what) const {
+    require_map(node, path, {"q", "q_deg"});
+    const YAML::Node rad = node["q"], deg = node["q_deg"];
+    if (rad && deg) fail(deg, join_path(path, "q_deg"), "give either 'q' or 'q_deg', not both");
+    if (!rad && !deg) fail(node, path, "missing 'q' (radians and metres) or 'q_deg' (degrees for revolute joints, metres for prismatic)");
+    const YAML::Node list = rad ? rad : deg;
+    const std::string at = join_path(path, rad ? "q" : "q_deg");
+    if (!list.IsSequence() || list.size() != revolute.size()) {
+      fail(list, at, "expected a list of " + std::to_string(revolute.size()) + " numbers, one per " + what);
+    }
+    std::vector<double> out;
+    for (std::size_t k = 0; k < revolute.size(); ++k) {
+      const double v = number(list[k], at + "[" + std::to_string(k) + "]");
+      out.push_back(deg && revolute[k] ? v * kDegToRad : v);
+    }
+    return out;
   }
 
   static std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
