@@ -52,7 +52,6 @@ void Mechanism::size_data(MechanismData& d) const {
   d.phi_q = MatX::Zero(c, n);
   d.gamma = VecX::Zero(c);
   d.step = VecX::Zero(c);
-  d.rhs = VecX::Zero(c);
 }
 
 bool SmallLu::compute(const MatX& a, const std::vector<int>* cols) {

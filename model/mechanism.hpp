@@ -116,7 +116,6 @@ struct MechanismData {
   /// Newton's workspace of assemble() and singularity_measure()
   SmallLu lu;                          ///< the factors of Phi_q's dependent columns, nc x nc
   VecX step;                           ///< the Newton step, nc
-  VecX rhs;                            ///< a right-hand side for lu, nc
 };
 
 /// How assemble() ended.

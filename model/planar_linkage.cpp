@@ -232,7 +232,7 @@ std::unique_ptr<MechanismData> PlanarLinkage::make_data() const {
 
 namespace {
 
-/// cos and sin of body c's angle theta into *c, *s. Within kSmallTurn of
+/// cos and sin of body c's angle theta into *cos_theta, *sin_theta. Within kSmallTurn of
 /// the last angle the library's cos and sin were taken at (the body's base),
 /// they come from the base's by the angle-sum formulas, with the Taylor
 /// series of the turn's cos and sin carried to the rounding floor (at
