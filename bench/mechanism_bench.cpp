@@ -1,7 +1,8 @@
 /// The general mechanism route against the five-bar's closed forms
 /// (docs/benchmarks.md, "General mechanisms"): the terms of one evaluation,
 /// and the reduced right-hand side a general ODE plant evaluates (Newton
-/// assembly, the dependent rates, the acceleration-level solve), for the
+/// assembly from the tangent predictor, the dependent rates, the reduced
+/// model's solve) at stage states 1 mrad apart, for the
 /// five-bar as a linkage, the five-bar's closed forms behind the same
 /// interface, and Andrews' seven bodies.
 

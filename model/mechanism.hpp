@@ -128,7 +128,7 @@ enum class AssemblyOutcome {
 
 struct AssemblyReport {
   AssemblyOutcome outcome = AssemblyOutcome::ok;
-  int iterations = 0;     ///< Newton iterations taken (0 for a closed form)
+  int iterations = 0;     ///< Newton iterations taken (0 for a closed form and for a q that already closed; the final chord step not counted)
   double residual = 0.0;  ///< max |phi_r| at the end [m or rad]
 };
 
@@ -191,8 +191,9 @@ double calc_nonconservative_power(const MechanismData& d, const VecX& u, const V
 
 /// The acceleration-level system at the state calc_dynamics left in d,
 /// with input u: [M Phi_q^T; Phi_q 0] [a; -lambda] = [B u - h; -gamma],
-/// into *k and *rhs (resized to nq + nc). Both general plants solve it (the
-/// ODE plant every evaluation, the DAE plant for its consistent start).
+/// into *k and *rhs (resized to nq + nc). The DAE plant solves it for its
+/// consistent start; the ODE plant takes the same a_i from the reduced model
+/// (calc_reduced_terms_factored) at an ni-square solve.
 void calc_acceleration_system(const MechanismData& d, const VecX& u, MatX* k, VecX* rhs);
 
 class Mechanism {
@@ -233,7 +234,11 @@ class Mechanism {
   /// The dependent coordinates of *q from its independent ones, on the
   /// branch the mechanism defines (a closed form's rule; for Newton, the
   /// branch nearest the dependent values *q holds on entry). *q keeps its
-  /// independent values; its dependent ones are overwritten when ok.
+  /// independent values; its dependent ones are overwritten when ok. The
+  /// base class's Newton leaves a *q that closes within the tolerance as it
+  /// is, and follows its last iteration by one chord step (the same
+  /// factors) to the rounding floor; it ends with phi and phi_q of its
+  /// result in d.
   virtual AssemblyReport assemble(VecX* q, MechanismData& d) const;
 
   /// A measure in [0, 1] of the distance to a singularity of the dependent
@@ -250,8 +255,10 @@ class Mechanism {
   /// From the d.phi_q already evaluated (after assemble(), whose last
   /// evaluation is at its result): factors the dependent block into d.lu
   /// and returns the singularity measure (the base class's ratio; 0 when
-  /// a column vanishes). The ODE plant's one factorisation per evaluation;
-  /// the base class's measure, velocity completion and Newton use it too.
+  /// a column vanishes). The ODE plant factors once per evaluation here, for
+  /// the measure, the rates, rho and a0 (and its next evaluation's tangent
+  /// predictor); the base class's measure, velocity completion and Newton
+  /// use it too.
   double factor_dependent_block(MechanismData& d) const;
   /// Dependent velocities of *v from d.lu as factor_dependent_block left it.
   void complete_velocity_factored(VecX* v, MechanismData& d) const;

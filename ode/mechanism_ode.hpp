@@ -8,7 +8,7 @@
 ///       start, only where there is an input or a damper: odeint's
 ///       rosenbrock4 measures its error in an RMS norm over every entry)
 ///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
-///       sigma, warm-started from the last evaluation: it follows one branch),
+///       sigma, started on the tangent at the last evaluation: it follows one branch),
 ///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
 ///   a_i from the reduced model D a_i + b = rho^T B u, D = rho^T M rho,
 ///       b = rho^T (h + M a0), a0 the accelerations at a_i = 0
