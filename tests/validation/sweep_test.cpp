@@ -453,19 +453,30 @@ TEST_F(SweepRun, AnInterruptedRunResumesToTheSameFileAndAHalfRowIsCut) {
   SweepRunOptions full;
   full.jobs = 2;
   run_sweep(s, root_ / "full", full);
-  // stop after the first samples are written
+  // stop once three samples are delivered. The flag is raised on the
+  // worker that delivers the third, before it takes another sample, so at
+  // most one more (the other worker's) runs: 3 or 4 rows, on any machine.
+  // (Raising it from the progress callback raced the workers: on a fast
+  // machine all 12 samples were done before run_sweep's thread reported.)
   std::atomic<bool> stop{false};
+  std::atomic<int> delivered{0};
   SweepRunOptions o;
   o.jobs = 2;
   o.flush_rows = 1;
   o.interrupt = &stop;
-  o.progress = [&](const SweepProgress& p) {
-    if (p.done >= 3) stop = true;
+  o.engine = [&](const SweepSpec& sp, const std::vector<std::size_t>& todo, SampleSink& sink) {
+    run_samples_on_threads(
+        sp, todo, 2, [&] { return sink.stop_requested(); },
+        [&](std::size_t k, SampleRecord r) {
+          sink.deliver(k, samples_csv_row(r), r.outcome);
+          if (++delivered >= 3) stop = true;
+        },
+        [&] { sink.pump(std::chrono::milliseconds(50)); });
   };
   const SweepRunResult first = run_sweep(s, root_ / "part", o);
   EXPECT_FALSE(first.complete);
   EXPECT_GE(first.progress.done, 3u);
-  EXPECT_LT(first.progress.done, 12u);
+  EXPECT_LE(first.progress.done, 4u);
   EXPECT_FALSE(first.summary.at("complete").get<bool>());
   // a row cut short by a kill, then resumed
   { std::ofstream(root_ / "part" / "samples.csv", std::ios::app) << "7,7,0,123,90,2"; }
