@@ -96,6 +96,11 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   // step: Phi_d has moved by the order of the last step, so the residual
   // shrinks by that factor again) takes it to the rounding floor without a
   // factorisation; it is kept only where it did not make the residual worse.
+  // A residual within kFloor of the tolerance is at that floor already (a
+  // linkage's tolerance is 1e-12 of its length scale: 1e-15 of it is a few
+  // units in the last place of its coordinates), and is left as it is: the
+  // ODE plant's second-order predictor lands there after one step.
+  constexpr double kFloor = 1e-3;
   bool factored = false;  // d.lu holds Phi_d of the previous iterate
   for (int it = 0; it <= kMaxIterations; ++it) {
     calc_constraint(*q, d);
@@ -106,7 +111,7 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
     }
     if (report.residual <= tol) {
       report.outcome = AssemblyOutcome::ok;
-      if (!factored) return report;
+      if (!factored || report.residual <= kFloor * tol) return report;
       step = d.phi;
       d.lu.solve_in_place(step);
       move(1.0);
@@ -134,6 +139,8 @@ AssemblyReport Mechanism::assemble(VecX* q, MechanismData& d) const {
   report.outcome = AssemblyOutcome::not_converged;
   return report;
 }
+
+bool Mechanism::calc_velocity_product(const VecX&, const VecX&, MechanismData&) const { return false; }
 
 double Mechanism::singularity_measure(const VecX& q, MechanismData& d) const {
   if (nc() == 0) return 1.0;
@@ -199,44 +206,76 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
 }
 
 void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out) {
+  calc_dependent_map(m, d, out);
+  calc_reduced_terms_mapped(m, d, out);
+}
+
+// In loops over what is not zero (rho's independent rows are the identity,
+// a0's independent entries zero), on raw arrays: at these sizes Eigen's
+// dynamic products and solves cost more in dispatch than in arithmetic.
+// s = Phi_d^-1 [Phi_i | gamma] (nc x (ni + 1), column by column) holds
+// -rho_d and -a0_d.
+void calc_dependent_map(const Mechanism& m, const MechanismData& d, ReducedMechanismTerms* out) {
   const std::vector<int>& ind = m.independent();
-  const std::vector<int>& dep = m.dependent();
   const int ni = static_cast<int>(ind.size());
-  const int nc = static_cast<int>(dep.size());
-  const int nq = m.nq();
-  // in loops over what is not zero (rho's independent rows are the
-  // identity, a0's independent entries zero), on raw arrays: at these sizes
-  // Eigen's dynamic products and solves cost more in dispatch than in
-  // arithmetic. s = Phi_d^-1 [Phi_i | gamma] (nc x (ni + 1), column by
-  // column) holds -rho_d and -a0_d.
+  const int nc = static_cast<int>(m.dependent().size());
   out->dependent_solve.resize(nc * (ni + 1));
   double* sol = out->dependent_solve.data();
-  for (int k = 0; k <= ni; ++k) {
+  for (int k = 0; k < ni; ++k) {
     double* col = sol + k * nc;
-    for (int j = 0; j < nc; ++j) col[j] = k < ni ? d.phi_q(j, ind[ix(k)]) : d.gamma(j);
+    for (int j = 0; j < nc; ++j) col[j] = d.phi_q(j, ind[ix(k)]);
     if (nc > 0) d.lu.solve_in_place(col);
   }
+}
+
+void complete_velocity_mapped(const Mechanism& m, const ReducedMechanismTerms& terms, VecX* v) {
+  const std::vector<int>& ind = m.independent();
+  const std::vector<int>& dep = m.dependent();
+  const int nc = static_cast<int>(dep.size());
+  const double* sol = terms.dependent_solve.data();
+  for (int j = 0; j < nc; ++j) {
+    double sum = 0.0;
+    for (int k = 0; k < static_cast<int>(ind.size()); ++k) sum += sol[k * nc + j] * (*v)(ind[ix(k)]);
+    (*v)(dep[ix(j)]) = -sum;
+  }
+}
+
+namespace {
+
+/// rho, a0, M rho, f = h + M a0, D = rho^T M rho and b = rho^T f from the
+/// solved columns s = Phi_d^-1 [Phi_i | gamma] (see calc_dependent_map). NQ
+/// and NC fixed at compile time (a shipped mechanism's sizes) unroll the
+/// loops; 0 takes the sizes given. The same operations in the same order
+/// either way, so the results are the same to the bit.
+template <int NQ, int NC>
+void reduced_products(int nq_given, int nc_given, const int* ind, const int* dep, const double* mass, const double* bias,
+                      const double* sol, ReducedMechanismTerms* out) {
+  const int nq = NQ > 0 ? NQ : nq_given;
+  const int nc = NC > 0 ? NC : nc_given;
+  const int ni = nq - nc;
   out->rho.setZero(nq, ni);
   out->acc0.setZero(nq);
+  double* rho = out->rho.data();  // column-major, nq x ni
+  double* acc0 = out->acc0.data();
   for (int k = 0; k < ni; ++k) {
-    out->rho(ind[ix(k)], k) = 1.0;
-    for (int j = 0; j < nc; ++j) out->rho(dep[ix(j)], k) = -sol[k * nc + j];
+    rho[k * nq + ind[k]] = 1.0;
+    for (int j = 0; j < nc; ++j) rho[k * nq + dep[j]] = -sol[k * nc + j];
   }
-  for (int j = 0; j < nc; ++j) out->acc0(dep[ix(j)]) = -sol[ni * nc + j];
+  for (int j = 0; j < nc; ++j) acc0[dep[j]] = -sol[ni * nc + j];
   // M rho = M(:, ind) - M(:, dep) s_rho;  f = h + M a0 = h - M(:, dep) s_a0
   out->mass_rho.resize(nq, ni);
-  out->force = d.bias;
-  const double* mass = d.mass.data();  // column-major, nq x nq
+  out->force.resize(nq);
   double* mass_rho = out->mass_rho.data();
   double* force = out->force.data();
+  for (int r = 0; r < nq; ++r) force[r] = bias[r];
   for (int k = 0; k <= ni; ++k) {
     double* target = k < ni ? mass_rho + k * nq : force;
     if (k < ni) {
-      const double* m_col = mass + ind[ix(k)] * nq;
+      const double* m_col = mass + ind[k] * nq;
       for (int r = 0; r < nq; ++r) target[r] = m_col[r];
     }
     for (int j = 0; j < nc; ++j) {
-      const double* m_col = mass + dep[ix(j)] * nq;
+      const double* m_col = mass + dep[j] * nq;
       const double c = sol[k * nc + j];
       for (int r = 0; r < nq; ++r) target[r] -= m_col[r] * c;
     }
@@ -244,19 +283,42 @@ void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMe
   // D = rho^T (M rho), symmetric: its lower triangle mirrored; b = rho^T f
   out->mass.resize(ni, ni);
   out->bias.resize(ni);
+  double* reduced_mass = out->mass.data();
+  double* reduced_bias = out->bias.data();
   for (int k = 0; k <= ni; ++k) {
     const double* column = k < ni ? mass_rho + k * nq : force;
     for (int l = 0; l < (k < ni ? k + 1 : ni); ++l) {
-      double sum = column[ind[ix(l)]];
-      for (int j = 0; j < nc; ++j) sum -= sol[l * nc + j] * column[dep[ix(j)]];
+      double sum = column[ind[l]];
+      for (int j = 0; j < nc; ++j) sum -= sol[l * nc + j] * column[dep[j]];
       if (k < ni) {
-        out->mass(k, l) = sum;
-        out->mass(l, k) = sum;
+        reduced_mass[l * ni + k] = sum;
+        reduced_mass[k * ni + l] = sum;
       } else {
-        out->bias(l) = sum;
+        reduced_bias[l] = sum;
       }
     }
   }
+}
+
+}  // namespace
+
+void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out) {
+  const std::vector<int>& ind = m.independent();
+  const std::vector<int>& dep = m.dependent();
+  const int ni = static_cast<int>(ind.size());
+  const int nc = static_cast<int>(dep.size());
+  const int nq = m.nq();
+  double* sol = out->dependent_solve.data();
+  double* col = sol + ni * nc;  // -a0_d
+  for (int j = 0; j < nc; ++j) col[j] = d.gamma(j);
+  if (nc > 0) d.lu.solve_in_place(col);
+  // the shipped mechanisms' sizes unrolled: the four-bar and the
+  // slider-crank (3, 2), the five-bar (4, 2), Andrews (7, 6)
+  auto products = reduced_products<0, 0>;
+  if (nq == 3 && nc == 2) products = reduced_products<3, 2>;
+  if (nq == 4 && nc == 2) products = reduced_products<4, 2>;
+  if (nq == 7 && nc == 6) products = reduced_products<7, 6>;
+  products(nq, nc, ind.data(), dep.data(), d.mass.data(), d.bias.data(), sol, out);
 }
 
 namespace {

@@ -164,6 +164,18 @@ bool calc_reduced_terms(const Mechanism& m, const VecX& q, const VecX& v, Mechan
 /// both after its assembly, and factors nothing again.
 void calc_reduced_terms_factored(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out);
 
+/// The first half of calc_reduced_terms_factored, from the factors of the
+/// dependent block in d alone (no dynamics needed): s = Phi_d^-1 Phi_i
+/// (rho_d = -s), nc x ni, into the first ni columns of
+/// out->dependent_solve. With it the dependent rates of any v are a
+/// product (complete_velocity_mapped) instead of a solve.
+void calc_dependent_map(const Mechanism& m, const MechanismData& d, ReducedMechanismTerms* out);
+/// v_d = -s v_i from the map calc_dependent_map left in terms.
+void complete_velocity_mapped(const Mechanism& m, const ReducedMechanismTerms& terms, VecX* v);
+/// The second half: calc_reduced_terms_factored where out holds
+/// calc_dependent_map's columns of the same factors already.
+void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out);
+
 /// The inputs that hold a fully actuated mechanism (nu equal to its number
 /// of independent coordinates) at rest at q: u with rho^T B u = rho^T h(q,
 /// 0), the static load of gravity, springs and constant applied torques on
@@ -226,6 +238,14 @@ class Mechanism {
   virtual void calc_dynamics(const VecX& q, const VecX& v, MechanismData& d) const = 0;
   /// phi and phi_q only (what Newton needs).
   virtual void calc_constraint(const VecX& q, MechanismData& d) const = 0;
+  /// gamma alone at (q, w) into d.gamma, where d already holds the
+  /// constraint at q (phi, phi_q: after assemble() or calc_constraint at
+  /// q): the velocity product with Phi_q q'' + gamma = 0 along a motion
+  /// through q with q' = w. It may overwrite d's other velocity-dependent
+  /// fields (as of w), never d.lu. False, with d untouched, where the
+  /// mechanism has no route cheaper than calc_dynamics (the base class):
+  /// the ODE plant's predictor then stays of first order.
+  virtual bool calc_velocity_product(const VecX& q, const VecX& w, MechanismData& d) const;
   /// T = 1/2 v^T M v [J]
   virtual double kinetic_energy(const VecX& q, const VecX& v, MechanismData& d) const = 0;
   /// V: gravity, springs and the constant applied torques (-tau q) [J]
@@ -237,8 +257,9 @@ class Mechanism {
   /// independent values; its dependent ones are overwritten when ok. The
   /// base class's Newton leaves a *q that closes within the tolerance as it
   /// is, and follows its last iteration by one chord step (the same
-  /// factors) to the rounding floor; it ends with phi and phi_q of its
-  /// result in d.
+  /// factors) to the rounding floor unless that iteration reached it (a
+  /// residual within 1e-3 of the tolerance); it ends with phi and phi_q of
+  /// its result in d.
   virtual AssemblyReport assemble(VecX* q, MechanismData& d) const;
 
   /// A measure in [0, 1] of the distance to a singularity of the dependent

@@ -399,6 +399,13 @@ void PlanarLinkage::calc_constraint(const VecX& q, MechanismData& md) const {
   calc_closures(desc_, nullptr, d);
 }
 
+bool PlanarLinkage::calc_velocity_product(const VecX& q, const VecX& w, MechanismData& md) const {
+  LinkageData& d = cast(md);
+  calc_poses(desc_, order_, q, &w, d);  // the rates of w; the poses are of q already
+  calc_closures(desc_, &w, d);          // a revolute cut's gamma alone: its phi_q is of q
+  return true;
+}
+
 bool PlanarLinkage::dissipative() const {
   return std::any_of(desc_.springs.begin(), desc_.springs.end(), [](const LinkageSpring& s) { return s.damping > 0.0; });
 }

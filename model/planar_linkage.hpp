@@ -149,6 +149,7 @@ class PlanarLinkage final : public Mechanism {
   std::unique_ptr<MechanismData> make_data() const override;
   void calc_dynamics(const VecX& q, const VecX& v, MechanismData& d) const override;
   void calc_constraint(const VecX& q, MechanismData& d) const override;
+  bool calc_velocity_product(const VecX& q, const VecX& w, MechanismData& d) const override;
   double kinetic_energy(const VecX& q, const VecX& v, MechanismData& d) const override;
   double potential_energy(const VecX& q, MechanismData& d) const override;
 

@@ -49,14 +49,24 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
 void MechanismOde::complete(const double* x) const {
   const std::vector<int>& ind = mechanism_.independent();
   if (tangent_ready_ && nc_ > 0) {
-    // Newton's first guess on the manifold's tangent at the last
-    // evaluation, q_d + rho_d (q_i - q_i,last), from the factors of Phi_d
-    // that evaluation left in the data: a start O(|dq_i|^2) off the manifold
-    // instead of O(|dq_i|), which saves an iteration at an integrator's
-    // stage spacing (the same solve as the rates' completion below)
+    // Newton's first guess from the last evaluation's q along the manifold
+    // to second order in dq_i = q_i - q_i,last, from the factors of Phi_d
+    // that evaluation left in the data: the tangent dq = rho dq_i and the
+    // curvature q_d'' = -Phi_d^-1 gamma(q, dq) of the path q' = dq (q_i'' =
+    // 0), q_d + dq_d + q_d'' / 2. The start is O(|dq_i|^3) off the manifold
+    // (O(|dq_i|) without a predictor): at an integrator's stage spacing one
+    // Newton step then reaches the rounding floor. Where the mechanism has
+    // no cheap gamma the tangent alone, O(|dq_i|^2).
     for (int k = 0; k < ni_; ++k) dq_(ind[model::ix(k)]) = x[k] - q_(ind[model::ix(k)]);
-    mechanism_.complete_velocity_factored(&dq_, *data_);
-    for (int j : mechanism_.dependent()) q_(j) += dq_(j);
+    model::complete_velocity_mapped(mechanism_, terms_, &dq_);
+    const std::vector<int>& dep = mechanism_.dependent();
+    if (mechanism_.calc_velocity_product(q_, dq_, *data_)) {
+      curvature_ = data_->gamma;
+      data_->lu.solve_in_place(curvature_);  // -q_d''
+      for (int j = 0; j < nc_; ++j) q_(dep[model::ix(j)]) += dq_(dep[model::ix(j)]) - 0.5 * curvature_(j);
+    } else {
+      for (int j : dep) q_(j) += dq_(j);
+    }
   }
   tangent_ready_ = false;
   for (int k = 0; k < ni_; ++k) {
@@ -85,7 +95,9 @@ void MechanismOde::complete(const double* x) const {
        << ": the dependent coordinates no longer follow from the independent ones (rho does not exist there)";
     throw MechanismStateError(os.str(), true);
   }
-  mechanism_.complete_velocity_factored(&v_, *data_);
+  // rho first: the rates, the reduced terms and the next predictor take it
+  model::calc_dependent_map(mechanism_, *data_, &terms_);
+  model::complete_velocity_mapped(mechanism_, terms_, &v_);
   tangent_ready_ = true;
 }
 
@@ -100,11 +112,23 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     if (ns_ > 0) law_->derivative(t, xi_, q_, v_, &dxi_);
   }
   // D a_i = rho^T B u - b, with the factors of Phi_d that complete() left
-  model::calc_reduced_terms_factored(mechanism_, *data_, &terms_);
-  reduced_force_ = -terms_.bias;
-  if (u_.size() > 0) {
-    input_force_.noalias() = d.actuation * u_;
-    reduced_force_.noalias() += terms_.rho.transpose() * input_force_;
+  model::calc_reduced_terms_mapped(mechanism_, *data_, &terms_);
+  // rho^T B u - b in loops (Eigen's dynamic-size products cost more in
+  // dispatch than in arithmetic here)
+  for (int k = 0; k < ni_; ++k) reduced_force_(k) = -terms_.bias(k);
+  const auto nu = static_cast<int>(u_.size());
+  if (nu > 0) {
+    const double* actuation = d.actuation.data();  // column-major, nq x nu
+    for (int r = 0; r < nq_; ++r) input_force_(r) = 0.0;
+    for (int k = 0; k < nu; ++k) {
+      for (int r = 0; r < nq_; ++r) input_force_(r) += actuation[k * nq_ + r] * u_(k);
+    }
+    const double* rho = terms_.rho.data();  // column-major, nq x ni
+    for (int k = 0; k < ni_; ++k) {
+      double sum = 0.0;
+      for (int r = 0; r < nq_; ++r) sum += rho[k * nq_ + r] * input_force_(r);
+      reduced_force_(k) += sum;
+    }
   }
   if (!mass_lu_.compute(terms_.mass)) throw MechanismStateError("the reduced mass matrix rho^T M rho is singular", true);
   mass_lu_.solve_in_place(reduced_force_);  // a_i

@@ -8,11 +8,13 @@
 ///       start, only where there is an input or a damper: odeint's
 ///       rosenbrock4 measures its error in an RMS norm over every entry)
 ///   q_d from phi(q_i, q_d) = 0 by Newton at every evaluation (the general
-///       sigma, started on the tangent at the last evaluation: it follows one branch),
-///   v_d = -Phi_d^-1 Phi_i v_i (the general rho),
+///       sigma, started from the last evaluation along the manifold to
+///       second order: it follows one branch),
+///   v_d = -Phi_d^-1 Phi_i v_i (the general rho, taken first:
+///       model::calc_dependent_map),
 ///   a_i from the reduced model D a_i + b = rho^T B u, D = rho^T M rho,
 ///       b = rho^T (h + M a0), a0 the accelerations at a_i = 0
-///       (Phi_q a0 + gamma = 0; model::calc_reduced_terms_factored, on the
+///       (Phi_q a0 + gamma = 0; model::calc_reduced_terms_mapped, on the
 ///       factors of Phi_d the assembly left), D by LU,
 ///   x' = [ v_i | a_i | xi' | P ],  P = (B u) . v - dissipation
 ///       (model::calc_nonconservative_power; E - E0 - W is the energy balance).
@@ -97,7 +99,10 @@ class MechanismOde final : public OdeFunctions {
  private:
   /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError).
   /// Newton starts from the last evaluation's dependent coordinates moved
-  /// along its tangent (a first-order predictor), and again from the last
+  /// along the manifold to second order (the tangent rho dq_i and the
+  /// curvature -Phi_d^-1 gamma(q, rho dq_i) / 2, where the mechanism has a
+  /// cheap gamma: Mechanism::calc_velocity_product; the tangent alone
+  /// otherwise), and again from the last
   /// accepted step's when that fails (a large trial step can leave the
   /// first start outside Newton's basin).
   void complete(const double* x) const;
@@ -113,7 +118,7 @@ class MechanismOde final : public OdeFunctions {
   std::unique_ptr<DenseStepper> stepper_;
   double t_ = 0.0;
   // the evaluations' workspace (rhs is const for odeint, warm start is not)
-  mutable model::VecX q_, v_, dq_, u_, xi_, dxi_, reduced_force_, input_force_, x_probe_, f0_, f1_;
+  mutable model::VecX q_, v_, dq_, curvature_, u_, xi_, dxi_, reduced_force_, input_force_, x_probe_, f0_, f1_;
   mutable model::ReducedMechanismTerms terms_;
   mutable model::SmallLu mass_lu_;
   mutable MechanismOdeStats stats_;

@@ -289,6 +289,12 @@ TEST(PlanarLinkage, TermsMatchFiniteDifferencesOfPhiEnergyAndPotential) {
     EXPECT_TRUE(matrices_near(data->phi_q, phi_q_fd, tol * scale_of(phi_q_fd)));
     const VecX gamma_fd = dphiq_v * v;
     EXPECT_TRUE(matrices_near(data->gamma, gamma_fd, tol * scale_of(gamma_fd, 1.0)));
+    // gamma alone (the ODE plant's predictor), where the constraint at q is
+    // already evaluated: the same velocity product, by the same route
+    linkage.calc_constraint(q, *probe);
+    ASSERT_TRUE(linkage.calc_velocity_product(q, v, *probe));
+    EXPECT_TRUE(matrices_near(probe->gamma, gamma_fd, tol * scale_of(gamma_fd, 1.0)));
+    EXPECT_TRUE(matrices_near(probe->gamma, data->gamma, 1e-14 * scale_of(data->gamma, 1.0)));
     // M: T = 1/2 v^T M v, so M = the Hessian of T in v (T is quadratic: exact up to rounding)
     EXPECT_NEAR(0.5 * v.dot(data->mass * v), linkage.kinetic_energy(q, v, *probe), 1e-13);
     // Lagrange: h(q, v) = dM/dt v - dT/dq + dV/dq
