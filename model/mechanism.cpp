@@ -302,7 +302,7 @@ void reduced_products(int nq_given, int nc_given, const int* ind, const int* dep
 
 }  // namespace
 
-void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out) {
+void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out, bool unrolled) {
   const std::vector<int>& ind = m.independent();
   const std::vector<int>& dep = m.dependent();
   const int ni = static_cast<int>(ind.size());
@@ -315,9 +315,9 @@ void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMech
   // the shipped mechanisms' sizes unrolled: the four-bar and the
   // slider-crank (3, 2), the five-bar (4, 2), Andrews (7, 6)
   auto products = reduced_products<0, 0>;
-  if (nq == 3 && nc == 2) products = reduced_products<3, 2>;
-  if (nq == 4 && nc == 2) products = reduced_products<4, 2>;
-  if (nq == 7 && nc == 6) products = reduced_products<7, 6>;
+  if (unrolled && nq == 3 && nc == 2) products = reduced_products<3, 2>;
+  if (unrolled && nq == 4 && nc == 2) products = reduced_products<4, 2>;
+  if (unrolled && nq == 7 && nc == 6) products = reduced_products<7, 6>;
   products(nq, nc, ind.data(), dep.data(), d.mass.data(), d.bias.data(), sol, out);
 }
 

@@ -173,8 +173,11 @@ void calc_dependent_map(const Mechanism& m, const MechanismData& d, ReducedMecha
 /// v_d = -s v_i from the map calc_dependent_map left in terms.
 void complete_velocity_mapped(const Mechanism& m, const ReducedMechanismTerms& terms, VecX* v);
 /// The second half: calc_reduced_terms_factored where out holds
-/// calc_dependent_map's columns of the same factors already.
-void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out);
+/// calc_dependent_map's columns of the same factors already. The products
+/// are unrolled for the shipped mechanisms' sizes, (nq, nc) = (3, 2), (4, 2)
+/// and (7, 6); `unrolled` false takes the run-time-size loops at any size
+/// (the same operations in the same order: the same results to the bit).
+void calc_reduced_terms_mapped(const Mechanism& m, MechanismData& d, ReducedMechanismTerms* out, bool unrolled = true);
 
 /// The inputs that hold a fully actuated mechanism (nu equal to its number
 /// of independent coordinates) at rest at q: u with rho^T B u = rho^T h(q,

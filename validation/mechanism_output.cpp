@@ -179,6 +179,9 @@ MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunO
                                      const std::function<void(const std::filesystem::path&)>& finish,
                                      const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
   validate_mechanism_run(f, o);
+  if (o.plants != Plants::both) {
+    throw std::invalid_argument("plants: a mechanism run's files and report are of both plants (one plant is for sweeps and library runs: run_mechanism)");
+  }
   RunDirectory out(dir, force);
   OutputFile dae_csv(out.staging() / "dae.csv"), ode_csv(out.staging() / "ode.csv");
   const std::string header = mechanism_csv_header(f, o);

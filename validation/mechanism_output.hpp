@@ -55,7 +55,8 @@ struct MechanismOutputs {
 /// nothing is visible there until every file is written. `finish`, when
 /// set, is called with the staging directory before the commit (to add
 /// report.html); `on_row` also sees every row. Throws std::invalid_argument
-/// for bad options, OutputDirError, WriteError.
+/// for bad options (o.plants other than both among them), OutputDirError,
+/// WriteError.
 MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunOptions& o, const std::filesystem::path& dir, bool force,
                                      const std::function<void(const std::filesystem::path& staging)>& finish = {},
                                      const std::function<void(const std::string& plant, const MechanismRow&)>& on_row = {});

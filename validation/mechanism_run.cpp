@@ -123,14 +123,18 @@ MechanismCheck check(const std::string& name, const std::string& label, double v
   return c;
 }
 
-/// The requirements, on the DAE plant's metrics, appended to r->checks, and
-/// the controller verdict. Settling and the final error need the whole run:
-/// not checked when the DAE plant stopped early.
+/// The requirements, on the DAE plant's metrics (the ODE's where the DAE did
+/// not run), appended to r->checks, and the controller verdict. Settling
+/// and the final error need the whole run: not checked when that plant
+/// stopped early.
 void judge_requirements(const MechanismRunOptions& o, MechanismRunResult* r) {
   const MechanismRequirements& q = o.requirements;
   if (!q.any()) return;
-  const bool whole = r->dae_status == "complete";
-  const std::string stopped = "the DAE plant stopped (" + r->dae_status + ") at t = " + std::to_string(r->dae_t) + " s";
+  const bool on_dae = o.plants != Plants::ode_only;
+  const std::string plant = on_dae ? "DAE" : "ODE";
+  const std::string& status = on_dae ? r->dae_status : r->ode_status;
+  const bool whole = status == "complete";
+  const std::string stopped = "the " + plant + " plant stopped (" + status + ") at t = " + std::to_string(on_dae ? r->dae_t : r->ode_t) + " s";
   constexpr double kNever = std::numeric_limits<double>::infinity();
   auto requirement = [&](const char* name, const std::string& label, double value, double limit, bool motion) {
     MechanismCheck c = check(name, label, value, limit);
@@ -143,14 +147,14 @@ void judge_requirements(const MechanismRunOptions& o, MechanismRunResult* r) {
     }
     r->checks.push_back(c);
   };
-  const MechanismMetrics& m = r->dae_metrics;
+  const MechanismMetrics& m = on_dae ? r->dae_metrics : r->ode_metrics;
   std::ostringstream tolerance;
-  tolerance << "DAE settling time (within " << kMechanismSettleTolerance << " of the target for good) [s]";
+  tolerance << plant << " settling time (within " << kMechanismSettleTolerance << " of the target for good) [s]";
   if (q.settle_within) requirement("settle_within", tolerance.str(), m.settling_time.value_or(kNever), *q.settle_within, true);
   if (q.final_error) {
-    requirement("final_error", "DAE final error max |target - q_a| [rad or m]", m.final_error.value_or(kNever), *q.final_error, true);
+    requirement("final_error", plant + " final error max |target - q_a| [rad or m]", m.final_error.value_or(kNever), *q.final_error, true);
   }
-  if (q.max_input) requirement("max_input", "DAE peak input max |u_k| [N m or N]", m.peak_input, *q.max_input, false);
+  if (q.max_input) requirement("max_input", plant + " peak input max |u_k| [N m or N]", m.peak_input, *q.max_input, false);
   bool failed = false, unchecked = false;
   for (const MechanismCheck& c : r->checks) {
     if (c.kind != "controller") continue;
@@ -259,15 +263,17 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   // the compensator's observer poles grow with L (L a, L^2 b): stiff
   if (o.compensator) oo.stepper = ode::DenseStepperKind::rosenbrock4;
   ode::MechanismOde ode(m, oo, law.get());
-  dae.reset(0.0, q0, v0);
-  ode.reset(0.0, q0, v0);
+  bool dae_on = o.plants != Plants::ode_only, ode_on = o.plants != Plants::dae_only;
+  if (dae_on) dae.reset(0.0, q0, v0);
+  if (ode_on) ode.reset(0.0, q0, v0);
   auto data = m.make_data();
   MechanismRunResult r;
+  if (!dae_on) r.dae_status = "not_run";
+  if (!ode_on) r.ode_status = "not_run";
   const double e0 = m.kinetic_energy(q0, v0, *data) + m.potential_energy(q0, *data);
   double peak_kinetic = 0.0, peak_work = 0.0, drift = 0.0, velocity_drift = 0.0, gap = 0.0, energy_dae = 0.0, energy_ode = 0.0;
   double q_scale = 1.0;
   const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
-  bool dae_on = true, ode_on = true;
   MetricsFold dae_fold(m, law_target(o)), ode_fold(m, law_target(o));
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
@@ -305,14 +311,18 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       drift = std::max(drift, a.closure);
       velocity_drift = std::max(velocity_drift, a.velocity_closure);
       energy_dae = std::max(energy_dae, std::abs(a.energy - e0 - a.work));
-      peak_kinetic = std::max(peak_kinetic, a.kinetic);
-      peak_work = std::max(peak_work, std::abs(a.work));
-      q_scale = std::max(q_scale, a.q.cwiseAbs().maxCoeff());
     }
     if (ode_on) {
       on_row("ode", b);
       ode_fold.add(b);
       energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
+    }
+    // the scales of the limits from the reference plant's rows (the DAE's;
+    // the ODE's where the DAE did not run)
+    if (const MechanismRow* s = dae_on ? &a : ode_on && o.plants == Plants::ode_only ? &b : nullptr) {
+      peak_kinetic = std::max(peak_kinetic, s->kinetic);
+      peak_work = std::max(peak_work, std::abs(s->work));
+      q_scale = std::max(q_scale, s->q.cwiseAbs().maxCoeff());
     }
     if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());
     ++r.rows;
@@ -340,14 +350,23 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     r.checks.push_back(check(name, std::string(name == std::string("energy_balance_dae") ? "DAE" : "ODE") +
                                        " energy max |E - E0 - W| / max(T, |W|, E_m)", value / e_scale, 1e3 * o.rtol));
   }
-  const bool complete = r.dae_status == "complete" && r.ode_status == "complete";
-  // a check of a plant that stopped read only the rows before its stop
+  auto done = [](const std::string& status) { return status == "complete" || status == "not_run"; };
+  const bool complete = done(r.dae_status) && done(r.ode_status);
+  // a check of a plant that stopped read only the rows before its stop; one
+  // of a plant that did not run is not checked
   const bool dae_stopped = r.dae_status != "complete", ode_stopped = r.ode_status != "complete";
+  const bool dae_run = r.dae_status != "not_run", ode_run = r.ode_status != "not_run";
   for (MechanismCheck& c : r.checks) {
     const bool ode_check = c.name == "energy_balance_ode";
     const bool both = c.name == "max_model_disagreement_q";
+    const bool run = both ? (dae_run && ode_run) : ode_check ? ode_run : dae_run;
     const bool stopped = both ? (dae_stopped || ode_stopped) : ode_check ? ode_stopped : dae_stopped;
-    if (stopped) c.note = "on the rows before the stop";
+    if (!run) {
+      c.status = "not_checked";
+      c.note = std::string("the ") + (!dae_run ? "DAE" : "ODE") + " plant did not run";
+    } else if (stopped) {
+      c.note = "on the rows before the stop";
+    }
   }
   r.dae_metrics = dae_fold.result();
   r.ode_metrics = ode_fold.result();

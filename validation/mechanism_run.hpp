@@ -18,6 +18,7 @@
 #include "model/mechanism.hpp"
 #include "model/planar_linkage.hpp"
 #include "validation/mechanism_file.hpp"
+#include "validation/plants.hpp"
 
 namespace fivebar::validation {
 
@@ -40,8 +41,8 @@ struct MechanismCompensatorSpec {
 };
 
 /// What the input law must achieve, judged on the DAE plant's rows (the
-/// reference plant, as the five-bar's requirements are): the controller
-/// verdict. Each is optional.
+/// reference plant, as the five-bar's requirements are; the ODE's in a run
+/// of the ODE alone): the controller verdict. Each is optional.
 struct MechanismRequirements {
   /// settled (MechanismMetrics::settling_time) no later than this [s]; needs a target
   std::optional<double> settle_within;
@@ -57,6 +58,12 @@ struct MechanismRunOptions {
   double output_dt = 1e-3;  ///< [s]
   double rtol = 1e-8;       ///< both plants; atol = rtol / 100
   long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, solver_failure, past it)
+  /// The plants to integrate. With one, the other's status is "not_run",
+  /// the checks that need it are not_checked, and the requirements are
+  /// judged on the plant that ran (a sweep's `plants: dae | ode`).
+  /// write_mechanism_run, which writes both plants' files and the report,
+  /// refuses anything but both.
+  Plants plants = Plants::both;
   /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
   dae::Formulation formulation = dae::Formulation::ggl;
   std::optional<MechanismPd> pd;
@@ -121,9 +128,10 @@ struct MechanismMetrics {
 };
 
 struct MechanismRunResult {
-  /// complete | solver_failure | singular | assembly_failure (each plant;
-  /// the last two the ODE's: below the singularity threshold, Newton lost
-  /// the branch)
+  /// complete | solver_failure | singular | assembly_failure | not_run
+  /// (each plant; singular and assembly_failure the ODE's: below the
+  /// singularity threshold, Newton lost the branch; not_run: not among
+  /// MechanismRunOptions::plants)
   std::string dae_status = "complete", ode_status = "complete";
   std::string dae_reason, ode_reason;
   double dae_t = 0.0, ode_t = 0.0;  ///< last output time reached [s]

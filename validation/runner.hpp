@@ -11,6 +11,7 @@
 
 #include "controller/controller.hpp"
 #include "plant/plant.hpp"
+#include "validation/plants.hpp"
 #include "validation/scenario.hpp"
 
 namespace fivebar::validation {
@@ -101,9 +102,6 @@ struct Metrics {
   /// the ODE when the DAE did not run) [rad]; empty without rows
   std::optional<double> final_error;
 };
-
-/// Which plants to run: both (validation), or one (`fivebar simulate`).
-enum class Plants { both, dae_only, ode_only };
 
 /// One judged check of the verdict (docs/validation.md, "Verdict").
 struct Check {

@@ -646,12 +646,9 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   }
   for (const auto& [segs, at] : all_paths) match_units(base, segs, at, "path");
   if (linkage) {
-    // run_mechanism runs both general plants, and a sample's outcome is
-    // whether it settles on the target
+    // a sample's outcome is whether it settles on the target (on each
+    // plant the sweep's `plants` runs)
     const MechanismRunOptions& o = spec.linkage->options;
-    if (spec.plants != Plants::both) {
-      fail(source, root["plants"], "plants", "a sweep over a linkage scenario runs both plants (dae or ode alone is for five-bar scenarios)");
-    }
     if (!o.pd && !o.compensator) {
       fail(source, base_at, "base", spec.base_source + " has no controller with a target (pd, pd_gravity or output_feedback): a sample's outcome is whether it settles on the target");
     }
@@ -852,8 +849,10 @@ Outcome classify(const MechanismRunResult& r) {
   const bool unsound = std::any_of(r.checks.begin(), r.checks.end(), [](const MechanismCheck& c) { return c.kind == "simulation" && c.status == "fail"; });
   if (unsound) return Outcome::verification_failed;
   if (r.dae_status == "singular" || r.ode_status == "singular") return Outcome::singular;
-  if (r.dae_status != "complete" || r.ode_status != "complete") return Outcome::solver_failure;
-  return r.dae_metrics.settling_time && r.ode_metrics.settling_time ? Outcome::converged : Outcome::not_converged;
+  const bool dae = r.dae_status != "not_run", ode = r.ode_status != "not_run";
+  if ((dae && r.dae_status != "complete") || (ode && r.ode_status != "complete")) return Outcome::solver_failure;
+  const bool settled = (!dae || r.dae_metrics.settling_time) && (!ode || r.ode_metrics.settling_time);
+  return settled ? Outcome::converged : Outcome::not_converged;
 }
 
 SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, double wall_s) {
@@ -862,12 +861,16 @@ SampleRecord make_record(const SampleAxes& a, const MechanismRunResult& r, doubl
   s.outcome = classify(r);
   s.simulation_verdict = s.outcome == Outcome::verification_failed ? "fail" : "pass";
   s.controller_verdict = r.controller_verdict == "none" ? "not_checked" : r.controller_verdict;
-  s.settling_time = r.dae_metrics.settling_time;
-  s.final_error = r.dae_metrics.final_error;
-  s.peak_torque = r.dae_metrics.peak_input;
-  s.peak_velocity = r.dae_metrics.peak_velocity;
-  s.min_margin = std::min(r.dae_metrics.min_margin, r.ode_metrics.min_margin);
+  // the DAE plant's motion, or the ODE's where the DAE did not run (as for the five-bar)
+  const bool dae = r.dae_status != "not_run", ode = r.ode_status != "not_run";
+  const MechanismMetrics& m = dae ? r.dae_metrics : r.ode_metrics;
+  s.settling_time = m.settling_time;
+  s.final_error = m.final_error;
+  s.peak_torque = m.peak_input;
+  s.peak_velocity = m.peak_velocity;
+  s.min_margin = std::min(dae ? r.dae_metrics.min_margin : 1.0, ode ? r.ode_metrics.min_margin : 1.0);
   for (const MechanismCheck& c : r.checks) {
+    if (c.status == "not_checked") continue;
     if (c.name == "max_constraint_drift_position") s.drift = c.value;
     if (c.name == "max_model_disagreement_q") s.disagreement = c.value;
     if (c.name == "energy_balance_dae") s.energy_dae = c.value;

@@ -258,9 +258,11 @@ class OrderedWriter final : public SampleSink {
   std::size_t written_ = 0, buffered_ = 0;
 };
 
-/// A sample of a sweep over a linkage scenario: both general plants.
+/// A sample of a sweep over a linkage scenario: the general plants of the
+/// sweep's `plants`.
 template <typename Infeasible, typename Elapsed>
-SampleRecord run_linkage_sample(const SampleBuilder& builder, const SampleAxes& axes, Infeasible infeasible, Elapsed elapsed) {
+SampleRecord run_linkage_sample(const SweepSpec& spec, const SampleBuilder& builder, const SampleAxes& axes, Infeasible infeasible,
+                                Elapsed elapsed) {
   LinkageScenario s;
   try {
     s = builder.linkage(axes);
@@ -272,6 +274,7 @@ SampleRecord run_linkage_sample(const SampleBuilder& builder, const SampleAxes& 
   // the reduced ODE cannot start below its threshold: a start the
   // mechanism file's own run would refuse
   if (m.singularity_measure(s.mechanism.configuration, *d) < s.mechanism.singularity_threshold) return infeasible();
+  s.options.plants = spec.plants;
   const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
   return make_record(axes, r, elapsed());
 }
@@ -289,7 +292,7 @@ SampleRecord run_sweep_sample(const SweepSpec& spec, const SampleBuilder& builde
     r.wall_s = elapsed();
     return r;
   };
-  if (spec.linkage) return run_linkage_sample(builder, axes, infeasible, elapsed);
+  if (spec.linkage) return run_linkage_sample(spec, builder, axes, infeasible, elapsed);
   // a value the scenario refuses (past the checks of parse_sweep_text: a
   // normal draw beyond 6 std) propagates and stops the sweep, naming the sample
   Scenario s;

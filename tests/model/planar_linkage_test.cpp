@@ -96,6 +96,43 @@ TEST(PlanarLinkage, TheFiveBarAgreesWithItsClosedFormsAtRandomStates) {
   }
 }
 
+// The reduced products unrolled for the shipped sizes (the five-bar's
+// (4, 2), Andrews' (7, 6)) are the run-time-size loops' operations in the
+// same order: the same terms to the bit, at random assembled states.
+TEST(PlanarLinkage, UnrolledReducedProductsAreTheRunTimeSizeOnesToTheBit) {
+  const Parameters p;
+  const PlanarLinkage five_bar(make_five_bar_linkage(p));
+  const PlanarLinkage andrews(testing::andrews::linkage());
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> nudge(-0.2, 0.2);
+  // starts on each mechanism's branch: the five-bar's closed-form assembly
+  // at the paper's initial angles (90, 100) deg, Andrews' published start
+  const FiveBarMechanism closed(p);
+  auto dc = closed.make_data();
+  VecX five_bar_start = VecX::Zero(4);
+  five_bar_start.head<2>() << std::numbers::pi / 2, 100.0 * std::numbers::pi / 180;
+  ASSERT_EQ(closed.assemble(&five_bar_start, *dc).outcome, AssemblyOutcome::ok);
+  for (const PlanarLinkage* m : {&five_bar, &andrews}) {
+    const VecX start = m == &five_bar ? five_bar_start : VecX(Eigen::Map<const VecX>(testing::andrews::q0.data(), 7));
+    auto d = m->make_data();
+    int compared = 0;
+    for (int k = 0; k < 100; ++k) {
+      VecX q = start, v(m->nq());
+      for (int j = 0; j < m->nq(); ++j) v(j) = 10.0 * nudge(rng);
+      for (int i : m->independent()) q(i) += nudge(rng);
+      if (m->assemble(&q, *d).outcome != AssemblyOutcome::ok || !m->complete_velocity(q, &v, *d)) continue;
+      ReducedMechanismTerms unrolled, plain;
+      ASSERT_TRUE(calc_reduced_terms(*m, q, v, *d, &unrolled));
+      calc_dependent_map(*m, *d, &plain);
+      calc_reduced_terms_mapped(*m, *d, &plain, false);
+      EXPECT_TRUE(unrolled.rho == plain.rho && unrolled.acc0 == plain.acc0 && unrolled.mass_rho == plain.mass_rho);
+      EXPECT_TRUE(unrolled.force == plain.force && unrolled.mass == plain.mass && unrolled.bias == plain.bias);
+      ++compared;
+    }
+    EXPECT_GE(compared, 50);
+  }
+}
+
 TEST(PlanarLinkage, SmallTurnsPoseTheBodiesAsAFreshEvaluationDoes) {
   // Angles within 1e-3 rad of the last one the library's cos and sin were
   // taken at are turned from it by the angle-sum formulas (planar_linkage.cpp,

@@ -56,6 +56,42 @@ std::string refusal(const std::string& text) {
   return "(accepted)";
 }
 
+// `plants: dae` or `ode` runs that plant alone: its record is that
+// plant's part of the both-plant run (the plants do not depend on each
+// other, so to the bit), and the checks of the plant that did not run are
+// left empty.
+TEST(LinkageSweep, OnePlantSamplesAreThatPlantsPartOfTheBothPlantRun) {
+  const std::string grid = "grid:\n  - {path: \"controller.kp[0]\", values: [20, 4000]}\n";
+  const SweepSpec both = pendulum_sweep(grid);
+  const SweepSpec dae = pendulum_sweep("plants: dae\n" + grid), ode = pendulum_sweep("plants: ode\n" + grid);
+  ASSERT_EQ(dae.plants, Plants::dae_only);
+  ASSERT_EQ(ode.plants, Plants::ode_only);
+  for (std::size_t i = 0; i < both.samples(); ++i) {
+    const SampleRecord b = run_sweep_sample(both, SampleBuilder(both), i);
+    const SampleRecord d = run_sweep_sample(dae, SampleBuilder(dae), i);
+    const SampleRecord o = run_sweep_sample(ode, SampleBuilder(ode), i);
+    // the ODE's own metrics, from the same run with both plants
+    LinkageScenario s = SampleBuilder(both).linkage(sample_axes(both, i));
+    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+    EXPECT_EQ(d.outcome, b.outcome);
+    EXPECT_EQ(o.outcome, b.outcome);
+    EXPECT_EQ(d.final_error, b.final_error);  // the both-plant record's motion is the DAE's
+    EXPECT_EQ(d.settling_time, b.settling_time);
+    EXPECT_EQ(d.drift, b.drift);
+    EXPECT_EQ(d.energy_dae, b.energy_dae);
+    EXPECT_EQ(o.final_error, r.ode_metrics.final_error);
+    EXPECT_EQ(o.settling_time, r.ode_metrics.settling_time);
+    // the energy balance is relative to the reference plant's peak kinetic
+    // energy: the ODE's own here, the DAE's in the both-plant run, which
+    // agree to the plants' global error (100 rtol relative)
+    ASSERT_TRUE(o.energy_ode && b.energy_ode);
+    EXPECT_NEAR(*o.energy_ode, *b.energy_ode, 100 * 1e-8 * *b.energy_ode);
+    EXPECT_FALSE(d.energy_ode || d.disagreement);
+    EXPECT_FALSE(o.drift || o.energy_dae || o.disagreement);
+    EXPECT_EQ(o.simulation_verdict, "pass");
+  }
+}
+
 TEST(LinkageSweep, PdAloneEndsAtTheStaticEquilibriumOfEachGain) {
   // PD alone stops where kp (target - q) balances gravity's torque
   // m g (l / 2) cos q. Solved here by bisection for each kp; the samples'
@@ -212,8 +248,6 @@ TEST(LinkageSweep, ARunWritesEverySampleAndItsSummary) {
 
 TEST(LinkageSweep, WhatALinkageSweepCannotTakeIsRefusedByKeyPath) {
   const std::string base = "name: s\nbase: ../linkages/slider-crank-pd-gravity.yaml\n";
-  EXPECT_THAT(refusal(base + "plants: dae\ngrid:\n  - {path: \"initial.q_deg[0]\", values: [140]}\n"),
-              HasSubstr("s.yaml:3:9: plants: a sweep over a linkage scenario runs both plants"));
   // radians and metres mixed: no conversion of the base's degrees
   EXPECT_THAT(refusal(base + "grid:\n  - {path: \"target.q[0]\", values: [2.0]}\n"),
               HasSubstr("path: the base scenario gives 'q_deg' here"));

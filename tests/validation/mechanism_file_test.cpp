@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <fstream>
 #include <sstream>
@@ -26,6 +28,7 @@
 namespace fivebar::validation {
 namespace {
 
+namespace fs = std::filesystem;
 using model::VecX;
 using testing::matrices_near;
 
@@ -408,6 +411,69 @@ TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict
   passive.requirements.settle_within = 1.0;
   EXPECT_THAT([&] { validate_mechanism_run(f, passive); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("need a target")));
+}
+
+// MechanismRunOptions::plants: one plant alone gives that plant's rows of
+// the both-plant run, bit for bit (neither plant reads the other); the
+// checks that need the other plant are not_checked, and the requirements
+// are judged on the plant that ran. A run that writes files refuses it.
+TEST(MechanismRun, OnePlantAloneGivesItsRowsOfTheBothPlantRunAndLeavesTheOthersChecksUnchecked) {
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  const int a = f.mechanism->independent()[0];
+  MechanismRunOptions o;
+  o.t_end = 0.3;
+  o.output_dt = 0.01;
+  o.compensator = MechanismCompensatorSpec{{f.configuration(a) + 0.1}, {}};
+  o.requirements.max_input = 1e6;
+  std::map<std::string, std::vector<VecX>> rows;
+  auto record = [&](const std::string& plant, const MechanismRow& row) {
+    VecX x(2 * row.q.size());
+    x << row.q, row.v;
+    rows[plant].push_back(x);
+  };
+  const MechanismRunResult both = run_mechanism(f, o, record);
+  const std::map<std::string, std::vector<VecX>> reference = rows;
+  for (const Plants plants : {Plants::dae_only, Plants::ode_only}) {
+    const bool dae = plants == Plants::dae_only;
+    const std::string ran = dae ? "dae" : "ode", missing = dae ? "ode" : "dae";
+    rows.clear();
+    o.plants = plants;
+    const MechanismRunResult r = run_mechanism(f, o, record);
+    EXPECT_EQ(rows.count(missing), 0u);
+    ASSERT_EQ(rows[ran].size(), reference.at(ran).size());
+    for (std::size_t k = 0; k < rows[ran].size(); ++k) EXPECT_TRUE(rows[ran][k] == reference.at(ran)[k]) << ran << " row " << k;
+    EXPECT_EQ(dae ? r.ode_status : r.dae_status, "not_run");
+    EXPECT_EQ(dae ? r.dae_status : r.ode_status, "complete");
+    EXPECT_EQ(r.verdict, "pass");
+    ASSERT_EQ(r.checks.size(), both.checks.size());
+    for (std::size_t k = 0; k < r.checks.size(); ++k) {
+      const MechanismCheck& c = r.checks[k];
+      const bool gap = c.name == "max_model_disagreement_q", ode_check = c.name == "energy_balance_ode";
+      const bool dae_check = c.kind == "simulation" && !gap && !ode_check;
+      const bool needs_missing = gap || (dae ? ode_check : dae_check);
+      if (needs_missing) {
+        EXPECT_EQ(c.status, "not_checked") << c.name;
+        EXPECT_THAT(c.note, ::testing::HasSubstr(dae ? "the ODE plant did not run" : "the DAE plant did not run"));
+      } else {
+        EXPECT_EQ(c.status, "pass") << c.name;
+        // the same rows; the energy balances relative to the reference
+        // plant's peak kinetic energy (the ODE's when it runs alone), which
+        // agrees with the DAE's to the plants' global error (100 rtol)
+        if (c.kind == "simulation" && c.name.rfind("energy_balance", 0) == 0) {
+          EXPECT_NEAR(c.value, both.checks[k].value, 100 * o.rtol * both.checks[k].value) << c.name;
+        } else if (c.kind == "simulation") {
+          EXPECT_EQ(c.value, both.checks[k].value) << c.name;
+        }
+      }
+    }
+    EXPECT_THAT(r.checks.back().label, ::testing::StartsWith(dae ? "DAE peak input" : "ODE peak input"));
+    EXPECT_EQ(r.controller_verdict, "pass");
+    const fs::path dir = fs::temp_directory_path() / ("fivebar-one-plant-" + ran);
+    fs::remove_all(dir);
+    EXPECT_THAT([&] { write_mechanism_run(f, o, dir, false); },
+                ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("files and report are of both plants")));
+    EXPECT_FALSE(fs::exists(dir));
+  }
 }
 
 TEST(MechanismFile, TheCompensatorRefusesAnUnderactuatedMechanismBeforeItRuns) {
