@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 #include <sstream>
 #include <string>
@@ -218,6 +219,13 @@ void MechanismDae::advance_to(double t) {
   if (left <= 0) throw std::runtime_error("the DAE plant used its budget of " + std::to_string(options_.max_steps) + " steps");
   check_ida(IDASetMaxNumSteps(mem, left), "IDASetMaxNumSteps");
   check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
+  // Steps below a few units in the last place of t do not move t: IDA
+  // would take its whole budget of them (200000 steps of 2e-20 s at t =
+  // 5.5e-3 s, near a singularity under the compensator's inputs, took 5 s)
+  // instead of failing. Refused at 64 eps |t| (a floor no step that moves
+  // the state meets).
+  const double step_floor = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(t);
+  check_ida(IDASetMinStep(mem, step_floor), "IDASetMinStep");
   double reached = t_;
   const int flag = IDASolve(mem, t, &reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
   if (flag < 0 && input_error_) std::rethrow_exception(std::exchange(input_error_, nullptr));
@@ -226,6 +234,12 @@ void MechanismDae::advance_to(double t) {
     std::ostringstream os;
     if (flag == IDA_TOO_MUCH_WORK) os << "the DAE plant used its budget of " << options_.max_steps << " steps at t = " << reached << " s";
     else os << "IDA stopped at t = " << reached << " s: " << (name ? name : "?");
+    sunrealtype last_step = 0.0;
+    if (IDAGetLastStep(mem, &last_step) == IDA_SUCCESS) os << " (last step " << last_step << " s)";
+    sunrealtype tried = 0.0;
+    if (IDAGetCurrentStep(mem, &tried) == IDA_SUCCESS && std::abs(tried) <= 2.0 * step_floor) {
+      os << "; the step fell to the floor 64 eps t = " << step_floor << " s, below which t no longer moves";
+    }
     const std::string text = os.str();
     free(const_cast<char*>(name));  // NOLINT: C API contract
     unpack(N_VGetArrayPointer(ws_.y.get()));

@@ -24,6 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
@@ -157,6 +158,24 @@ TEST(LinkageSweep, RobotAxesChangeThePlantsWhileTheStaticLoadStaysNominal) {
   }
   EXPECT_EQ(run_sweep_sample(spec, builder, 1).outcome, Outcome::converged);
   EXPECT_EQ(run_sweep_sample(spec, builder, 2).outcome, Outcome::not_converged);
+}
+
+// The shipped linkage basin's start (60, 110) deg reaches the singularity
+// threshold after 5.5 ms, where the compensator's inputs make the DAE's
+// steps collapse. The DAE plant stops there at its step floor (64 eps t)
+// instead of spending its budget of 200000 steps of 2e-20 s that do not
+// move t (5 s where the sample's other plant took 0.01 s).
+TEST(LinkageSweep, ADaeWhoseStepsCollapseStopsAtItsStepFloorNotItsBudget) {
+  const SweepSpec spec = parse_sweep_file((fs::path(FIVEBAR_SCENARIO_DIR) / "sweeps" / "five-bar-linkage-basin.yaml").string());
+  const SampleAxes axes = sample_axes(spec, 4);
+  ASSERT_EQ(axes.values, (std::vector<double>{60.0, 110.0}));
+  LinkageScenario s = SampleBuilder(spec).linkage(axes);
+  s.options.plants = Plants::dae_only;
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+  EXPECT_EQ(r.dae_status, "solver_failure");
+  EXPECT_LT(r.dae_t, 0.01);
+  EXPECT_THAT(r.dae_reason, Not(HasSubstr("budget")));
+  EXPECT_THAT(r.dae_reason, HasSubstr("the step fell to the floor 64 eps t"));
 }
 
 TEST(LinkageSweep, TheFiveBarAsALinkageGivesTheClosedFormSweepsOutcomes) {
