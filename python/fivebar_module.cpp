@@ -372,8 +372,9 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
                                               const std::optional<py::dict>& compensator, const std::optional<py::dict>& requirements,
                                               const std::shared_ptr<validation::MechanismFile>& controller_model,
                                               const py::object& controller,
-                                              const std::string& out, bool force, bool with_report) {
+                                              const std::string& out, bool force, bool with_report, const std::string& plants) {
   validation::MechanismRunOptions o;
+  o.plants = plants_from(plants);
   if (controller_model) o.controller_model = controller_model->mechanism;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
   o.formulation = dae::parse_formulation(formulation);
@@ -557,7 +558,8 @@ names the key that is wrong.)")
     return std::make_shared<validation::MechanismFile>(validation::parse_mechanism_text(text, source));
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
-        "gravity"_a, "compensator"_a, "requirements"_a, "controller_model"_a, "controller"_a, "out"_a, "force"_a, "report"_a);
+        "gravity"_a, "compensator"_a, "requirements"_a, "controller_model"_a, "controller"_a, "out"_a, "force"_a, "report"_a,
+        "plants"_a);
   m.def("_run_linkage_scenario", &run_linkage_scenario, "path"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")

@@ -172,7 +172,7 @@ def _gains(name, value):
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
                   target=None, gravity=False, compensator=None, requirements=None, controller_model=None, controller=None,
-                  out=None, force=False, report=True):
+                  out=None, force=False, report=True, plants="both"):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -219,6 +219,11 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     controller the GIL is released while the plants integrate; the run
     cannot be interrupted, so bound it with t_end and max_steps (each
     plant's accepted steps).
+    plants: "both" (default), or "dae" or "ode" to run that plant alone (as
+    a sweep's plants: does): the other plant's status is "not_run" and its
+    rows are empty, the checks that need it are "not_checked", and the
+    requirements are judged on the plant that ran. Not with out (a run
+    directory and its report hold both plants): ValueError.
     Raises ValueError naming a bad option.
     """
     if isinstance(mechanism, (str, _os.PathLike)):
@@ -253,4 +258,4 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
                                 None if requirements is None else {str(k): float(v) for k, v in requirements.items()},
                                 controller_model, controller,
                                 "" if out is None else _os.fspath(out),
-                                bool(force), bool(report))
+                                bool(force), bool(report), str(plants))

@@ -121,6 +121,31 @@ def test_a_pd_run_applies_the_documented_law_and_balances_its_work():
     assert r.verdict == "pass", r.failed_checks
 
 
+def test_one_plant_alone_gives_its_rows_of_the_both_plant_run(tmp_path):
+    # neither plant reads the other: the rows of a plant run alone are its
+    # rows of the both-plant run, to the bit
+    kw = dict(kp=[0.5], kd=[0.05], target=[np.pi / 2])
+    both = fivebar.run_mechanism(FOUR_BAR, 0.2, **kw)
+    for plants, ran, missing in (("dae", "dae", "ode"), ("ode", "ode", "dae")):
+        r = fivebar.run_mechanism(FOUR_BAR, 0.2, plants=plants, **kw)
+        assert getattr(r, missing).status == "not_run"
+        assert len(getattr(r, missing).t) == 0
+        assert getattr(r, ran).status == "complete"
+        assert np.array_equal(getattr(r, ran).q, getattr(both, ran).q)
+        assert np.array_equal(getattr(r, ran).u, getattr(both, ran).u)
+        unchecked = {c["name"] for c in r.summary["checks"] if c["status"] == "not_checked"}
+        needs = {"max_model_disagreement_q"} | ({"energy_balance_ode"} if ran == "dae" else
+                                                {"max_constraint_drift_position", "max_constraint_drift_velocity",
+                                                 "energy_balance_dae"})
+        assert unchecked == needs
+        assert r.verdict == "pass"
+        with pytest.raises(ValueError, match="files and report are of both plants"):
+            fivebar.run_mechanism(FOUR_BAR, 0.2, plants=plants, out=tmp_path / plants, **kw)
+        assert not (tmp_path / plants).exists()
+    with pytest.raises(ValueError, match="plants must be 'both', 'dae' or 'ode'"):
+        fivebar.run_mechanism(FOUR_BAR, 0.2, plants="odd")
+
+
 def test_gravity_adds_the_static_load_and_is_recorded():
     # the five-bar of scenarios/robots/five-bar.yaml, fully actuated: with the
     # static load the PD law settles on its target (C++ tests measure 1e-12
