@@ -233,6 +233,8 @@ int main(int argc, char** argv) {
   mechanism->add_option("--rtol", mech_args.rtol, "relative tolerance of both plants (atol = rtol / 100)")->capture_default_str();
   mechanism->add_option("--max-steps", mech_args.max_steps, "each plant's budget of accepted steps (the run stops past it)")->capture_default_str();
   mechanism->add_option("--formulation", mech_args.formulation, "the DAE plant's form: ggl, index1 or index3")->capture_default_str();
+  mechanism->add_option("--plants", mech_args.plants, "the plants to run: both, dae or ode (one alone: the other's checks not checked)")
+      ->capture_default_str();
   mechanism->add_option("--kp", mech_args.kp, "PD on the actuated joints: stiffness per actuator [N m/rad or N/m]")->delimiter(',');
   mechanism->add_option("--kd", mech_args.kd, "PD damping per actuator [N m s/rad or N s/m]")->delimiter(',');
   mechanism->add_option("--target-deg", mech_args.target_deg, "PD target, or the compensator's set point, per actuator [deg, or m for a prismatic joint]")->delimiter(',');

@@ -19,6 +19,7 @@ struct MechanismArgs {
   double rtol = 1e-8;
   long max_steps = 200000;
   std::string formulation = "ggl";  ///< the DAE plant's form
+  std::string plants = "both";      ///< both, dae or ode (one plant alone)
   std::vector<double> kp, kd, target_deg;
   bool gravity = false;  ///< PD plus the static load (fully actuated mechanisms)
   bool compensator = false;  ///< the paper's compensator instead of the PD (--target-deg its set point)

@@ -107,11 +107,13 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
   const std::vector<Plant> plants = plants_of(run);
   std::vector<FigureSpec> specs;
   if (plants.empty()) return specs;
+  // "both plants", or the one that has rows (a run of one plant alone)
+  const std::string whose = plants.size() == 2 ? std::string("both plants") : "the " + std::string(plants[0].name) + " plant";
 
   // the coordinates, one figure per unit
   for (const bool revolute : {true, false}) {
     FigureSpec f = make_spec(revolute ? "angles" : "displacements",
-                 revolute ? "Revolute coordinates of both plants" : "Prismatic coordinates of both plants",
+                 (revolute ? "Revolute coordinates of " : "Prismatic coordinates of ") + whose,
                  "Each coordinate over the run, one colour each: the DAE plant solid, the ODE plant dashed. The two should lie on "
                  "top of each other; their difference is the next figure.",
                  revolute ? "angle [deg]" : "displacement [m]");
@@ -175,7 +177,7 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
 
   // the energy balance: E(t) - E(0) - W(t) of each plant
   {
-    FigureSpec f = make_spec("energy", "Energy balance of both plants",
+    FigureSpec f = make_spec("energy", "Energy balance of " + whose,
                              "T + V minus its value at the start minus W, the work the inputs did less what the dampers took out "
                              "(each plant integrates W with its state), per plant: zero but for integration error. The checks "
                              "energy_balance_dae and energy_balance_ode judge its largest value relative to max(T, |W|, E_m), E_m the mechanism's own energy scale.",
@@ -240,15 +242,23 @@ class Page {
 
   std::string name() const { return fs::path(s_.at("file").get<std::string>()).stem().string(); }
 
+  bool ran(const char* plant) const { return s_.at("plants").at(plant).at("status") != "not_run"; }
+  std::string plants_run() const {
+    if (ran("dae") && ran("ode")) return "Both general plants";
+    return ran("dae") ? "The DAE plant alone (--plants dae; the ODE's checks not checked)"
+                      : "The ODE plant alone (--plants ode; the DAE's checks not checked)";
+  }
+
   void verdict() {
     const json& run = s_.at("run");
     o_ << verdict_heading(s_.at("verdict").get<std::string>(), name())
-       << "<p>Both general plants from rest at the file's configuration to t = " << num(run.at("t_end").get<double>(), "%g")
+       << "<p>" << plants_run() << " from rest at the file's configuration to t = " << num(run.at("t_end").get<double>(), "%g")
        << " s, rtol " << num(run.at("rtol").get<double>(), "%g") << ", a row every " << num(run.at("output_dt").get<double>(), "%g")
        << " s. <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early."
        << (s_.value("controller_verdict", "none") == "none"
                ? std::string()
-               : " The requirements (kind controller, on the DAE plant's rows) give the controller verdict: <b>" +
+               : " The requirements (kind controller, on the " + std::string(ran("dae") ? "DAE" : "ODE") +
+                     " plant's rows) give the controller verdict: <b>" +
                      esc(s_.at("controller_verdict").get<std::string>()) + "</b>.")
        << "</p>\n"
        << "<table id=\"checks-table\">\n<tr><th>check</th><th>what</th><th>value</th><th>limit</th><th>status</th><th>note</th></tr>\n";
@@ -292,6 +302,10 @@ class Page {
        << num(m.value("settle_tolerance", 1e-3), "%g") << ") from</th></tr>\n";
     for (const char* p : {"dae", "ode"}) {
       const json& j = m.at(p);
+      if (j.is_null()) {  // the plant did not run
+        o_ << "<tr><th>" << (std::string(p) == "dae" ? "DAE" : "ODE") << "</th><td colspan=\"3\">not run</td></tr>\n";
+        continue;
+      }
       o_ << "<tr><th>" << (std::string(p) == "dae" ? "DAE" : "ODE") << "</th><td class=\"num\">" << cell(j.at("peak_input"), "")
          << "</td><td class=\"num\">" << cell(j.at("final_error"), "") << "</td><td class=\"num\">"
          << (j.at("final_error").is_number() && !j.at("settling_time").is_number() ? std::string("never") : cell(j.at("settling_time"), " s"))

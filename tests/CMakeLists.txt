@@ -131,11 +131,14 @@ fivebar_cli_exits(mechanism_passive_run_passes 0 mechanism ${robots}/slider-cran
 fivebar_cli_exits(mechanism_pd_run_passes 0 mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30,30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-pd --force)
 # the free five-bar swings into its parallel singularity: the ODE stops there (3), the DAE goes on
 fivebar_cli_exits(mechanism_free_five_bar_stops_the_ode_at_the_singularity 3 mechanism ${robots}/five-bar.yaml --t-end 1.5 --out ${cli_runs}/mech-singular --force)
-# at rtol 1e-4 the ODE's Newton leaves Andrews' branch: its energy check fails (1)
 # a failed check is exit 1: index1's drift on Andrews (docs/mechanisms.md, the DAE forms' table)
 fivebar_cli_exits(mechanism_index1_drift_fails_its_check 1 mechanism ${robots}/andrews.yaml --t-end 0.03 --formulation index1 --out ${cli_runs}/mech-i1 --force)
 # at rtol 1e-4 the ODE's Newton stays on Andrews' branch (the tangent predictor): its energy balance holds
 fivebar_cli_exits(mechanism_loose_tolerance_keeps_the_branch 0 mechanism ${robots}/andrews.yaml --t-end 0.05 --rtol 1e-4 --out ${cli_runs}/mech-loose --force)
+# one plant alone: its report says so, the other plant's CSV holds its header alone, `fivebar report` reads it back
+add_test(NAME cli.mechanism_one_plant_run_writes_its_files_and_report
+  COMMAND sh -c "${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> mechanism ${robots}/four-bar.yaml --t-end 0.2 --kp 0.5 --kd 0.05 --target-deg 90 --plants ode --out ${cli_runs}/mech-ode --force && grep -q 'The ODE plant alone' ${cli_runs}/mech-ode/report.html && grep -q 'not_run' ${cli_runs}/mech-ode/summary.json && [ $(wc -l < ${cli_runs}/mech-ode/dae.csv) -eq 1 ] && [ $(wc -l < ${cli_runs}/mech-ode/ode.csv) -eq 202 ] && ${expect_exit} 0 '' -- $<TARGET_FILE:fivebar> report ${cli_runs}/mech-ode")
+fivebar_cli_rejects(mechanism_unknown_plants "--plants must be both, dae or ode, got 'odd'" mechanism ${robots}/four-bar.yaml --t-end 0.1 --plants odd --out ${cli_runs}/mech-p --force)
 fivebar_cli_rejects(mechanism_unknown_formulation "unknown DAE formulation .index2.: expected ggl, index1 or index3" mechanism ${robots}/four-bar.yaml --t-end 0.1 --formulation index2 --out ${cli_runs}/mech-f --force)
 fivebar_cli_rejects(mechanism_gravity_needs_the_pd_law "--gravity needs the PD law it adds to" mechanism ${robots}/four-bar.yaml --t-end 0.1 --gravity --out ${cli_runs}/mech-g --force)
 fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "kp .--kp. needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)

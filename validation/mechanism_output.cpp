@@ -156,7 +156,9 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
                 {"final_error", value(m.final_error)},
                 {"settling_time", value(m.settling_time)}};
   };
-  summary["metrics"] = {{"dae", metrics(r.dae_metrics)}, {"ode", metrics(r.ode_metrics)},
+  // a plant that did not run has no metrics (null)
+  summary["metrics"] = {{"dae", r.dae_status == "not_run" ? json(nullptr) : metrics(r.dae_metrics)},
+                        {"ode", r.ode_status == "not_run" ? json(nullptr) : metrics(r.ode_metrics)},
                         {"settle_tolerance", kMechanismSettleTolerance}};
   json checks = json::array();
   for (const MechanismCheck& c : r.checks) {
@@ -179,9 +181,6 @@ MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunO
                                      const std::function<void(const std::filesystem::path&)>& finish,
                                      const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
   validate_mechanism_run(f, o);
-  if (o.plants != Plants::both) {
-    throw std::invalid_argument("plants: a mechanism run's files and report are of both plants (one plant is for sweeps and library runs: run_mechanism)");
-  }
   RunDirectory out(dir, force);
   OutputFile dae_csv(out.staging() / "dae.csv"), ode_csv(out.staging() / "ode.csv");
   const std::string header = mechanism_csv_header(f, o);

@@ -54,8 +54,9 @@ struct MechanismOutputs {
 /// RunDirectory: a directory holding a run is refused unless force, and
 /// nothing is visible there until every file is written. `finish`, when
 /// set, is called with the staging directory before the commit (to add
-/// report.html); `on_row` also sees every row. Throws std::invalid_argument
-/// for bad options (o.plants other than both among them), OutputDirError,
+/// report.html); `on_row` also sees every row. With one plant
+/// (o.plants) the other's CSV holds its header alone and its metrics are
+/// null. Throws std::invalid_argument for bad options, OutputDirError,
 /// WriteError.
 MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunOptions& o, const std::filesystem::path& dir, bool force,
                                      const std::function<void(const std::filesystem::path& staging)>& finish = {},

@@ -60,9 +60,8 @@ struct MechanismRunOptions {
   long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, solver_failure, past it)
   /// The plants to integrate. With one, the other's status is "not_run",
   /// the checks that need it are not_checked, and the requirements are
-  /// judged on the plant that ran (a sweep's `plants: dae | ode`).
-  /// write_mechanism_run, which writes both plants' files and the report,
-  /// refuses anything but both.
+  /// judged on the plant that ran (`fivebar mechanism --plants`, a sweep's
+  /// `plants: dae | ode`).
   Plants plants = Plants::both;
   /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
   dae::Formulation formulation = dae::Formulation::ggl;

@@ -222,8 +222,8 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     plants: "both" (default), or "dae" or "ode" to run that plant alone (as
     a sweep's plants: does): the other plant's status is "not_run" and its
     rows are empty, the checks that need it are "not_checked", and the
-    requirements are judged on the plant that ran. Not with out (a run
-    directory and its report hold both plants): ValueError.
+    requirements are judged on the plant that ran; with out, the other
+    plant's CSV holds its header alone.
     Raises ValueError naming a bad option.
     """
     if isinstance(mechanism, (str, _os.PathLike)):

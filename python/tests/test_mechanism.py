@@ -139,9 +139,11 @@ def test_one_plant_alone_gives_its_rows_of_the_both_plant_run(tmp_path):
                                                  "energy_balance_dae"})
         assert unchecked == needs
         assert r.verdict == "pass"
-        with pytest.raises(ValueError, match="files and report are of both plants"):
-            fivebar.run_mechanism(FOUR_BAR, 0.2, plants=plants, out=tmp_path / plants, **kw)
-        assert not (tmp_path / plants).exists()
+        # written with its report: the other plant's CSV holds its header alone
+        fivebar.run_mechanism(FOUR_BAR, 0.2, plants=plants, out=tmp_path / plants, **kw)
+        assert (tmp_path / plants / f"{missing}.csv").read_text().count("\n") == 1
+        assert (tmp_path / plants / f"{ran}.csv").read_text().count("\n") == len(getattr(both, ran).t) + 1
+        assert "not run" in (tmp_path / plants / "report.html").read_text()
     with pytest.raises(ValueError, match="plants must be 'both', 'dae' or 'ode'"):
         fivebar.run_mechanism(FOUR_BAR, 0.2, plants="odd")
 

@@ -416,7 +416,8 @@ TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict
 // MechanismRunOptions::plants: one plant alone gives that plant's rows of
 // the both-plant run, bit for bit (neither plant reads the other); the
 // checks that need the other plant are not_checked, and the requirements
-// are judged on the plant that ran. A run that writes files refuses it.
+// are judged on the plant that ran; a written run holds the other's CSV
+// with its header alone.
 TEST(MechanismRun, OnePlantAloneGivesItsRowsOfTheBothPlantRunAndLeavesTheOthersChecksUnchecked) {
   const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
   const int a = f.mechanism->independent()[0];
@@ -468,11 +469,17 @@ TEST(MechanismRun, OnePlantAloneGivesItsRowsOfTheBothPlantRunAndLeavesTheOthersC
     }
     EXPECT_THAT(r.checks.back().label, ::testing::StartsWith(dae ? "DAE peak input" : "ODE peak input"));
     EXPECT_EQ(r.controller_verdict, "pass");
+    // written: the plant's CSV with its rows, the other's with its header
+    // alone, the other's metrics null
     const fs::path dir = fs::temp_directory_path() / ("fivebar-one-plant-" + ran);
     fs::remove_all(dir);
-    EXPECT_THAT([&] { write_mechanism_run(f, o, dir, false); },
-                ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("files and report are of both plants")));
-    EXPECT_FALSE(fs::exists(dir));
+    const MechanismOutputs w = write_mechanism_run(f, o, dir, false);
+    EXPECT_EQ(w.summary.at("plants").at(missing).at("status"), "not_run");
+    EXPECT_TRUE(w.summary.at("metrics").at(missing).is_null());
+    EXPECT_TRUE(w.summary.at("metrics").at(ran).at("peak_input").is_number());
+    EXPECT_EQ(w.summary.at("run").at("files").at(missing + ".csv").at("rows"), 0);
+    EXPECT_EQ(w.summary.at("run").at("files").at(ran + ".csv").at("rows"), static_cast<long>(reference.at(ran).size()));
+    fs::remove_all(dir);
   }
 }
 
