@@ -114,8 +114,9 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
   for (const bool revolute : {true, false}) {
     FigureSpec f = make_spec(revolute ? "angles" : "displacements",
                  (revolute ? "Revolute coordinates of " : "Prismatic coordinates of ") + whose,
-                 "Each coordinate over the run, one colour each: the DAE plant solid, the ODE plant dashed. The two should lie on "
-                 "top of each other; their difference is the next figure.",
+                 plants.size() == 2 ? "Each coordinate over the run, one colour each: the DAE plant solid, the ODE plant dashed. The two "
+                                      "should lie on top of each other; their difference is the next figure."
+                                    : "Each coordinate over the run, one colour each (the other plant did not run).",
                  revolute ? "angle [deg]" : "displacement [m]");
     int colour = 0;
     for (const Coordinate& c : coords) {
