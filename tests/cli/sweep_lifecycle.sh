@@ -9,7 +9,10 @@ skip() { echo "SKIPPED ($case): $*" >&2; exit 77; }
 make_sweep sweep.yaml 1
 case $case in
   signals_then_resume_give_the_fresh_file)
-    make_sweep sweep.yaml 1 0.2  # long enough samples to stop it half-way
+    # 2050 samples (ten draws per grid point), some seconds on one thread:
+    # the stop after the first 20 rows lands half-way on any machine (205
+    # of them took 0.3 s, a race with the stop)
+    make_sweep sweep.yaml 10 0.2
     "$fivebar" sweep sweep.yaml --out fresh --jobs 2 >/dev/null || fail "fresh run"
     for sig in INT KILL; do
       "$fivebar" sweep sweep.yaml --out "cut-$sig" --jobs 1 >"log-$sig" 2>&1 &
@@ -25,9 +28,9 @@ case $case in
         [ $rc -eq 137 ] || fail "SIGKILL: exit $rc"
       fi
       kept=$(rows "cut-$sig")
-      [ "$kept" -ge 20 ] && [ "$kept" -lt 205 ] || fail "$sig: $kept samples kept"
+      [ "$kept" -ge 20 ] && [ "$kept" -lt 2050 ] || fail "$sig: $kept samples kept"
       out=$("$fivebar" sweep sweep.yaml --out "cut-$sig" --jobs 2 --resume) || fail "$sig: resume failed: $out"
-      grep -q "205 of 205 samples, $kept of them from the earlier run" <<<"$out" || fail "$sig: resume said: $out"
+      grep -q "2050 of 2050 samples, $kept of them from the earlier run" <<<"$out" || fail "$sig: resume said: $out"
       diff <(strip_wall fresh/samples.csv) <(strip_wall "cut-$sig/samples.csv") >/dev/null || fail "$sig: resumed samples.csv differs from the fresh one"
       grep -q '"complete": true' "cut-$sig/summary.json" || fail "$sig: summary.json not complete after the resume"
     done ;;

@@ -23,7 +23,11 @@ case $case in
       grep -q "\"ranks\": $n" "mpi$n/summary.json" || fail "mpirun -n $n: summary.json does not give the ranks"
     done ;;
   a_dead_rank_fails_clearly_and_keeps_the_samples)
-    make_sweep sweep.yaml 1 2.0  # samples long enough to kill a rank half-way
+    # 2050 samples (ten draws per grid point): some 2 s of work on two
+    # cores, so that the kill after the first 20 rows lands half-way. With
+    # 205 (0.3 s of work) the whole sweep could end before the kill, and
+    # did once on CI (a complete summary.json).
+    make_sweep sweep.yaml 10 2.0
     "$fivebar" sweep sweep.yaml --out fresh --jobs 2 >/dev/null || fail "threaded run"
     mpi 3 sweep sweep.yaml --out cut >log 2>&1 &
     launcher=$!
@@ -42,11 +46,11 @@ case $case in
     # samples are the guarantee
     if [ -f cut/summary.json ]; then grep -q '"complete": false' cut/summary.json || fail "summary.json not marked incomplete"; fi
     kept=$(rows cut)  # whole rows; a row cut by the kill has no newline yet
-    [ "$kept" -ge 20 ] && [ "$kept" -lt 205 ] || fail "$kept samples kept"
+    [ "$kept" -ge 20 ] && [ "$kept" -lt 2050 ] || fail "$kept samples kept"
     diff <(strip_wall cut/samples.csv | head -n $((kept + 1))) <(strip_wall fresh/samples.csv | head -n $((kept + 1))) >/dev/null ||
       fail "the kept rows are not the fresh file's first $kept"
     out=$(mpi 2 sweep sweep.yaml --out cut --resume 2>&1) || fail "resume under mpirun: $out"
-    grep -q "205 of 205 samples, $kept of them from the earlier run" <<<"$out" || fail "resume said: $out"
+    grep -q "2050 of 2050 samples, $kept of them from the earlier run" <<<"$out" || fail "resume said: $out"
     diff <(strip_wall fresh/samples.csv) <(strip_wall cut/samples.csv) >/dev/null || fail "resumed samples.csv differs from the fresh one" ;;
   a_linkage_sweep_gives_the_threads_samples)
     # the general plants' samples are as deterministic as the five-bar's
