@@ -59,9 +59,9 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.rtol = args.rtol;
   o.max_steps = args.max_steps;
   o.formulation = dae::parse_formulation(args.formulation);
-  if (args.plants == "dae") o.plants = validation::Plants::dae_only;
-  else if (args.plants == "ode") o.plants = validation::Plants::ode_only;
-  else if (args.plants != "both") throw std::invalid_argument("--plants must be both, dae or ode, got '" + args.plants + "'");
+  const std::optional<validation::Plants> plants = validation::parse_plants(args.plants);
+  if (!plants) throw std::invalid_argument("--plants must be both, dae or ode, got '" + args.plants + "'");
+  o.plants = *plants;
   // targets in degrees for revolute joints, metres for prismatic ones
   std::vector<double> target = args.target_deg;
   for (std::size_t k = 0; k < target.size() && k < f.mechanism->independent().size(); ++k) {

@@ -152,21 +152,6 @@ bool Mechanism::complete_velocity(const VecX& q, VecX* v, MechanismData& d) cons
   if (nc() == 0) return true;
   calc_constraint(q, d);
   if (!(factor_dependent_block(d) > kSingularBlock)) return false;
-  complete_velocity_factored(v, d);
-  return true;
-}
-
-double Mechanism::factor_dependent_block(MechanismData& d) const {
-  if (nc() == 0) return 1.0;
-  double norms = 1.0;
-  for (int j : dependent()) norms *= d.phi_q.col(j).norm();
-  d.lu.compute(d.phi_q, &dependent());
-  if (!(norms > 0.0)) return 0.0;
-  return std::min(1.0, std::abs(d.lu.determinant()) / norms);
-}
-
-void Mechanism::complete_velocity_factored(VecX* v, MechanismData& d) const {
-  if (nc() == 0) return;
   // Phi_d v_d = -Phi_i v_i, in loops (at these sizes Eigen's dynamic
   // expressions cost more than the arithmetic)
   const std::vector<int>& ind = independent();
@@ -178,6 +163,16 @@ void Mechanism::complete_velocity_factored(VecX* v, MechanismData& d) const {
   d.lu.solve_in_place(d.step);
   const std::vector<int>& dep = dependent();
   for (int k = 0; k < static_cast<int>(dep.size()); ++k) (*v)(dep[ix(k)]) = -d.step(k);
+  return true;
+}
+
+double Mechanism::factor_dependent_block(MechanismData& d) const {
+  if (nc() == 0) return 1.0;
+  double norms = 1.0;
+  for (int j : dependent()) norms *= d.phi_q.col(j).norm();
+  d.lu.compute(d.phi_q, &dependent());
+  if (!(norms > 0.0)) return 0.0;
+  return std::min(1.0, std::abs(d.lu.determinant()) / norms);
 }
 
 double calc_nonconservative_power(const MechanismData& d, const VecX& u, const VecX& v) {

@@ -284,8 +284,6 @@ class Mechanism {
   /// predictor); the base class's measure, velocity completion and Newton
   /// use it too.
   double factor_dependent_block(MechanismData& d) const;
-  /// Dependent velocities of *v from d.lu as factor_dependent_block left it.
-  void complete_velocity_factored(VecX* v, MechanismData& d) const;
 
  protected:
   /// Sizes the common fields of d for this mechanism.

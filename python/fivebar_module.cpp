@@ -133,9 +133,7 @@ class PythonController final : public controller::Controller {
 };
 
 validation::Plants plants_from(const std::string& which) {
-  if (which == "both") return validation::Plants::both;
-  if (which == "dae") return validation::Plants::dae_only;
-  if (which == "ode") return validation::Plants::ode_only;
+  if (const std::optional<validation::Plants> p = validation::parse_plants(which)) return *p;
   throw py::value_error("plants must be 'both', 'dae' or 'ode', got '" + which + "'");
 }
 

@@ -275,6 +275,9 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   double q_scale = 1.0;
   const long rows = static_cast<long>(std::floor(o.t_end / o.output_dt + 1e-9));
   MetricsFold dae_fold(m, law_target(o)), ode_fold(m, law_target(o));
+  // the limits' scales come from the reference plant's rows while it runs:
+  // the DAE's, the ODE's where the DAE does not run
+  const bool scales_from_dae = o.plants != Plants::ode_only;
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
     MechanismRow a, b;
@@ -317,9 +320,8 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       ode_fold.add(b);
       energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
     }
-    // the scales of the limits from the reference plant's rows (the DAE's;
-    // the ODE's where the DAE did not run)
-    if (const MechanismRow* s = dae_on ? &a : ode_on && o.plants == Plants::ode_only ? &b : nullptr) {
+    if (const bool on = scales_from_dae ? dae_on : ode_on; on) {
+      const MechanismRow* s = scales_from_dae ? &a : &b;
       peak_kinetic = std::max(peak_kinetic, s->kinetic);
       peak_work = std::max(peak_work, std::abs(s->work));
       q_scale = std::max(q_scale, s->q.cwiseAbs().maxCoeff());

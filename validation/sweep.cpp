@@ -363,11 +363,10 @@ nlohmann::json SweepSpec::describe() const {
     if (r.distribution == Distribution::relative_uniform) j["fraction"] = r.a, j["base"] = r.base;
     random_json.push_back(j);
   }
-  const char* plant_names[] = {"both", "dae", "ode"};
   nlohmann::json d = {{"source", source},       {"name", name},
           {"base", base_source},    {"grid", grid_json},
           {"random", random_json},  {"count", count},
-          {"seed", seed},           {"plants", plant_names[static_cast<int>(plants)]},
+          {"seed", seed},           {"plants", plants_name(plants)},
           {"group_by", group_by},   {"samples", samples()},
           {"grid_points", grid_points()}};
   // only for a linkage: the five-bar sweeps' fingerprints stay as they were
@@ -507,11 +506,9 @@ SweepSpec parse_sweep_text(const std::string& text, const std::string& source, c
   }
 
   if (const YAML::Node p = root["plants"]) {
-    const std::string v = p.IsScalar() ? p.Scalar() : "";
-    if (v == "both") spec.plants = Plants::both;
-    else if (v == "dae") spec.plants = Plants::dae_only;
-    else if (v == "ode") spec.plants = Plants::ode_only;
-    else fail(source, p, "plants", "expected both, dae or ode");
+    const std::optional<Plants> v = parse_plants(p.IsScalar() ? p.Scalar() : "");
+    if (!v) fail(source, p, "plants", "expected both, dae or ode");
+    spec.plants = *v;
   }
   if (const YAML::Node s = root["seed"]) {
     const double v = number(source, s, "seed");
