@@ -79,7 +79,23 @@ DaePlant::DaePlant(const model::Parameters& p, const DaeOptions& options,
     : controller_(std::move(c)),
       options_(options),
       system_(p, options, *(controller_ ? controller_ : throw std::invalid_argument("DaePlant: no controller"))),
-      ws_(system_.layout().size, options.fivebar_kernels) {}
+      ws_(system_.layout().size, options.fivebar_kernels),
+      dense_(N_VClone(ws_.y.get())),
+      driver_(*this, {p.singularity_threshold, options.max_steps, "IDA_TOO_MUCH_WORK"}) {
+  check_created(dense_.get(), "N_VClone");
+  sampler_ = dynamic_cast<controller::SampledController*>(controller_.get());
+  if (sampler_) driver_.set_discrete_update(sampler_->options().period, [this](double t) { sample_input(t); });
+}
+
+void DaePlant::sample_input(double t) {
+  const Layout& l = system_.layout();
+  const double* y = driver_.state().data();
+  controller::Measurement m;
+  m.q = Eigen::Map<const Vec2>(y + l.q);
+  m.dq = Eigen::Map<const Vec2>(y + l.v);
+  sampler_->sample(t, m);
+  restart();
+}
 
 DaePlant::~DaePlant() = default;
 
@@ -91,7 +107,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
   system_.consistent_initial_values(t0, q, dq, y, yp);
-  t_ = t0;
+  ida_t_ = t0;
 
   double* id = N_VGetArrayPointer(ws_.id.get());
   for (int i = 0; i < l.size; ++i) id[i] = 1.0;
@@ -125,166 +141,87 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   check_ida(IDASVtolerances(mem, options_.rtol, ws_.atol.get()), "IDASVtolerances");
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
+  // IDA counts max_steps per IDASolve call, which is one step here: the
+  // driver keeps the bound per advance_to, with IDA's flag name for it
   check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
   check_ida(IDASetInitStep(mem, h0), "IDASetInitStep");
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
-  t_ = t0;
-  peaks_ = {};
-  add_peak();
-  pending_crossing_ = std::numeric_limits<double>::quiet_NaN();
-  stopped_ = PlantStatus::ok;
-  stop_cause_ = plant::StopCause::none;
-  steps_ = 0;
   before_restart_ = {};
-  stop_reason_.clear();
   callback_error_ = nullptr;
   last_message_.clear();
+  driver_.reset(t0);
+  if (sampler_) sample_input(t0);
 }
 
 PlantStatus DaePlant::advance_to(double t, bool stop_exactly) {
   if (!initialised_) throw std::logic_error("DaePlant::advance_to before reset");
-  if (stopped_ != PlantStatus::ok) return stopped_;
-  if (!(t > t_)) {
-    if (t == t_) return PlantStatus::ok;
-    throw std::invalid_argument("DaePlant::advance_to: t must not be before time()");
-  }
+  // One IDA step at a time (IDA_ONE_STEP) through the driver, which checks
+  // the singularity margin after each and locates a crossing on IDA's
+  // interpolant. This replaces IDA's root finder, whose checks at every
+  // output return cost about as much as fivebar's residuals
+  // (docs/benchmarks.md).
+  return driver_.advance_to(t, stop_exactly);
+}
+
+void DaePlant::step(double t_goal, bool stop) {
   void* mem = ws_.ida.get();
-  // IDA steps past an output time and the output is interpolated back, so
-  // IDA's own time may already be beyond t. A stop there is then made by
-  // interpolating to t and restarting at t (restart(), below).
-  sunrealtype t_internal = t_;
-  check_ida(IDAGetCurrentTime(mem, &t_internal), "IDAGetCurrentTime");
-  const bool restart_after = stop_exactly && t_internal >= t;
-  if (restart_after) stop_exactly = false;
-  if (stop_exactly) check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
+  if (stop) check_ida(IDASetStopTime(mem, t_goal), "IDASetStopTime");
   callback_error_ = nullptr;
-  const double threshold = system_.parameters().singularity_threshold;
-  const auto start = std::chrono::steady_clock::now();
-  // One internal step at a time (IDA_ONE_STEP) until IDA's time covers t.
-  // After each step the singularity margin is checked at the new point and
-  // a crossing is located on IDA's interpolant (locate_crossing). This
-  // replaces IDA's root finder, whose checks at every output return cost
-  // about as much as fivebar's residuals (docs/benchmarks.md).
-  double crossing = pending_crossing_;
-  int flag = IDA_SUCCESS;
-  long steps = 0;
-  while (std::isnan(crossing) && t_internal < t) {
-    // IDA counts max_steps per IDASolve call, which is one step here: the
-    // bound per advance_to is kept by counting, with IDA's flag for it
-    if (++steps > options_.max_steps) {
-      flag = IDA_TOO_MUCH_WORK;
-      last_message_ = "more than max_steps = " + std::to_string(options_.max_steps) + " steps before t = " + std::to_string(t);
-      break;
-    }
-    const double t_before = t_internal;
-    flag = IDASolve(mem, t, &t_internal, ws_.y.get(), ws_.yp.get(), IDA_ONE_STEP);
-    if (flag < 0) break;
-    ++steps_;
-    if (const int bad = plant::first_nonfinite(N_VGetArrayPointer(ws_.y.get()), system_.layout().size); bad >= 0) {
-      // IDA's error test does not catch a NaN (its norm compares false). The
-      // plant stops; its last output row is the last finite one it gave.
-      stop_reason_ = "the state component " + component_name(bad) + " became non-finite in the step from t = " +
-                     std::to_string(t_before) + " s";
-      stopped_ = PlantStatus::diverged;
-      wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return stopped_;
-    }
-    if (watch_) {
-      if (const plant::StopCause c = watch_->check(steps_); c != plant::StopCause::none) {
-        stop_cause_ = c;
-        stop_reason_ = plant::describe_stop(c, t_internal, watch_->max_steps());
-        t_ = t_internal;  // y holds the state at the step just taken
-        stopped_ = PlantStatus::stopped;
-        wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        return stopped_;
-      }
-    }
-    if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) <= threshold) {
-      crossing = locate_crossing(std::max(t_before, t_), t_internal, threshold);
-    } else {
-      add_peak();
-    }
-    if (flag == IDA_TSTOP_RETURN) break;
-  }
-  if (flag >= 0) {
-    // the output: at the crossing when it comes first, else at t
-    const double at = !std::isnan(crossing) && crossing <= t ? crossing : t;
-    // y only: nothing reads ws_.yp between steps, and restart() recomputes it
-    check_ida(IDAGetDky(mem, at, 0, ws_.y.get()), "IDAGetDky");
-  }
-  wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const int flag = IDASolve(mem, t_goal, &ida_t_, ws_.y.get(), ws_.yp.get(), IDA_ONE_STEP);
   // SUNDIALS 6.4 has no IDAClearStopTime, and IDA keeps a stop time it
   // reached through an ordinary return (nor does IDAReInit clear it): move it
-  // out of reach so that the next advance_to runs free.
-  if (stop_exactly && flag >= 0) check_ida(IDASetStopTime(mem, std::numeric_limits<double>::max()), "IDASetStopTime");
+  // out of reach so that the next step runs free.
+  if (stop && flag >= 0) check_ida(IDASetStopTime(mem, std::numeric_limits<double>::max()), "IDASetStopTime");
+  if (flag >= 0) return;
+  // IDA leaves y at the last successful step; the stored exception, if a
+  // callback threw, is the root cause.
+  if (callback_error_) {
+    try {
+      std::rethrow_exception(callback_error_);
+    } catch (const plant::NonFiniteError&) {
+      throw;  // the driver stops the plant as diverged
+    } catch (const controller::ControllerError&) {
+      throw;  // the controller's own failure, whatever IDA made of it
+    } catch (...) {
+      if (flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) throw;
+    }
+  }
+  IDAGetCurrentTime(mem, &ida_t_);
+  const char* name = IDAGetReturnFlagName(flag);
+  const std::string flag_name = name ? name : "unknown";
+  std::free(const_cast<char*>(name));
+  std::ostringstream os;
+  if (!last_message_.empty()) os << " (" << last_message_ << ")";
+  if (options_.formulation == Formulation::index3 && flag == IDA_CONV_FAIL) {
+    sunrealtype h_tried = 0.0;
+    IDAGetCurrentStep(mem, &h_tried);
+    if (const double floor = system_.index3_step_floor(stepper_state()); h_tried < floor) {
+      os << "; index3: the step " << h_tried << " s is below the index-3 round-off floor h3 = " << floor
+         << " s, where the multipliers' Newton corrections exceed their tolerance (docs/dae.md); ggl has no such "
+            "floor";
+    }
+  }
+  if (callback_error_) {
+    try {
+      std::rethrow_exception(callback_error_);
+    } catch (const std::exception& e) {
+      os << "; last model error: " << e.what();
+    }
+  }
+  throw plant::StepFailure(flag_name, os.str());
+}
 
-  if (flag >= 0 && !std::isnan(crossing) && crossing <= t) {
-    stop_reason_ = "singularity margin fell to the threshold";
-    t_ = crossing;
-    stopped_ = PlantStatus::singular;
-    return PlantStatus::singular;
-  }
-  if (flag < 0) {
-    // IDA leaves y at the last successful step; the stored exception, if a
-    // callback threw, is the root cause.
-    if (callback_error_) {
-      try {
-        std::rethrow_exception(callback_error_);
-      } catch (const plant::NonFiniteError& e) {
-        stop_reason_ = e.what();
-        stopped_ = PlantStatus::diverged;
-        return stopped_;
-      } catch (const controller::ControllerError&) {
-        throw;  // the controller's own failure, whatever IDA made of it
-      } catch (...) {
-        if (flag != IDA_CONV_FAIL && flag != IDA_ERR_FAIL) throw;
-      }
-    }
-    sunrealtype t_last = t_;
-    IDAGetCurrentTime(mem, &t_last);
-    const char* name = IDAGetReturnFlagName(flag);
-    const std::string flag_name = name ? name : "unknown";
-    std::free(const_cast<char*>(name));
-    const double* y_last = N_VGetArrayPointer(ws_.y.get());
-    const double margin = system_.singularity_margin(y_last);
-    if (margin < plant::kSingularBand * threshold) {
-      std::ostringstream why;
-      why << flag_name << " at t = " << t_last << " s with singularity margin " << margin << " (threshold "
-          << threshold << "): the run reached the singular band";
-      stop_reason_ = why.str();
-      t_ = t_last;
-      stopped_ = PlantStatus::singular;
-      return PlantStatus::singular;
-    }
-    std::ostringstream os;
-    os << "DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ") failed at t = "
-       << t_last << " s on the way to " << t << " s: " << flag_name;
-    if (!last_message_.empty()) os << " (" << last_message_ << ")";
-    if (options_.formulation == Formulation::index3 && flag == IDA_CONV_FAIL) {
-      sunrealtype h_tried = 0.0;
-      IDAGetCurrentStep(mem, &h_tried);
-      if (const double floor = system_.index3_step_floor(y_last); h_tried < floor) {
-        os << "; index3: the step " << h_tried << " s is below the index-3 round-off floor h3 = " << floor
-           << " s, where the multipliers' Newton corrections exceed their tolerance (docs/dae.md); ggl has no such "
-              "floor";
-      }
-    }
-    if (callback_error_) {
-      try {
-        std::rethrow_exception(callback_error_);
-      } catch (const std::exception& e) {
-        os << "; last model error: " << e.what();
-      }
-    }
-    const double* y = N_VGetArrayPointer(ws_.y.get());
-    throw SolverError(os.str(), flag_name, t_last, std::vector<double>(y, y + system_.layout().size));
-  }
-  // a crossing beyond t, inside the last step, is reported by a later call
-  pending_crossing_ = crossing;
-  t_ = t;
-  if (restart_after) restart();
-  return PlantStatus::ok;
+void DaePlant::interpolate(double t, double* x) {
+  check_ida(IDAGetDky(ws_.ida.get(), t, 0, dense_.get()), "IDAGetDky");
+  const double* from = N_VGetArrayPointer(dense_.get());
+  std::copy(from, from + system_.layout().size, x);
+}
+
+std::string DaePlant::describe() const {
+  std::ostringstream os;
+  os << "DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ")";
+  return os.str();
 }
 
 std::string DaePlant::component_name(int i) const {
@@ -298,28 +235,9 @@ std::string DaePlant::component_name(int i) const {
   return "work";
 }
 
-void DaePlant::add_peak() {
+double DaePlant::speed(const double* x) const {
   const Layout& l = system_.layout();
-  const double* y = N_VGetArrayPointer(ws_.y.get());
-  peaks_.add(std::hypot(y[l.v], y[l.v + 1]));
-}
-
-double DaePlant::locate_crossing(double a, double b, double threshold) {
-  // Bisection on the margin of IDA's interpolant over [a, b]: above the
-  // threshold at a, at or below it at b. To a few ulps of t, as close as
-  // IDA's own root finder would get.
-  void* mem = ws_.ida.get();
-  const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::max({std::abs(a), std::abs(b), b - a});
-  while (b - a > tol) {
-    const double mid = 0.5 * (a + b);
-    check_ida(IDAGetDky(mem, mid, 0, ws_.y.get()), "IDAGetDky");
-    if (system_.singularity_margin(N_VGetArrayPointer(ws_.y.get())) > threshold) {
-      a = mid;
-    } else {
-      b = mid;
-    }
-  }
-  return b;
+  return std::hypot(x[l.v], x[l.v + 1]);
 }
 
 double DaePlant::estimate_initial_step() const {
@@ -335,7 +253,7 @@ double DaePlant::estimate_initial_step() const {
   const double eps = 1e-7 / std::max(1.0, yp_scale);
   std::vector<double> y1(y, y + n), yp1(n);
   for (std::size_t i = 0; i < n; ++i) y1[i] += eps * yp[i];
-  system_.complete_consistent_values(t_ + eps, y1.data(), yp1.data());
+  system_.complete_consistent_values(ida_t_ + eps, y1.data(), yp1.data());
   double h = 1e-3;
   for (std::size_t i = 0; i < n; ++i) {
     if (id[i] < 0.5) continue;
@@ -364,24 +282,31 @@ double DaePlant::first_step(bool refuse) const {
 
 void DaePlant::restart() {
   if (!initialised_) throw std::logic_error("DaePlant::restart before reset");
+  restart(driver_.time(), driver_.state().data());
+  driver_.restarted();
+}
+
+void DaePlant::restart(double t, const double* x) {
   double* y = N_VGetArrayPointer(ws_.y.get());
   double* yp = N_VGetArrayPointer(ws_.yp.get());
-  system_.complete_consistent_values(t_, y, yp);
+  std::copy(x, x + system_.layout().size, y);
+  system_.complete_consistent_values(t, y, yp);
   before_restart_.add_counters(ida_counters());
-  check_ida(IDAReInit(ws_.ida.get(), t_, ws_.y.get(), ws_.yp.get()), "IDAReInit");
-  pending_crossing_ = std::numeric_limits<double>::quiet_NaN();  // the integration from t_ is new
+  check_ida(IDAReInit(ws_.ida.get(), t, ws_.y.get(), ws_.yp.get()), "IDAReInit");
+  ida_t_ = t;
   if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), first_step(false)), "IDASetInitStep");
 }
 
 DaeSample DaePlant::sample() const {
   const Layout& l = system_.layout();
-  const double* y = N_VGetArrayPointer(ws_.y.get());
+  const double* y = driver_.state().data();
+  const double t = driver_.time();
   const model::Parameters& p = system_.parameters();
   DaeSample s;
-  s.t = t_;
+  s.t = t;
   s.q = Eigen::Map<const Vec4>(y + l.q);
   s.dq = Eigen::Map<const Vec4>(y + l.v);
-  s.u = system_.torque(t_, y);
+  s.u = system_.torque(t, y);
   s.lambda = Eigen::Map<const Vec2>(y + l.lambda);
   // one trig of q' for the four terms (each would compute the same one)
   const model::JointTrig trig = model::calc_joint_trig(s.q);
@@ -399,7 +324,7 @@ SolverStats DaePlant::stats() const {
   if (!initialised_) return s;
   s = ida_counters();
   s.add_counters(before_restart_);
-  s.wall_time_s = wall_time_s_;
+  s.wall_time_s = driver_.wall_time_s();
   return s;
 }
 

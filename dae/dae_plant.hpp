@@ -11,11 +11,13 @@
 #include <vector>
 
 #include "controller/controller.hpp"
+#include "controller/sampled.hpp"
 #include "dae/options.hpp"
 #include "dae/sundials.hpp"
 #include "dae/system.hpp"
 #include "model/parameters.hpp"
 #include "model/types.hpp"
+#include "plant/driver.hpp"
 #include "plant/plant.hpp"
 
 namespace fivebar::dae {
@@ -50,7 +52,9 @@ struct DaeSample {
   std::vector<double> controller_state;  ///< xi
 };
 
-class DaePlant {
+/// IDA is the plant's plant::Stepper (one IDA_ONE_STEP call per step, IDA's
+/// interpolant as the dense output); the event logic is plant::Driver's.
+class DaePlant final : private plant::Stepper {
  public:
   /// Owns its controller instance. Validates p and options.
   DaePlant(const model::Parameters& p, const DaeOptions& options, std::unique_ptr<controller::Controller> c);
@@ -78,7 +82,10 @@ class DaePlant {
   /// for the torque in force, q', v', xi and W are kept.
   void restart();
 
-  /// The controller instance this plant owns (e.g. to feed a SampledController).
+  /// The controller instance this plant owns. A SampledController is
+  /// sampled by the plant itself, at t0 + k Ts (the driver's discrete
+  /// update: the plant stops exactly there, samples and restarts), and at
+  /// reset().
   controller::Controller& controller() { return *controller_; }
 
   /// The current state as one output row.
@@ -86,65 +93,66 @@ class DaePlant {
   /// Integration counters so far.
   SolverStats stats() const;
   /// Peaks over the accepted steps since reset (plant::StepPeaks).
-  const plant::StepPeaks& step_peaks() const { return peaks_; }
+  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
   /// Current time [s].
-  double time() const { return t_; }
+  double time() const { return driver_.time(); }
   const DaeSystem& system() const { return system_; }
   const DaeOptions& options() const { return options_; }
 
   /// Why the plant stopped (empty while it runs).
-  const std::string& stop_reason() const { return stop_reason_; }
+  const std::string& stop_reason() const { return driver_.stop_reason(); }
   /// What stopped it when advance_to returned stopped.
-  plant::StopCause stop_cause() const { return stop_cause_; }
+  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
   /// The run's watch, consulted after every accepted step (null: none).
   /// Borrowed: it must outlive the plant's use of it.
-  void set_watch(const plant::RunWatch* watch) { watch_ = watch; }
+  void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch); }
   /// Last message IDA's error handler produced (empty if none).
   const std::string& last_solver_message() const { return last_message_; }
 
  private:
   friend struct IdaCallbacks;
-  /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at t_.
+  // plant::Stepper
+  int size() const override { return system_.layout().size; }
+  double stepper_time() const override { return ida_t_; }
+  const double* stepper_state() const override { return N_VGetArrayPointer(ws_.y.get()); }
+  void step(double t_goal, bool stop) override;
+  void interpolate(double t, double* x) override;
+  void restart(double t, const double* x) override;
+  double margin(const double* x) const override { return system_.singularity_margin(x); }
+  double speed(const double* x) const override;
+  /// "q3", "dq1", "lambda2", "xi4", "work": the name of state component i
+  std::string component_name(int i) const override;
+  std::string describe() const override;
+
+  /// The automatic first step (DaeOptions::initial_step = 0), from y and y' at IDA's time.
   double estimate_initial_step() const;
   /// IDA's counters of the integration since the last IDAInit / IDAReInit.
   SolverStats ida_counters() const;
-  /// The first step of an integration from t_: DaeOptions::initial_step or
+  /// The first step of an integration from IDA's time: DaeOptions::initial_step or
   /// the automatic one. For index3 the automatic step is lifted to
   /// kIndex3StartLift times the round-off floor (DaeSystem::
   /// index3_step_floor), and with `refuse` a start whose accurate first step
   /// is below kIndex3RefuseRatio times the floor throws std::invalid_argument
   /// with the numbers (docs/dae.md).
   double first_step(bool refuse) const;
-  /// The time in [a, b] where the margin of IDA's interpolant falls to the
-  /// threshold (above it at a, not above at b). Leaves ws_.y scratched.
-  double locate_crossing(double a, double b, double threshold);
 
   std::unique_ptr<controller::Controller> controller_;
   DaeOptions options_;
   DaeSystem system_;
   IdaWorkspace ws_;
-  double t_ = 0.0;
+  VectorPtr dense_;  ///< IDA's interpolant at a time, before it is copied out
+  double ida_t_ = 0.0;  ///< IDA's own time: the end of its last step
   bool initialised_ = false;
-  /// ok while it runs; else how it stopped (advance_to then returns this)
-  PlantStatus stopped_ = PlantStatus::ok;
-  plant::StopCause stop_cause_ = plant::StopCause::none;
-  const plant::RunWatch* watch_ = nullptr;
-  /// accepted steps since reset (IDA's own count includes restarts' history)
-  long steps_ = 0;
-  /// "q3", "dq1", "lambda2", "xi4", "work": the name of state component i
-  std::string component_name(int i) const;
-  /// a crossing found inside IDA's last step but after the last output time (NaN: none)
-  double pending_crossing_ = 0.0;
-  plant::StepPeaks peaks_;
-  /// folds the state in ws_.y into peaks_
-  void add_peak();
-  double wall_time_s_ = 0.0;
+  /// the controller when it is a SampledController (else null)
+  controller::SampledController* sampler_ = nullptr;
+  /// the sample at t (from the output state there) and the restart with its torque
+  void sample_input(double t);
   /// IDA's counters of the integrations restart() ended since reset(): IDA
   /// starts its own from zero at every IDAReInit
   SolverStats before_restart_;
   std::exception_ptr callback_error_;
   std::string last_message_;
-  std::string stop_reason_;
+  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::dae

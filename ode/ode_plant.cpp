@@ -17,7 +17,7 @@ namespace {
 constexpr double kStalledStep = 1e-12;
 
 DenseStepperKind kind_of(Stepper s) {
-  return s == Stepper::dopri5 ? DenseStepperKind::dopri5 : DenseStepperKind::rosenbrock4;
+  return s == ode::Stepper::dopri5 ? DenseStepperKind::dopri5 : DenseStepperKind::rosenbrock4;
 }
 
 }  // namespace
@@ -27,10 +27,22 @@ OdePlant::OdePlant(const model::Parameters& p, const OdeOptions& options, std::u
       options_(options),
       system_(p, *(controller_ ? controller_ : throw std::invalid_argument("OdePlant: no controller")), kRhsSingularityThreshold,
               options.jacobian),
-      x_(static_cast<std::size_t>(system_.layout().size)),
-      scratch_(x_.size()),
-      requested_stepper_(options.stepper) {
+      scratch_(static_cast<std::size_t>(system_.layout().size)),
+      requested_stepper_(options.stepper),
+      driver_(*this, {p.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}) {
   options_.validate();
+  sampler_ = dynamic_cast<controller::SampledController*>(controller_.get());
+  if (sampler_) driver_.set_discrete_update(sampler_->options().period, [this](double t) { sample_input(t); });
+}
+
+void OdePlant::sample_input(double t) {
+  const Layout& l = system_.layout();
+  const double* x = driver_.state().data();
+  controller::Measurement m;
+  m.q = Eigen::Map<const Vec2>(x + l.q);
+  m.dq = Eigen::Map<const Vec2>(x + l.dq);
+  sampler_->sample(t, m);
+  restart();
 }
 
 OdePlant::~OdePlant() = default;
@@ -39,65 +51,32 @@ void OdePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   if (!q.allFinite() || !dq.allFinite() || !std::isfinite(t0)) {
     throw std::invalid_argument("OdePlant::reset: q, dq and t0 must be finite");
   }
-  system_.initial_state(q, dq, x_.data());
+  system_.initial_state(q, dq, scratch_.data());
   system_.forget_last_rhs();
-  if (requested_stepper_ == Stepper::automatic) {
-    const StepperChoice c = choose_stepper({fastest_pole(system_, t0, x_.data())});
+  if (requested_stepper_ == ode::Stepper::automatic) {
+    const StepperChoice c = choose_stepper({fastest_pole(system_, t0, scratch_.data())});
     options_.stepper = c.stepper;
     stepper_choice_ = "auto: at the start, " + c.reason;
     window_steps_ = 0;
     switch_pending_ = false;
   }
   stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
-  stepper_->initialize(x_.data(), t0, options_.initial_dt);
+  stepper_->initialize(scratch_.data(), t0, options_.initial_dt);
   system_.reset_counters();
-  t_ = t0;
   initialised_ = true;
-  stopped_ = PlantStatus::ok;
-  stop_cause_ = plant::StopCause::none;
-  stop_reason_.clear();
-  steps_ = 0;
-  wall_time_s_ = 0.0;
-  peaks_ = {};
-  add_peak(x_.data());
+  retries_ = 0;
+  driver_.reset(t0);
+  if (sampler_) sample_input(t0);
 }
 
 PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
   if (!initialised_) throw std::logic_error("OdePlant::advance_to before reset");
-  if (stopped_ != PlantStatus::ok) return stopped_;
-  if (!(t >= t_)) throw std::invalid_argument("OdePlant::advance_to: t must not be before time()");
-  const double threshold = system_.parameters().singularity_threshold;
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  auto fail = [&](const std::string& flag, const std::string& why) {
-    wall_time_s_ += elapsed();
-    const double* last = stepper_->current_state();
-    std::ostringstream os;
-    os << "ODE plant (" << to_string(options_.stepper) << ", rtol " << options_.rtol << ") failed at t = "
-       << stepper_->current_time() << " s on the way to " << t << " s: " << flag << " (" << why << ")";
-    throw SolverError(os.str(), flag, stepper_->current_time(), std::vector<double>(last, last + x_.size()));
-  };
+  return driver_.advance_to(t, stop_exactly);
+}
 
-  std::vector<double>& x = scratch_;
-  long steps_here = 0;
-  int retries = 0;
-  // Stops singular at the last accepted step (kSingularBand), else fails.
-  auto stop_or_fail = [&](const std::string& flag, const std::string& why) {
-    const double margin = system_.singularity_margin(stepper_->current_state());
-    if (margin >= plant::kSingularBand * threshold) fail(flag, why);
-    std::ostringstream os;
-    os << flag << " at t = " << stepper_->current_time() << " s with singularity margin " << margin << " (threshold "
-       << threshold << "): the run reached the singular band; " << why;
-    stop_reason_ = os.str();
-    std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x_.begin());
-    t_ = stepper_->current_time();
-    stopped_ = PlantStatus::singular;
-    wall_time_s_ += elapsed();
-    return PlantStatus::singular;
-  };
-  while (stepper_->current_time() < t) {
+void OdePlant::step(double /*t_goal*/, bool /*stop*/) {
+  while (true) {
     if (switch_pending_) switch_to_rosenbrock4();  // between steps: no dense output is still needed
-    if (++steps_here > options_.max_steps) fail("ODE_TOO_MANY_STEPS", "more than OdeOptions::max_steps steps");
     const double t_before = stepper_->current_time();
     std::string failure;
     try {
@@ -106,75 +85,37 @@ PlantStatus OdePlant::advance_to(double t, bool stop_exactly) {
       failure = e.what();  // a trial stage left the workspace: only next to the singularity
     } catch (const model::SingularityError& e) {
       failure = e.what();
-    } catch (const plant::NonFiniteError& e) {
-      stop_reason_ = e.what();
-      stopped_ = PlantStatus::diverged;
-      wall_time_s_ += elapsed();
-      return stopped_;
+    } catch (const plant::NonFiniteError&) {
+      throw;  // the driver stops the plant as diverged
     } catch (const controller::ControllerError&) {
-      wall_time_s_ += elapsed();
       throw;  // the controller's own failure: not a step to retry
     } catch (const std::runtime_error& e) {  // odeint's step_adjustment_error after repeated rejections
-      return stop_or_fail("ODE_STEP_ADJUSTMENT", e.what());
+      throw plant::StepFailure("ODE_STEP_ADJUSTMENT", std::string(" (") + e.what() + ")", std::string("; ") + e.what());
     }
-    if (!failure.empty()) {
-      // odeint cannot reject a step whose evaluation throws: emulate the
-      // rejection by restarting from the last accepted state with a step ten
-      // times smaller, a bounded number of times.
-      if (++retries > 10) return stop_or_fail("ODE_LEFT_WORKSPACE", failure);
-      std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x.begin());
-      stepper_->initialize(x.data(), t_before, 0.1 * stepper_->current_time_step());
-      continue;
+    if (failure.empty()) {
+      // a success at a collapsed step (at the threshold, where the
+      // controller's own model refuses the stages beyond) does not end the
+      // failure streak
+      if (stepper_->current_time() - t_before > kStalledStep * std::max(1.0, std::abs(t_before))) retries_ = 0;
+      return;
     }
-    // a success at a collapsed step (at the threshold, where the controller's
-    // own model refuses the stages beyond) does not end the failure streak
-    if (stepper_->current_time() - t_before > kStalledStep * std::max(1.0, std::abs(t_before))) retries = 0;
-    ++steps_;
-    if (const int bad = plant::first_nonfinite(stepper_->current_state(), system_.layout().size); bad >= 0) {
-      // the last output row given is the last finite one (x_ is untouched)
-      stop_reason_ = "the state component " + component_name(bad) + " became non-finite in the step from t = " +
-                     std::to_string(t_before) + " s";
-      stopped_ = PlantStatus::diverged;
-      wall_time_s_ += elapsed();
-      return stopped_;
-    }
-    if (watch_) {
-      if (const plant::StopCause c = watch_->check(steps_); c != plant::StopCause::none) {
-        stop_cause_ = c;
-        stop_reason_ = plant::describe_stop(c, stepper_->current_time(), watch_->max_steps());
-        std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x_.begin());
-        t_ = stepper_->current_time();
-        stopped_ = PlantStatus::stopped;
-        wall_time_s_ += elapsed();
-        return stopped_;
-      }
-    }
-    if (system_.singularity_margin(stepper_->current_state()) >= threshold) {
-      add_peak(stepper_->current_state());
-      if (requested_stepper_ == Stepper::automatic && options_.stepper == Stepper::dopri5) watch_stiffness();
-      continue;
-    }
-    // The margin crossed the threshold inside [t_before, t_after]: bisect on
-    // the dense output (its error is the step's local error).
-    double lo = t_before, hi = stepper_->current_time();
-    for (int i = 0; i < 60 && hi - lo > 1e-14 * std::max(1.0, std::abs(hi)); ++i) {
-      const double mid = 0.5 * (lo + hi);
-      stepper_->calc_state(mid, x.data());
-      (system_.singularity_margin(x.data()) >= threshold ? lo : hi) = mid;
-    }
-    if (hi > t) break;  // the crossing lies beyond t: deliver t, stop next time
-    stepper_->calc_state(hi, x_.data());
-    t_ = hi;
-    stopped_ = PlantStatus::singular;
-    stop_reason_ = "singularity margin fell to the threshold";
-    wall_time_s_ += elapsed();
-    return PlantStatus::singular;
+    // odeint cannot reject a step whose evaluation throws: emulate the
+    // rejection by restarting from the last accepted state with a step ten
+    // times smaller, a bounded number of times.
+    if (++retries_ > 10) throw plant::StepFailure("ODE_LEFT_WORKSPACE", " (" + failure + ")", "; " + failure);
+    std::copy(stepper_->current_state(), stepper_->current_state() + scratch_.size(), scratch_.begin());
+    stepper_->initialize(scratch_.data(), t_before, 0.1 * stepper_->current_time_step());
   }
-  stepper_->calc_state(t, x_.data());
-  t_ = t;
-  if (stop_exactly && stepper_->current_time() > t) stepper_->initialize(x_.data(), t, stepper_->current_time_step());
-  wall_time_s_ += elapsed();
-  return PlantStatus::ok;
+}
+
+void OdePlant::accepted() {
+  if (requested_stepper_ == ode::Stepper::automatic && options_.stepper == ode::Stepper::dopri5) watch_stiffness();
+}
+
+std::string OdePlant::describe() const {
+  std::ostringstream os;
+  os << "ODE plant (" << to_string(options_.stepper) << ", rtol " << options_.rtol << ")";
+  return os.str();
 }
 
 void OdePlant::watch_stiffness() {
@@ -201,9 +142,9 @@ void OdePlant::watch_stiffness() {
 
 void OdePlant::switch_to_rosenbrock4() {
   switch_pending_ = false;
-  options_.stepper = Stepper::rosenbrock4;
+  options_.stepper = ode::Stepper::rosenbrock4;
   std::vector<double>& x = scratch_;
-  std::copy(stepper_->current_state(), stepper_->current_state() + x_.size(), x.begin());
+  std::copy(stepper_->current_state(), stepper_->current_state() + scratch_.size(), x.begin());
   const double now = stepper_->current_time(), dt = stepper_->current_time_step();
   system_.forget_last_rhs();
   stepper_ = DenseStepper::make(kind_of(options_.stepper), options_.atol, options_.rtol, system_.layout().size, &system_);
@@ -213,24 +154,28 @@ void OdePlant::switch_to_rosenbrock4() {
 void OdePlant::restart() {
   if (!initialised_) throw std::logic_error("OdePlant::restart before reset");
   system_.forget_last_rhs();
-  stepper_->initialize(x_.data(), t_, std::min(options_.initial_dt, std::max(stepper_->current_time_step(), 1e-12)));
+  stepper_->initialize(driver_.state().data(), driver_.time(),
+                       std::min(options_.initial_dt, std::max(stepper_->current_time_step(), 1e-12)));
+  driver_.restarted();
 }
 
 OdeSample OdePlant::sample() const {
   const Layout& l = system_.layout();
   // the reduced terms once: the chain for the row, D and g for the torque
+  const double* x = driver_.state().data();
+  const double t = driver_.time();
   model::ReducedTerms terms;
-  system_.reduced_terms(x_.data(), &terms);
+  system_.reduced_terms(x, &terms);
   const model::ChainState& chain = terms.chain;
   OdeSample s;
-  s.t = t_;
+  s.t = t;
   s.q = chain.q_full;
   s.dq = chain.dq_full;
-  s.u = system_.torque(t_, x_.data(), terms);
+  s.u = system_.torque(t, x, terms);
   s.energy = model::calc_total_energy(system_.parameters(), chain.q_full, chain.dq_full);
-  s.work = x_[static_cast<std::size_t>(l.work)];
+  s.work = x[l.work];
   s.margin = chain.margin;
-  s.controller_state.assign(x_.begin() + l.xi, x_.begin() + l.xi + l.n_xi);
+  s.controller_state.assign(x + l.xi, x + l.xi + l.n_xi);
   return s;
 }
 
@@ -242,17 +187,17 @@ std::string OdePlant::component_name(int i) const {
   return "work";
 }
 
-void OdePlant::add_peak(const double* x) {
+double OdePlant::speed(const double* x) const {
   const Layout& l = system_.layout();
-  peaks_.add(std::hypot(x[l.dq], x[l.dq + 1]));
+  return std::hypot(x[l.dq], x[l.dq + 1]);
 }
 
 SolverStats OdePlant::stats() const {
   SolverStats s;
-  s.steps = steps_;
+  s.steps = driver_.steps();
   s.rhs_evals = system_.rhs_evals();
   s.jacobian_evals = system_.jacobian_evals();
-  s.wall_time_s = wall_time_s_;
+  s.wall_time_s = driver_.wall_time_s();
   return s;
 }
 

@@ -10,11 +10,13 @@
 #include <vector>
 
 #include "controller/controller.hpp"
+#include "controller/sampled.hpp"
 #include "model/parameters.hpp"
 #include "model/types.hpp"
 #include "ode/dense_stepper.hpp"
 #include "ode/options.hpp"
 #include "ode/system.hpp"
+#include "plant/driver.hpp"
 #include "plant/plant.hpp"
 
 namespace fivebar::ode {
@@ -35,7 +37,9 @@ struct OdeSample {
   std::vector<double> controller_state;  ///< xi
 };
 
-class OdePlant {
+/// The odeint stepper is the plant's plant::Stepper; the event logic is
+/// plant::Driver's.
+class OdePlant final : private plant::Stepper {
  public:
   /// Owns its controller instance. Validates p and options.
   OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c);
@@ -65,24 +69,27 @@ class OdePlant {
   /// Restarts the stepper at the current state after an input jump.
   void restart();
 
-  /// The controller instance this plant owns (e.g. to feed a SampledController).
+  /// The controller instance this plant owns. A SampledController is
+  /// sampled by the plant itself, at t0 + k Ts (the driver's discrete
+  /// update: the plant stops exactly there, samples and restarts), and at
+  /// reset().
   controller::Controller& controller() { return *controller_; }
 
   /// The current state as one output row.
   OdeSample sample() const;
   /// Why the plant stopped (empty while it runs).
-  const std::string& stop_reason() const { return stop_reason_; }
+  const std::string& stop_reason() const { return driver_.stop_reason(); }
   /// What stopped it when advance_to returned stopped.
-  plant::StopCause stop_cause() const { return stop_cause_; }
+  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
   /// The run's watch, consulted after every accepted step (null: none).
-  void set_watch(const plant::RunWatch* watch) { watch_ = watch; }
+  void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch); }
   /// Integration counters so far (rejected steps are not counted by odeint:
   /// error_test_failures stays 0).
   SolverStats stats() const;
   /// Peaks over the accepted steps since reset (plant::StepPeaks).
-  const plant::StepPeaks& step_peaks() const { return peaks_; }
+  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
   /// Current time [s].
-  double time() const { return t_; }
+  double time() const { return driver_.time(); }
   const OdeSystem& system() const { return system_; }
   /// The options in force: with stepper automatic, the stepper running now
   /// (chosen at reset() from the start's linearisation, possibly switched
@@ -94,14 +101,31 @@ class OdePlant {
   const std::string& stepper_choice() const { return stepper_choice_; }
 
  private:
+  // plant::Stepper
+  int size() const override { return system_.layout().size; }
+  double stepper_time() const override { return stepper_->current_time(); }
+  const double* stepper_state() const override { return stepper_->current_state(); }
+  /// One accepted odeint step (it steps past t_goal; the driver restarts at
+  /// an exact stop). A step whose evaluation leaves the workspace is retried
+  /// from the last accepted state with a 10x smaller step, up to 10 times in
+  /// a row without progress.
+  void step(double t_goal, bool stop) override;
+  void interpolate(double t, double* x) override { stepper_->calc_state(t, x); }
+  void restart(double t, const double* x) override { stepper_->initialize(x, t, stepper_->current_time_step()); }
+  double margin(const double* x) const override { return system_.singularity_margin(x); }
+  double speed(const double* x) const override;
+  /// "q1", "dq2", "xi3", "work": the name of state component i
+  std::string component_name(int i) const override;
+  std::string describe() const override;
+  void accepted() override;
+
   std::unique_ptr<controller::Controller> controller_;
   OdeOptions options_;
   OdeSystem system_;
   std::unique_ptr<DenseStepper> stepper_;
-  std::vector<double> x_;        ///< state at t_
-  std::vector<double> scratch_;  ///< bisection state, sized once
+  std::vector<double> scratch_;  ///< a state, sized once
   /// as given; options_.stepper holds the one in force after reset()
-  Stepper requested_stepper_;
+  ode::Stepper requested_stepper_;
   // the automatic stepper's stiffness watch while it runs dopri5: every
   // kStiffnessWindow accepted steps, the fastest pole at the current state
   // against the step dopri5 proposes
@@ -113,20 +137,13 @@ class OdePlant {
   void watch_stiffness();
   /// replaces dopri5 by rosenbrock4 at the current state and step size
   void switch_to_rosenbrock4();
-  double t_ = 0.0;
   bool initialised_ = false;
-  /// ok while it runs; else how it stopped (advance_to then returns this)
-  PlantStatus stopped_ = PlantStatus::ok;
-  plant::StopCause stop_cause_ = plant::StopCause::none;
-  const plant::RunWatch* watch_ = nullptr;
-  /// "q1", "dq2", "xi3", "work": the name of state component i
-  std::string component_name(int i) const;
-  long steps_ = 0;
-  plant::StepPeaks peaks_;
-  /// folds the state x into peaks_
-  void add_peak(const double* x);
-  double wall_time_s_ = 0.0;
-  std::string stop_reason_;
+  /// the controller when it is a SampledController (else null)
+  controller::SampledController* sampler_ = nullptr;
+  /// the sample at t (from the output state there) and the restart with its torque
+  void sample_input(double t);
+  int retries_ = 0;  ///< failed evaluations in a row (step())
+  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::ode

@@ -17,6 +17,7 @@ add_executable(fivebar_tests
   dae/kernels_test.cpp
   dae/mechanism_dae_test.cpp
   ode/ode_plant_test.cpp
+  plant/driver_test.cpp
   ode/mechanism_ode_test.cpp
   controller/gain_design_test.cpp
   controller/output_feedback_test.cpp

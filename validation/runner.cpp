@@ -53,11 +53,10 @@ std::string nonfinite_field(const Row& r) {
   return {};
 }
 
-/// One plant with its loop: continuous controllers are integrated by the
-/// plant; a SampledController is sampled at every k Ts, the plant stopped
-/// exactly there and restarted with the new held torque. Every row goes to
-/// `emit` once it is known to be finite; a non-finite one stops the plant
-/// as `diverged` instead.
+/// One plant's run into its PlantRun: every row goes to `emit` once it is
+/// known to be finite; a non-finite one stops the plant as `diverged`
+/// instead. (A SampledController is sampled by the plant itself:
+/// plant::Driver's discrete update.)
 template <typename Plant>
 class PlantLoop {
  public:
@@ -70,10 +69,6 @@ class PlantLoop {
   bool start(const Vec2& q0, const Vec2& dq0) {
     return guarded([&] {
       plant_->reset(q0, dq0);
-      if (sampler_) {
-        sampler_->sample(0.0, measure());
-        plant_->restart();
-      }
       record();
     });
   }
@@ -82,22 +77,6 @@ class PlantLoop {
   bool advance_to(double t) {
     if (stopped_) return false;
     return guarded([&] {
-      if (sampler_) {
-        const double ts = sampler_->options().period;
-        while (true) {
-          const double t_sample = static_cast<double>(next_sample_) * ts;
-          if (t_sample > t + 1e-12 * std::max(1.0, t)) break;
-          const bool at_output = std::abs(t_sample - t) <= 1e-12 * std::max(1.0, t);
-          if (!step_to(at_output ? t : t_sample, true)) return;
-          sampler_->sample(plant_->time(), measure());
-          plant_->restart();
-          ++next_sample_;
-          if (at_output) {
-            record();
-            return;
-          }
-        }
-      }
       if (step_to(t, stop_at_rows_)) record();
     });
   }
@@ -127,14 +106,6 @@ class PlantLoop {
   }
 
  private:
-  controller::Measurement measure() const {
-    const auto s = plant_->sample();
-    controller::Measurement m;
-    m.q = s.q.template head<2>();
-    m.dq = s.dq.template head<2>();
-    return m;
-  }
-
   bool step_to(double t, bool exactly) {
     const plant::Status status = plant_->advance_to(t, exactly);
     if (status == plant::Status::ok) return true;
@@ -190,8 +161,7 @@ class PlantLoop {
   PlantRun* run_;
   std::function<void(const Row&)> emit_;
   bool stop_at_rows_;
-  controller::SampledController* sampler_ = nullptr;
-  long next_sample_ = 1;
+  controller::SampledController* sampler_ = nullptr;  ///< for the rows' xi: the inner controller's state
   bool stopped_ = false;
 };
 
