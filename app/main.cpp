@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   mechanism->add_option("--dt", mech_args.dt, "output interval [s]")->capture_default_str();
   mechanism->add_option("--rtol", mech_args.rtol, "relative tolerance of both plants (atol = rtol / 100)")->capture_default_str();
   mechanism->add_option("--max-steps", mech_args.max_steps, "each plant's budget of accepted steps (the run stops past it)")->capture_default_str();
+  mechanism->add_option("--timeout", mech_args.timeout_s, "wall-clock limit [s]: the run stops cleanly there, files written (exit 3)");
   mechanism->add_option("--formulation", mech_args.formulation, "the DAE plant's form: ggl, index1 or index3")->capture_default_str();
   mechanism->add_option("--plants", mech_args.plants, "the plants to run: both, dae or ode (one alone: the other's checks not checked)")
       ->capture_default_str();

@@ -11,6 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/stop_signals.hpp"
+
 #include "app/exit_codes.hpp"
 #include "report/mechanism_report.hpp"
 #include "validation/linkage_scenario.hpp"
@@ -25,7 +27,7 @@ using validation::MechanismFile;
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-int write_and_print(const MechanismFile& f, const validation::MechanismRunOptions& o, const std::string& dir, bool force, bool as_json);
+int write_and_print(const MechanismFile& f, validation::MechanismRunOptions o, const std::string& dir, bool force, bool as_json);
 
 void print_description(const json& j) {
   std::cout << "mechanism " << j["file"].get<std::string>() << ": " << j["nq"] << " coordinates, " << j["nc"]
@@ -58,6 +60,7 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.output_dt = args.dt;
   o.rtol = args.rtol;
   o.max_steps = args.max_steps;
+  o.timeout_s = args.timeout_s;
   o.formulation = dae::parse_formulation(args.formulation);
   const std::optional<validation::Plants> plants = validation::parse_plants(args.plants);
   if (!plants) throw std::invalid_argument("--plants must be both, dae or ode, got '" + args.plants + "'");
@@ -84,18 +87,30 @@ int run_mechanism_command(const MechanismArgs& args) {
 }
 
 int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
-                         const std::optional<double>& rtol) {
+                         const std::optional<double>& rtol, const std::optional<double>& timeout_s) {
   validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
   if (formulation) s.options.formulation = dae::parse_formulation(*formulation);
   if (rtol) s.options.rtol = *rtol;
+  if (timeout_s) s.options.timeout_s = timeout_s;
   return write_and_print(s.mechanism, s.options, out.empty() ? "runs/" + s.name : out, force, false);
 }
 
 namespace {
 
-int write_and_print(const MechanismFile& f, const validation::MechanismRunOptions& o, const std::string& dir, bool force, bool as_json) {
+int write_and_print(const MechanismFile& f, validation::MechanismRunOptions o, const std::string& dir, bool force, bool as_json) {
+  // the first SIGINT or SIGTERM stops both plants at their next step; the
+  // rows so far are written (exit 3), the report left to `fivebar report`
+  const StopSignals signals;
+  o.interrupt = &g_interrupted;
   const validation::MechanismOutputs outputs =
-      validation::write_mechanism_run(f, o, dir, force, [](const std::filesystem::path& staging) { report::write_mechanism_report(staging); });
+      validation::write_mechanism_run(f, o, dir, force, [](const std::filesystem::path& staging) {
+        if (g_interrupted) {
+          std::cerr << "fivebar: interrupted: the files hold the run so far; report.html skipped (`fivebar report DIR` makes it)\n";
+          return;
+        }
+        report::write_mechanism_report(staging);
+        if (g_interrupted) std::filesystem::remove(staging / "report.html");  // a page the signal cut short is not kept
+      });
   const validation::MechanismRunResult& r = outputs.result;
   const json& summary = outputs.summary;
   if (as_json) {

@@ -18,6 +18,7 @@ struct MechanismArgs {
   double dt = 1e-3;
   double rtol = 1e-8;
   long max_steps = 200000;
+  std::optional<double> timeout_s;  ///< --timeout: wall-clock limit [s]
   std::string formulation = "ggl";  ///< the DAE plant's form
   std::string plants = "both";      ///< both, dae or ode (one plant alone)
   std::vector<double> kp, kd, target_deg;
@@ -37,6 +38,6 @@ int run_mechanism_command(const MechanismArgs& args);
 /// (validation/linkage_scenario.hpp): its run into out (empty: runs/<name>),
 /// with --formulation and --rtol applied; exit codes as for mechanism.
 int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
-                         const std::optional<double>& rtol);
+                         const std::optional<double>& rtol, const std::optional<double>& timeout_s);
 
 }  // namespace fivebar::app

@@ -27,6 +27,9 @@ int residual_callback(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* use
   } catch (const model::InputError&) {
     plant->keep_input_error(std::current_exception());
     return -1;  // the input law gave up: IDA stops, advance_to rethrows it
+  } catch (const plant::NonFiniteError&) {
+    plant->keep_input_error(std::current_exception());
+    return -1;  // NaN at a finite state: the driver stops the plant as diverged
   } catch (const std::exception&) {
     return 1;  // recoverable: IDA retries with a smaller step
   }
@@ -51,11 +54,18 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
       with_work_(law_ != nullptr || mechanism.dissipative()),
       size_(2 * mechanism.nq() + (ggl_ ? 2 : 1) * mechanism.nc() + ns_ + (with_work_ ? 1 : 0)),
       ws_(size_, false),
+      dense_(N_VClone(ws_.y.get())),
       q_(VecX::Zero(nq_)),
       v_(VecX::Zero(nq_)),
       u_(VecX::Zero(mechanism.nu())),
       xi_(VecX::Zero(ns_)),
-      dxi_(VecX::Zero(ns_)) {
+      dxi_(VecX::Zero(ns_)),
+      margin_data_(mechanism.make_data()),
+      own_watch_(options.max_steps, std::nullopt, nullptr),
+      // no singularity stop: the closure is held through singular configurations
+      driver_(*this, {-1.0, options.max_steps, "IDA_TOO_MUCH_WORK"}) {
+  check_created(dense_.get(), "N_VClone");
+  driver_.set_watch(&own_watch_);
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismDaeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismDaeOptions::atol must be > 0");
   if (options_.max_steps < 1) throw std::invalid_argument("MechanismDaeOptions::max_steps must be >= 1");
@@ -102,7 +112,17 @@ void MechanismDae::residual(double t, const double* y, const double* yp, double*
   }
   for (int k = 0; k < ns_; ++k) r[law_index() + k] = yp[law_index() + k] - dxi_(k);
   if (with_work_) r[work_index()] = yp[work_index()] - model::calc_nonconservative_power(d, u_, v_);
-  if (!Eigen::Map<const VecX>(r, size_).allFinite()) throw std::runtime_error("non-finite residual");
+  if (!Eigen::Map<const VecX>(r, size_).allFinite()) {
+    // at a finite state the input or the model gave NaN: the run cannot go
+    // on; at a non-finite trial state IDA retries with a smaller step
+    if (plant::first_nonfinite(y, size_) < 0 && plant::first_nonfinite(yp, size_) < 0) {
+      std::ostringstream os;
+      os << "the residual equation " << plant::first_nonfinite(r, size_) << " is not finite at t = " << t << " s";
+      if (u_.size() > 0 && !u_.allFinite()) os << " (the input u is not finite)";
+      throw plant::NonFiniteError(os.str());
+    }
+    throw std::runtime_error("non-finite residual");
+  }
 }
 
 VecX MechanismDae::acceleration_level(double t, const VecX& q, const VecX& v, const VecX& xi) {
@@ -203,58 +223,95 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   check_ida(IDASetId(mem, ws_.id.get()), "IDASetId");
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
   check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_), xi0, xi_rate0)), "IDASetInitStep");
-  t_ = t0;
+  ida_t_ = t0;
   steps_before_ = 0;
   IDAGetNumSteps(mem, &steps_before_);
+  input_error_ = nullptr;
+  driver_.reset(t0);
   unpack(y);
 }
 
-void MechanismDae::advance_to(double t) {
+plant::Status MechanismDae::advance_to(double t) {
   if (!initialised_) throw std::logic_error("MechanismDae::advance_to before reset");
-  if (t <= t_) return;
+  const plant::Status s = driver_.advance_to(t, true);
+  if (s != plant::Status::diverged) unpack(driver_.state().data());
+  return s;
+}
+
+void MechanismDae::step(double t_goal, bool stop) {
   void* mem = ws_.ida.get();
-  long done = 0;
-  IDAGetNumSteps(mem, &done);
-  const long left = options_.max_steps - (done - steps_before_);
-  if (left <= 0) throw std::runtime_error("the DAE plant used its budget of " + std::to_string(options_.max_steps) + " steps");
-  check_ida(IDASetMaxNumSteps(mem, left), "IDASetMaxNumSteps");
-  check_ida(IDASetStopTime(mem, t), "IDASetStopTime");
+  if (stop) check_ida(IDASetStopTime(mem, t_goal), "IDASetStopTime");
   // Steps below a few units in the last place of t do not move t: IDA
   // would take its whole budget of them (200000 steps of 2e-20 s at t =
   // 5.5e-3 s, near a singularity under the compensator's inputs, took 5 s)
   // instead of failing. Refused at 64 eps |t| (a floor no step that moves
   // the state meets).
-  const double step_floor = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(t);
+  const double step_floor = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(t_goal);
   check_ida(IDASetMinStep(mem, step_floor), "IDASetMinStep");
-  double reached = t_;
-  const int flag = IDASolve(mem, t, &reached, ws_.y.get(), ws_.yp.get(), IDA_NORMAL);
-  if (flag < 0 && input_error_) std::rethrow_exception(std::exchange(input_error_, nullptr));
-  if (flag < 0) {
-    const char* name = IDAGetReturnFlagName(flag);
-    std::ostringstream os;
-    if (flag == IDA_TOO_MUCH_WORK) os << "the DAE plant used its budget of " << options_.max_steps << " steps at t = " << reached << " s";
-    else os << "IDA stopped at t = " << reached << " s: " << (name ? name : "?");
-    sunrealtype last_step = 0.0;
-    if (IDAGetLastStep(mem, &last_step) == IDA_SUCCESS) os << " (last step " << last_step << " s)";
-    sunrealtype tried = 0.0;
-    if (IDAGetCurrentStep(mem, &tried) == IDA_SUCCESS && std::abs(tried) <= 2.0 * step_floor) {
-      os << "; the step fell to the floor 64 eps t = " << step_floor << " s, below which t no longer moves";
-    }
-    const std::string text = os.str();
-    free(const_cast<char*>(name));  // NOLINT: C API contract
-    unpack(N_VGetArrayPointer(ws_.y.get()));
-    t_ = reached;
-    throw std::runtime_error(text);
+  const int flag = IDASolve(mem, t_goal, &ida_t_, ws_.y.get(), ws_.yp.get(), IDA_ONE_STEP);
+  // SUNDIALS 6.4 has no IDAClearStopTime (DaePlant::step)
+  if (stop && flag >= 0) check_ida(IDASetStopTime(mem, std::numeric_limits<double>::max()), "IDASetStopTime");
+  if (flag >= 0) return;
+  if (input_error_) std::rethrow_exception(std::exchange(input_error_, nullptr));
+  IDAGetCurrentTime(mem, &ida_t_);
+  const char* name = IDAGetReturnFlagName(flag);
+  const std::string flag_name = name ? name : "unknown";
+  free(const_cast<char*>(name));  // NOLINT: C API contract
+  std::ostringstream os;
+  sunrealtype last_step = 0.0;
+  if (IDAGetLastStep(mem, &last_step) == IDA_SUCCESS) os << " (last step " << last_step << " s)";
+  sunrealtype tried = 0.0;
+  if (IDAGetCurrentStep(mem, &tried) == IDA_SUCCESS && std::abs(tried) <= 2.0 * step_floor) {
+    os << "; the step fell to the floor 64 eps t = " << step_floor << " s, below which t no longer moves";
   }
-  t_ = reached;
-  unpack(N_VGetArrayPointer(ws_.y.get()));
+  throw plant::StepFailure(flag_name, os.str());
 }
 
-double MechanismDae::work() const { return with_work_ ? N_VGetArrayPointer(ws_.y.get())[work_index()] : 0.0; }
-
-VecX MechanismDae::lambda() const {
-  return Eigen::Map<const VecX>(N_VGetArrayPointer(ws_.y.get()) + 2 * nq_, nc_);
+void MechanismDae::interpolate(double t, double* x) {
+  check_ida(IDAGetDky(ws_.ida.get(), t, 0, dense_.get()), "IDAGetDky");
+  const double* from = N_VGetArrayPointer(dense_.get());
+  std::copy(from, from + size_, x);
 }
+
+void MechanismDae::restart(double, const double*) {
+  throw std::logic_error("MechanismDae::restart: the plant stops exactly at every output time and is never restarted");
+}
+
+double MechanismDae::margin(const double* x) const {
+  // Phi_q at q, its dependent block factored: the measure of the rows
+  margin_q_ = Eigen::Map<const VecX>(x, nq_);
+  mechanism_.calc_constraint(margin_q_, *margin_data_);
+  return mechanism_.factor_dependent_block(*margin_data_);
+}
+
+double MechanismDae::speed(const double* x) const {
+  double sum = 0.0;
+  for (int k = 0; k < mechanism_.nu(); ++k) {
+    const double rate = x[nq_ + mechanism_.independent()[model::ix(k)]];
+    sum += rate * rate;
+  }
+  return std::sqrt(sum);
+}
+
+std::string MechanismDae::component_name(int i) const {
+  const std::vector<std::string>& names = mechanism_.coordinate_names();
+  if (i < nq_) return names[model::ix(i)];
+  if (i < 2 * nq_) return "v_" + names[model::ix(i - nq_)];
+  if (i < 2 * nq_ + nc_) return plant::numbered_name("lambda", i - 2 * nq_ + 1);
+  if (ggl_ && i < mu_index() + nc_) return plant::numbered_name("mu", i - mu_index() + 1);
+  if (i < law_index() + ns_) return plant::numbered_name("xi", i - law_index() + 1);
+  return "work";
+}
+
+std::string MechanismDae::describe() const {
+  std::ostringstream os;
+  os << "general DAE plant (" << to_string(options_.formulation) << ", rtol " << options_.rtol << ")";
+  return os.str();
+}
+
+double MechanismDae::work() const { return with_work_ ? driver_.state()[model::ix(work_index())] : 0.0; }
+
+VecX MechanismDae::lambda() const { return Eigen::Map<const VecX>(driver_.state().data() + 2 * nq_, nc_); }
 
 MechanismDaeStats MechanismDae::stats() const {
   MechanismDaeStats s;

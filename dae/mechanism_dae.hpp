@@ -25,7 +25,12 @@
 /// and h); SUNDIALS' dense LU solves with it.
 ///
 /// This is the general route, built for mechanisms without a closed form;
-/// the five-bar's own DAE plant (dae_plant.hpp) stays its fast path.
+/// the five-bar's own DAE plant (dae_plant.hpp) stays its fast path. Both
+/// run on plant::Driver (IDA one step at a time, stopped exactly at every
+/// output time): the watch, a non-finite state, the step peaks and the
+/// failures are handled as for the five-bar. The DAE holds the closure
+/// through singular configurations (docs/mechanisms.md), so it has no
+/// singularity stop: its driver's threshold is below any measure.
 
 #include <exception>
 #include <string>
@@ -33,13 +38,14 @@
 #include "dae/options.hpp"
 #include "dae/sundials.hpp"
 #include "model/mechanism.hpp"
+#include "plant/driver.hpp"
 
 namespace fivebar::dae {
 
 struct MechanismDaeOptions {
   double rtol = 1e-8;       ///< IDA's relative tolerance
   double atol = 1e-10;      ///< absolute tolerance of q and v
-  long max_steps = 500000;  ///< accepted steps over the whole run; advance_to throws past it
+  long max_steps = 500000;  ///< accepted steps over the whole run (the plant's own watch; a watch set replaces it)
   /// ggl (the default: phi and Phi_q v held), index1 (Phi_q v' + gamma = 0:
   /// the closure drifts) or index3 (phi = 0 alone, v and lambda out of the
   /// error test); the same forms as the five-bar's DAE plant (docs/dae.md)
@@ -53,7 +59,7 @@ struct MechanismDaeStats {
   long jacobians = 0;
 };
 
-class MechanismDae {
+class MechanismDae final : private plant::Stepper {
  public:
   /// The mechanism is borrowed and must outlive the plant; the plant runs
   /// its own clone of the law (none: u = 0).
@@ -72,11 +78,22 @@ class MechanismDae {
   /// initial_state(q0, v0).
   void reset(double t0, const model::VecX& q0, const model::VecX& v0);
 
-  /// Integrates to t (IDA_NORMAL, interpolated output). Throws
-  /// std::runtime_error naming IDA's flag when IDA stops.
-  void advance_to(double t);
+  /// Integrates to t, stopping exactly there. Returns ok, or how the plant
+  /// stopped: diverged (a non-finite state; time() stays at the last
+  /// output), stopped (the watch: the step budget, an interrupt, the wall
+  /// clock; at the step just taken). Throws plant::SolverError naming
+  /// IDA's flag where IDA fails, and the input law's model::InputError.
+  plant::Status advance_to(double t);
+  /// The run's watch (null: the plant's own, with options.max_steps).
+  /// Borrowed: it must outlive the plant's use of it.
+  void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch ? watch : &own_watch_); }
+  /// Why the plant stopped (empty while it runs), and what stopped it.
+  const std::string& stop_reason() const { return driver_.stop_reason(); }
+  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
+  /// Peaks over the accepted steps (the actuated rates).
+  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
 
-  double time() const { return t_; }
+  double time() const { return driver_.time(); }
   const model::VecX& q() const { return q_; }
   const model::VecX& v() const { return v_; }
   /// lambda at time(): the constraint forces' multipliers [N or N m]
@@ -89,11 +106,24 @@ class MechanismDae {
 
   /// The residual F(t, y, y') (for IDA's callback; public for tests)
   void residual(double t, const double* y, const double* yp, double* r);
-  /// For IDA's callback: the input law's model::InputError, which
-  /// advance_to rethrows once IDA has returned.
+  /// For IDA's callback: the input law's model::InputError, or a
+  /// plant::NonFiniteError, which the step rethrows once IDA has returned.
   void keep_input_error(std::exception_ptr e) { input_error_ = std::move(e); }
 
  private:
+  // plant::Stepper
+  int size() const override { return size_; }
+  double stepper_time() const override { return ida_t_; }
+  const double* stepper_state() const override { return N_VGetArrayPointer(ws_.y.get()); }
+  void step(double t_goal, bool stop) override;
+  void interpolate(double t, double* x) override;
+  /// never called: every advance stops exactly at its time (throws std::logic_error)
+  void restart(double t, const double* x) override;
+  double margin(const double* x) const override;
+  double speed(const double* x) const override;
+  std::string component_name(int i) const override;
+  std::string describe() const override;
+
   void unpack(const double* y);
   /// GGL's mu, the second block of multipliers (ggl only)
   int mu_index() const { return 2 * nq_ + nc_; }
@@ -115,11 +145,16 @@ class MechanismDae {
   bool with_work_;  ///< W in the state (an input or dampers)
   int size_;
   IdaWorkspace ws_;
+  VectorPtr dense_;  ///< IDA's interpolant at a time, before it is copied out
   bool initialised_ = false;
-  double t_ = 0.0;
+  double ida_t_ = 0.0;     ///< IDA's own time
   long steps_before_ = 0;  ///< IDA's step count at the last reset
   std::exception_ptr input_error_;
   model::VecX q_, v_, u_, xi_, dxi_;
+  std::unique_ptr<model::MechanismData> margin_data_;  ///< the measure's evaluations (margin() is const)
+  mutable model::VecX margin_q_;
+  plant::RunWatch own_watch_;
+  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::dae

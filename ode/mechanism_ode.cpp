@@ -6,6 +6,8 @@
 #include <string>
 #include <utility>
 
+#include "model/parameters.hpp"
+
 namespace fivebar::ode {
 
 using model::MatX;
@@ -39,7 +41,10 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       q_out_(VecX::Zero(nq_)),
       v_out_(VecX::Zero(nq_)),
       xi_out_(VecX::Zero(ns_)),
-      x_(VecX::Zero(nx_)) {
+      x_(VecX::Zero(nx_)),
+      own_watch_(options.max_steps, std::nullopt, nullptr),
+      driver_(*this, {options.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}) {
+  driver_.set_watch(&own_watch_);
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismOdeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismOdeOptions::atol must be > 0");
   if (ni_ < 1) throw std::invalid_argument("MechanismOde: the mechanism has no independent coordinate");
@@ -89,9 +94,13 @@ void MechanismOde::complete(const double* x) const {
   }
   // assemble() ended with phi_q at q_: one factorisation for the measure and the rates
   const double measure = mechanism_.factor_dependent_block(*data_);
-  if (!(measure >= options_.singularity_threshold)) {
+  measure_ = measure;
+  // the relaxed floor, not the threshold: the driver checks that at the
+  // accepted steps, and locates the crossing on the dense output
+  const double floor = std::min(options_.singularity_threshold, model::kRelaxedSingularityThreshold);
+  if (!(measure >= floor)) {
     std::ostringstream os;
-    os << "the mechanism's singularity measure " << measure << " is below the threshold " << options_.singularity_threshold
+    os << "the mechanism's singularity measure " << measure << " is below " << floor
        << ": the dependent coordinates no longer follow from the independent ones (rho does not exist there)";
     throw MechanismStateError(os.str(), true);
   }
@@ -138,6 +147,14 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
   }
   for (int k = 0; k < ns_; ++k) dxdt[2 * ni_ + k] = dxi_(k);
   if (with_work_) dxdt[nx_ - 1] = model::calc_nonconservative_power(d, u_, v_);  // W' = P
+  if (const int bad = plant::first_nonfinite(dxdt, nx_); bad >= 0) {
+    // at a finite state (complete() assembled it) the input or the model
+    // gave NaN: the run cannot go on (the driver stops it as diverged)
+    std::ostringstream os;
+    os << "the rate of " << component_name(bad) << " is not finite at t = " << t << " s";
+    if (u_.size() > 0 && !u_.allFinite()) os << " (the input u is not finite)";
+    throw plant::NonFiniteError(os.str());
+  }
 }
 
 void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -177,6 +194,11 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
   anchor_.resize(0);
   tangent_ready_ = false;  // q0's own dependent values pick the branch
   complete(x_.data());
+  if (!(measure_ >= options_.singularity_threshold)) {
+    std::ostringstream os;
+    os << "the start's singularity measure " << measure_ << " is below the threshold " << options_.singularity_threshold;
+    throw MechanismStateError(os.str(), true);
+  }
   if (ns_ > 0) {
     law_->initial_state(q_, v_, &xi_out_);
     x_.segment(2 * ni_, ns_) = xi_out_;
@@ -184,31 +206,80 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
   anchor_ = q_;
   q_out_ = q_;
   v_out_ = v_;
-  t_ = t0;
   // a first trial step from the rate scale; odeint's controller adapts it
   stepper_->initialize(x_.data(), t0, 1e-6);
   stats_ = {};
+  driver_.reset(t0);
 }
 
-void MechanismOde::advance_to(double t) {
-  if (t <= t_) return;
-  while (stepper_->current_time() < t) {
-    if (stats_.steps >= options_.max_steps) {
-      std::ostringstream os;
-      os << "the ODE plant used its budget of " << options_.max_steps << " steps at t = " << stepper_->current_time() << " s";
-      throw std::runtime_error(os.str());
-    }
-    stepper_->do_step();
-    ++stats_.steps;
-    complete(stepper_->current_state());
-    anchor_ = q_;
+plant::Status MechanismOde::advance_to(double t) {
+  const plant::Status s = driver_.advance_to(t, false);
+  if (s == plant::Status::diverged) return s;
+  const double* x = driver_.state().data();
+  try {
+    complete(x);
+  } catch (const MechanismStateError&) {
+    // a stop's state at the last accepted step inside the band: its
+    // coordinates are the last step's
+    return s;
   }
-  stepper_->calc_state(t, x_.data());
-  complete(x_.data());
   q_out_ = q_;
   v_out_ = v_;
-  xi_out_ = x_.segment(2 * ni_, ns_);
-  t_ = t;
+  xi_out_ = Eigen::Map<const VecX>(x + 2 * ni_, ns_);
+  return s;
+}
+
+void MechanismOde::step(double /*t_goal*/, bool /*stop*/) {
+  try {
+    stepper_->do_step();
+    ++stats_.steps;
+    if (plant::first_nonfinite(stepper_->current_state(), nx_) >= 0) return;  // the driver stops it as diverged
+    complete(stepper_->current_state());  // the measure for margin(), and the anchor
+    anchor_ = q_;
+  } catch (const MechanismStateError& e) {
+    tangent_ready_ = false;
+    if (anchor_.size() == q_.size()) q_ = anchor_;
+    throw plant::StepFailure(e.singular() ? "ODE_SINGULAR_STAGE" : "ODE_NEWTON_FAILED", std::string(" (") + e.what() + ")",
+                             std::string("; ") + e.what());
+  } catch (const model::InputError&) {
+    throw;  // the input law gave up: not the plant's failure
+  } catch (const plant::NonFiniteError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // odeint's step adjustment, or the law's own refusal at a trial state
+    throw plant::StepFailure("ODE_STEP_FAILED", std::string(" (") + e.what() + ")", std::string("; ") + e.what());
+  }
+}
+
+double MechanismOde::margin(const double* x) const {
+  if (x == stepper_->current_state()) return measure_;  // complete() ran there after the step
+  try {
+    complete(x);
+  } catch (const MechanismStateError&) {
+    return 0.0;  // not assemblable on the branch, or below the floor: past the crossing
+  }
+  return measure_;
+}
+
+double MechanismOde::speed(const double* x) const {
+  double sum = 0.0;
+  for (int k = 0; k < mechanism_.nu(); ++k) sum += x[ni_ + k] * x[ni_ + k];  // the actuated coordinates lead the independent ones
+  return std::sqrt(sum);
+}
+
+std::string MechanismOde::component_name(int i) const {
+  const std::vector<std::string>& names = mechanism_.coordinate_names();
+  const std::vector<int>& ind = mechanism_.independent();
+  if (i < ni_) return names[model::ix(ind[model::ix(i)])];
+  if (i < 2 * ni_) return "v_" + names[model::ix(ind[model::ix(i - ni_)])];
+  if (i < 2 * ni_ + ns_) return plant::numbered_name("xi", i - 2 * ni_ + 1);
+  return "work";
+}
+
+std::string MechanismOde::describe() const {
+  std::ostringstream os;
+  os << "general ODE plant (" << (options_.stepper == DenseStepperKind::dopri5 ? "dopri5" : "rosenbrock4") << ", rtol "
+     << options_.rtol << ")";
+  return os.str();
 }
 
 }  // namespace fivebar::ode

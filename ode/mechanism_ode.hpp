@@ -24,7 +24,16 @@
 /// Lagrange's equations on the constraint manifold), at an ni x ni solve
 /// instead of an (nq + nc)-square one. An evaluation refuses (throws
 /// MechanismStateError) where Newton fails or the mechanism's singularity
-/// measure falls below the threshold.
+/// measure falls below a relaxed floor (model::kRelaxedSingularityThreshold,
+/// as the five-bar's: trial stages just past the threshold can be
+/// evaluated, so that the crossing is located on the dense output).
+///
+/// The event logic is plant::Driver's, as for the five-bar's plants: the
+/// singularity measure is checked after every accepted step and a crossing
+/// of MechanismOdeOptions::singularity_threshold located by bisection on
+/// the dense output (Status::singular there), a failed step inside the
+/// singular band is a singular stop, a non-finite state a divergence, the
+/// watch is consulted after every step.
 ///
 /// Integrated by Boost.Odeint's dopri5 or rosenbrock4 (its Jacobian by
 /// forward differences of x'), through the same DenseStepper as the
@@ -37,6 +46,7 @@
 
 #include "model/mechanism.hpp"
 #include "ode/dense_stepper.hpp"
+#include "plant/driver.hpp"
 
 namespace fivebar::ode {
 
@@ -58,7 +68,7 @@ struct MechanismOdeOptions {
   double atol = 1e-10;
   /// smallest admissible singularity measure (Mechanism::singularity_measure)
   double singularity_threshold = 1e-6;
-  /// accepted steps over the whole run; advance_to throws past it
+  /// accepted steps over the whole run (the plant's own watch; a watch set replaces it)
   long max_steps = 500000;
 };
 
@@ -68,7 +78,7 @@ struct MechanismOdeStats {
   long newton_iterations = 0;  ///< the assemblies' iterations summed
 };
 
-class MechanismOde final : public OdeFunctions {
+class MechanismOde final : public OdeFunctions, private plant::Stepper {
  public:
   /// The mechanism is borrowed and must outlive the plant; the plant runs
   /// its own clone of the law (none: u = 0).
@@ -78,17 +88,30 @@ class MechanismOde final : public OdeFunctions {
 
   /// Starts at (t0, q0, v0): q0's dependent coordinates select the branch
   /// and are re-assembled; v0's dependent rates are recomputed; the law's
-  /// state starts at its initial_state(q0, v0).
+  /// state starts at its initial_state(q0, v0). Throws MechanismStateError
+  /// where Newton fails or the measure is below the threshold.
   void reset(double t0, const model::VecX& q0, const model::VecX& v0);
-  /// Integrates to t and completes q, v there.
-  void advance_to(double t);
+  /// Integrates to t and completes q, v there. Returns ok, or how the plant
+  /// stopped: singular (at the crossing, or at the last step inside the
+  /// singular band), diverged (time() stays at the last output), stopped
+  /// (the watch). Throws plant::SolverError where a step fails elsewhere
+  /// (flag ODE_NEWTON_FAILED where Newton lost the branch), and the input
+  /// law's model::InputError.
+  plant::Status advance_to(double t);
+  /// The run's watch (null: the plant's own, with options.max_steps).
+  void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch ? watch : &own_watch_); }
+  /// Why the plant stopped (empty while it runs), and what stopped it.
+  const std::string& stop_reason() const { return driver_.stop_reason(); }
+  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
+  /// Peaks over the accepted steps (the actuated rates).
+  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
 
-  double time() const { return t_; }
+  double time() const { return driver_.time(); }
   /// all nq coordinates and rates at time()
   const model::VecX& q() const { return q_out_; }
   const model::VecX& v() const { return v_out_; }
   /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
-  double work() const { return with_work_ ? x_(nx_ - 1) : 0.0; }
+  double work() const { return with_work_ ? driver_.state()[model::ix(nx_ - 1)] : 0.0; }
   /// the law's state xi at time() (empty without a law or for a static one)
   const model::VecX& law_state() const { return xi_out_; }
   MechanismOdeStats stats() const { return stats_; }
@@ -97,6 +120,19 @@ class MechanismOde final : public OdeFunctions {
   void jacobian(double t, const double* x, double* jac, double* dfdt) const override;
 
  private:
+  // plant::Stepper
+  int size() const override { return nx_; }
+  double stepper_time() const override { return stepper_->current_time(); }
+  const double* stepper_state() const override { return stepper_->current_state(); }
+  void step(double t_goal, bool stop) override;
+  void interpolate(double t, double* x) override { stepper_->calc_state(t, x); }
+  void restart(double t, const double* x) override { stepper_->initialize(x, t, stepper_->current_time_step()); }
+  /// the measure at x (0 where Newton cannot assemble there)
+  double margin(const double* x) const override;
+  double speed(const double* x) const override;
+  std::string component_name(int i) const override;
+  std::string describe() const override;
+
   /// q, v of all coordinates from x into q_, v_ (throws MechanismStateError).
   /// Newton starts from the last evaluation's dependent coordinates moved
   /// along the manifold to second order (the tangent rho dq_i and the
@@ -106,6 +142,8 @@ class MechanismOde final : public OdeFunctions {
   /// accepted step's when that fails (a large trial step can leave the
   /// first start outside Newton's basin).
   void complete(const double* x) const;
+  /// the measure complete() found
+  mutable double measure_ = 0.0;
 
   const model::Mechanism& mechanism_;
   MechanismOdeOptions options_;
@@ -116,7 +154,6 @@ class MechanismOde final : public OdeFunctions {
   int nx_;          ///< the state's size: 2 ni + ns, and W where there is work
   std::unique_ptr<model::MechanismData> data_;
   std::unique_ptr<DenseStepper> stepper_;
-  double t_ = 0.0;
   // the evaluations' workspace (rhs is const for odeint, warm start is not)
   mutable model::VecX q_, v_, dq_, curvature_, u_, xi_, dxi_, reduced_force_, input_force_, x_probe_, f0_, f1_;
   mutable model::ReducedMechanismTerms terms_;
@@ -126,6 +163,8 @@ class MechanismOde final : public OdeFunctions {
   mutable bool tangent_ready_ = false;
   model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, xi_out_, x_;
+  plant::RunWatch own_watch_;
+  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::ode

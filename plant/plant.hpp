@@ -84,7 +84,9 @@ inline std::string describe_stop(StopCause c, double t, long max_steps) {
   std::string s = std::string(to_string(c)) + " at t = " + std::to_string(t) + " s";
   if (c == StopCause::interrupted) s += " (SIGINT or SIGTERM)";
   if (c == StopCause::timeout) s += " (the wall-clock limit --timeout was reached)";
-  if (c == StopCause::step_limit) s += " (more than simulation.max_steps = " + std::to_string(max_steps) + " steps in the run)";
+  if (c == StopCause::step_limit) {
+    s += " (more than max_steps = " + std::to_string(max_steps) + " accepted steps in the run: a scenario's simulation.max_steps, --max-steps)";
+  }
   return s;
 }
 

@@ -220,7 +220,7 @@ fivebar_cli_rejects(report_needs_a_directory "dir is required" report)
 # exit 77 is a skip (no root or no mount namespace for the tmpfs cases).
 foreach(case kill_keeps_previous_run second_run_is_locked_out out_is_checked_before_the_run read_only_directory
         full_disk_is_a_clean_write_error file_size_limit_is_a_clean_write_error planted_symlinks_are_not_followed
-        sigint_writes_what_was_computed second_sigint_exits_at_once budgets_stop_cleanly
+        sigint_writes_what_was_computed second_sigint_exits_at_once budgets_stop_cleanly mechanism_stops_cleanly
         non_finite_values_are_refused_or_stopped inputs_are_checked report_never_outlives_its_run report_refuses_mixed_files memory_stays_flat)
   add_test(NAME cli.lifecycle.${case}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/lifecycle.sh $<TARGET_FILE:fivebar> ${shipped} ${CMAKE_CURRENT_BINARY_DIR}/lifecycle ${case})

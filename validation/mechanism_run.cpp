@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -172,6 +173,9 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if (o.t_end / o.output_dt > 1e7) throw std::invalid_argument("t_end / output_dt (--t-end / --dt) exceeds 1e7 rows");
   if (!(o.rtol >= 1e-13 && o.rtol <= 1e-3)) throw std::invalid_argument("rtol (--rtol) must be within [1e-13, 1e-3]");
   if (o.max_steps < 1) throw std::invalid_argument("max_steps (--max-steps) must be >= 1");
+  if (o.timeout_s && !(std::isfinite(*o.timeout_s) && *o.timeout_s > 0.0)) {
+    throw std::invalid_argument("timeout (--timeout) must be a positive number of seconds");
+  }
   if ((o.pd ? 1 : 0) + (o.input ? 1 : 0) + (o.law ? 1 : 0) + (o.compensator ? 1 : 0) > 1) {
     throw std::invalid_argument("a run takes one input law: the PD, the compensator or a law of its own");
   }
@@ -266,6 +270,11 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   bool dae_on = o.plants != Plants::ode_only, ode_on = o.plants != Plants::dae_only;
   if (dae_on) dae.reset(0.0, q0, v0);
   if (ode_on) ode.reset(0.0, q0, v0);
+  // the run's watch: each plant's budget, the deadline and the interrupt,
+  // consulted after every accepted step (plant::Driver)
+  const plant::RunWatch watch(o.max_steps, o.timeout_s, o.interrupt);
+  dae.set_watch(&watch);
+  ode.set_watch(&watch);
   auto data = m.make_data();
   MechanismRunResult r;
   if (!dae_on) r.dae_status = "not_run";
@@ -281,53 +290,76 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
     MechanismRow a, b;
-    // one plant to t: its row, or its stop (status, reason) and off
+    // one plant to t: its row at t (true), or its stop (off, with the
+    // status, the reason and the time it stopped: a singular crossing as
+    // the driver located it). The rows stay on the output grid: at a
+    // crossing of a threshold such as 1e-6 the dependent rates rho v_i
+    // carry the dense output's error times 1 / measure (the free five-bar's
+    // energy there is 16 % off), a row no check should read
     auto advance = [&](auto& plant, bool* on, MechanismRow* row, double* reached, std::string* status, std::string* reason) {
-      if (!*on) return;
+      if (!*on) return false;
+      plant::Status s = plant::Status::ok;
       try {
-        plant.advance_to(t);
-        row->t = t;
-        row->q = plant.q();
-        row->v = plant.v();
-        row->work = plant.work();
-        row->xi = plant.law_state();
-        complete_row(m, row_law.get(), *data, row);
-        *reached = t;
-      } catch (const model::InputError&) {
-        throw;  // the input law gave up: not this plant's failure
-      } catch (const ode::MechanismStateError& e) {  // the ODE's: the singularity, or Newton lost the branch
+        s = plant.advance_to(t);
+      } catch (const plant::SolverError& e) {
         *on = false;
-        *status = e.singular() ? "singular" : "assembly_failure";
+        // the ODE's Newton lost the branch; any other failure is the integrator's
+        *status = e.flag_name() == "ODE_NEWTON_FAILED" ? "assembly_failure" : "solver_failure";
         *reason = e.what();
-      } catch (const std::exception& e) {
-        *on = false;
-        *status = "solver_failure";
-        *reason = e.what();
+        return false;
       }
+      if (s != plant::Status::ok) {
+        *on = false;
+        *status = s == plant::Status::singular ? "singular"
+                  : s == plant::Status::diverged ? "diverged"
+                                                 : plant::to_string(plant.stop_cause());
+        *reason = plant.stop_reason();
+        if (s != plant::Status::diverged) *reached = plant.time();
+        return false;
+      }
+      row->t = t;
+      row->q = plant.q();
+      row->v = plant.v();
+      row->work = plant.work();
+      row->xi = plant.law_state();
+      complete_row(m, row_law.get(), *data, row);
+      *reached = t;
+      return true;
     };
-    advance(dae, &dae_on, &a, &r.dae_t, &r.dae_status, &r.dae_reason);
-    advance(ode, &ode_on, &b, &r.ode_t, &r.ode_status, &r.ode_reason);
-    if (!dae_on && !ode_on) break;
-    if (dae_on) {
+    const bool dae_row = advance(dae, &dae_on, &a, &r.dae_t, &r.dae_status, &r.dae_reason);
+    const bool ode_row = advance(ode, &ode_on, &b, &r.ode_t, &r.ode_status, &r.ode_reason);
+    if (!dae_row && !ode_row) break;
+    if (dae_row) {
       on_row("dae", a);
       dae_fold.add(a);
       drift = std::max(drift, a.closure);
       velocity_drift = std::max(velocity_drift, a.velocity_closure);
       energy_dae = std::max(energy_dae, std::abs(a.energy - e0 - a.work));
     }
-    if (ode_on) {
+    if (ode_row) {
       on_row("ode", b);
       ode_fold.add(b);
       energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
     }
-    if (const bool on = scales_from_dae ? dae_on : ode_on; on) {
+    if (const bool on = scales_from_dae ? dae_row : ode_row; on) {
       const MechanismRow* s = scales_from_dae ? &a : &b;
       peak_kinetic = std::max(peak_kinetic, s->kinetic);
       peak_work = std::max(peak_work, std::abs(s->work));
       q_scale = std::max(q_scale, s->q.cwiseAbs().maxCoeff());
     }
-    if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());
+    if (dae_on && ode_on) gap = std::max(gap, (a.q - b.q).cwiseAbs().maxCoeff());  // both at t
     ++r.rows;
+    // an interrupt or a timeout also between rows (a plant may take no step
+    // to the next one): both plants stop at this row
+    if (const plant::StopCause c = watch.check_now(); c != plant::StopCause::none && k < rows) {
+      for (auto [on, status, reason] : {std::tuple{&dae_on, &r.dae_status, &r.dae_reason}, std::tuple{&ode_on, &r.ode_status, &r.ode_reason}}) {
+        if (!*on) continue;
+        *on = false;
+        *status = plant::to_string(c);
+        *reason = plant::describe_stop(c, t, o.max_steps);
+      }
+      break;
+    }
   }
   // Limits from the tolerance, each 10 to 100 times above the largest value
   // the shipped mechanisms measure at rtol 1e-8 and 1e-10 (docs/mechanisms.md):

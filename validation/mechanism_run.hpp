@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <memory>
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,7 +58,14 @@ struct MechanismRunOptions {
   double t_end = 1.0;       ///< [s]
   double output_dt = 1e-3;  ///< [s]
   double rtol = 1e-8;       ///< both plants; atol = rtol / 100
-  long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, solver_failure, past it)
+  long max_steps = 200000;  ///< each plant's budget of accepted steps (a stop, step_limit, past it)
+  /// Wall-clock limit [s] from the run's start (`--timeout`): both plants
+  /// stop at their next step, status timeout, the rows so far kept.
+  std::optional<double> timeout_s;
+  /// Once true (a signal handler's flag), both plants stop at their next
+  /// step, status interrupted (`fivebar mechanism`'s SIGINT and SIGTERM).
+  /// Borrowed; null: none.
+  const std::atomic<bool>* interrupt = nullptr;
   /// The plants to integrate. With one, the other's status is "not_run",
   /// the checks that need it are not_checked, and the requirements are
   /// judged on the plant that ran (`fivebar mechanism --plants`, a sweep's

@@ -139,6 +139,31 @@ PY
     grep -q '"status": "step_limit"' b/summary.json || fail "no step_limit status"
     printf 'name: hang\ninitial: {q_deg: [90, 100]}\ntarget: {q_deg: [150, 160]}\ncontroller: {type: none, period: 1e-300}\n' >hang.yaml
     expect 2 "controller.period: t_end / period" -- timeout 10 "$fivebar" validate hang.yaml --out h ;;
+  mechanism_stops_cleanly)
+    # a linkage run stops at its next step on SIGINT and at --timeout, its
+    # rows so far written and consistent with summary.json (exit 3)
+    four="$scenarios/robots/four-bar.yaml"
+    "$fivebar" mechanism "$four" --t-end 20000 --dt 0.01 --kp 0.5 --kd 0.05 --target-deg 90 --max-steps 100000000 --out m >log 2>&1 &
+    pid=$!
+    wait_for_rows .
+    kill -INT $pid; wait $pid; rc=$?
+    [ $rc -eq 3 ] || fail "SIGINT: exit $rc: $(cat log)"
+    grep -q "interrupted" log || fail "no word of the interrupt: $(cat log)"
+    expect 3 "timeout" -- "$fivebar" mechanism "$four" --t-end 20000 --dt 0.01 --kp 0.5 --kd 0.05 --target-deg 90 --max-steps 100000000 --timeout 1 --out t
+    python3 - <<'PY' || fail "summaries"
+import json
+for d, status in (("m", "interrupted"), ("t", "timeout")):
+    s = json.load(open(d + "/summary.json"))
+    assert s["verdict"] == "aborted", (d, s["verdict"])
+    for p in ("dae", "ode"):
+        assert s["plants"][p]["status"] == status, (d, s["plants"][p])
+        assert 0 < s["plants"][p]["t_reached"] < 20000, (d, s["plants"][p])
+        rows = sum(1 for _ in open(d + "/" + p + ".csv")) - 1
+        assert rows == s["run"]["files"][p + ".csv"]["rows"] > 1, (d, p, rows)
+PY
+    no_staging .
+    expect 0 "" -- "$fivebar" report m
+    expect 2 "timeout .--timeout. must be a positive number" -- "$fivebar" mechanism "$four" --t-end 1 --timeout 0 --out z ;;
   non_finite_values_are_refused_or_stopped)
     base='name: nf\ninitial: {q_deg: [90, 100]%s}\ntarget: {q_deg: [150, 160]}\ncontroller: {%s}\n%s'
     printf "$base" ", dq: [1e300, 0]" "type: none" "" >dq.yaml

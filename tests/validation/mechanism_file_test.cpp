@@ -2,8 +2,10 @@
 // independent route, and bad files refused with file:line:column and the
 // key path.
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
@@ -218,6 +220,126 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   EXPECT_GE(crossings, 1);
   for (const MechanismCheck& c : r.checks) EXPECT_NE(c.status, "fail") << c.name << " " << c.value << " > " << c.limit;
   EXPECT_EQ(r.verdict, "aborted");
+}
+
+TEST(MechanismFile, TheGeneralOdeStopsAtTheCrossingOfItsThresholdLocatedOnTheDenseOutput) {
+  // The free five-bar's reduced ODE on its 1 ms grid: the driver bisects the
+  // crossing inside the step where the measure fell to the threshold. At the
+  // stop the measure is the threshold to the bisection's resolution (a few
+  // ulps of t times the measure's rate, some 40 1/s here: below 1e-13),
+  // checked by the closed form |sin(q1 + q3 - q2 - q4)| of the five-bar's
+  // measure, and the stop lies after the last output the plant gave.
+  const MechanismFile f = parse_mechanism_file(robot("five-bar.yaml"));
+  ode::MechanismOdeOptions o;
+  o.singularity_threshold = f.singularity_threshold;
+  ode::MechanismOde plant(*f.mechanism, o);
+  plant.reset(0.0, f.configuration, VecX::Zero(f.mechanism->nq()));
+  double last_ok = 0.0;
+  plant::Status s = plant::Status::ok;
+  for (int k = 1; k <= 1500 && s == plant::Status::ok; ++k) {
+    s = plant.advance_to(1e-3 * k);
+    if (s == plant::Status::ok) last_ok = plant.time();
+  }
+  ASSERT_EQ(s, plant::Status::singular) << plant.stop_reason();
+  EXPECT_GT(plant.time(), last_ok);
+  EXPECT_LT(plant.time(), last_ok + 1e-3);
+  const VecX& q = plant.q();
+  EXPECT_NEAR(std::abs(std::sin(q(0) + q(2) - q(1) - q(3))), f.singularity_threshold, 1e-13);
+  // stopped: a later call returns the same status at the same time
+  const double at = plant.time();
+  EXPECT_EQ(plant.advance_to(1.6), plant::Status::singular);
+  EXPECT_EQ(plant.time(), at);
+}
+
+TEST(MechanismFile, TheGeneralPlantsSpendTheirStepBudgetAsAStepLimitStop) {
+  // a budget of 20 accepted steps over the run: the watch stops each plant
+  // at its 21st step, with its cause, instead of throwing
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  const VecX v0 = VecX::Zero(f.mechanism->nq());
+  dae::MechanismDaeOptions dae_options;
+  dae_options.max_steps = 20;
+  dae::MechanismDae dae(*f.mechanism, dae_options);
+  dae.reset(0.0, f.configuration, v0);
+  ode::MechanismOdeOptions ode_options;
+  ode_options.max_steps = 20;
+  ode::MechanismOde ode(*f.mechanism, ode_options);
+  ode.reset(0.0, f.configuration, v0);
+  plant::Status a = plant::Status::ok, b = plant::Status::ok;
+  for (int k = 1; k <= 2000 && (a == plant::Status::ok || b == plant::Status::ok); ++k) {
+    if (a == plant::Status::ok) a = dae.advance_to(1e-3 * k);
+    if (b == plant::Status::ok) b = ode.advance_to(1e-3 * k);
+  }
+  EXPECT_EQ(a, plant::Status::stopped);
+  EXPECT_EQ(dae.stop_cause(), plant::StopCause::step_limit);
+  EXPECT_EQ(dae.stats().steps, 21);
+  EXPECT_EQ(b, plant::Status::stopped);
+  EXPECT_EQ(ode.stop_cause(), plant::StopCause::step_limit);
+  EXPECT_EQ(ode.stats().steps, 21);
+  // the run reports it as the step limit
+  MechanismRunOptions o;
+  o.t_end = 2.0;
+  o.max_steps = 20;
+  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  EXPECT_EQ(r.dae_status, "step_limit") << r.dae_reason;
+  EXPECT_EQ(r.ode_status, "step_limit") << r.ode_reason;
+  EXPECT_EQ(r.verdict, "aborted");
+}
+
+TEST(MechanismFile, AnInterruptStopsBothGeneralPlantsAtTheirNextStepWithTheRowsSoFar) {
+  // the flag raised while the 10th DAE row is written (as a signal handler
+  // would): neither plant gives a row after the next output time, both are
+  // interrupted, the verdict is aborted
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  std::atomic<bool> flag{false};
+  MechanismRunOptions o;
+  o.t_end = 1.0;
+  o.interrupt = &flag;
+  int dae_rows = 0, ode_rows = 0;
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow&) {
+    if (plant == "dae" && ++dae_rows == 10) flag = true;
+    if (plant == "ode") ++ode_rows;
+  });
+  EXPECT_EQ(r.dae_status, "interrupted") << r.dae_reason;
+  EXPECT_EQ(r.ode_status, "interrupted") << r.ode_reason;
+  EXPECT_EQ(r.verdict, "aborted");
+  EXPECT_GE(dae_rows, 10);
+  EXPECT_LE(dae_rows, 11);
+  EXPECT_GE(ode_rows, 9);
+  EXPECT_LE(ode_rows, 11);
+  // a deadline already passed: stopped as timeout after the first rows
+  o.interrupt = nullptr;
+  o.timeout_s = 1e-9;
+  const MechanismRunResult t = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  EXPECT_EQ(t.dae_status, "timeout") << t.dae_reason;
+  EXPECT_EQ(t.ode_status, "timeout") << t.ode_reason;
+  EXPECT_LE(t.rows, 2);
+}
+
+TEST(MechanismFile, AnInputThatTurnsNonFiniteStopsBothGeneralPlantsAsDivergedWithFiniteRows) {
+  // a torque that becomes NaN from t = 0.05 s: the ODE's state turns
+  // non-finite in a step, the DAE's residual is NaN at a finite state; each
+  // plant stops as diverged, its last output the last finite one, and the
+  // run's rows stay finite
+  const MechanismFile f = parse_mechanism_file(robot("four-bar.yaml"));
+  MechanismRunOptions o;
+  o.t_end = 0.2;
+  o.input = [](double t, const VecX&, const VecX&, VecX* u) {
+    (*u)(0) = t < 0.05 ? 0.1 : std::numeric_limits<double>::quiet_NaN();
+  };
+  bool finite = true;
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string&, const MechanismRow& row) {
+    finite = finite && row.q.allFinite() && row.v.allFinite() && std::isfinite(row.energy) && std::isfinite(row.work);
+  });
+  EXPECT_EQ(r.dae_status, "diverged") << r.dae_reason;
+  EXPECT_EQ(r.ode_status, "diverged") << r.ode_reason;
+  EXPECT_TRUE(finite);
+  // the last finite rows: at 0.049 s, or at 0.05 s itself where the last
+  // step's evaluations all fell before it (IDA ends a step at its stop time
+  // 4 ulps short, then interpolates)
+  for (const double reached : {r.dae_t, r.ode_t}) {
+    EXPECT_GE(reached, 0.049);
+    EXPECT_LE(reached, 0.05);
+  }
 }
 
 TEST(MechanismFile, TheStaticLoadIsTheVirtualWorkOfThePotential) {

@@ -250,7 +250,7 @@ TEST(Runner, TheWholeRunStepBudgetIsACleanStop) {
   const Result r = run_scenario(s);
   // the DAE, first in lockstep, runs out first; the ODE stops with it
   EXPECT_EQ(r.dae.status, "step_limit");
-  EXPECT_THAT(r.dae.reason, ::testing::HasSubstr("simulation.max_steps = 40"));
+  EXPECT_THAT(r.dae.reason, ::testing::HasSubstr("more than max_steps = 40 accepted steps"));
   EXPECT_EQ(r.dae.stats.steps, 41);
   EXPECT_GT(r.dae.rows.size(), 1u);
   EXPECT_THAT(r.ode.status, ::testing::AnyOf("step_limit", "partner_stopped"));
