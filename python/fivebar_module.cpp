@@ -426,7 +426,22 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
   for (int k = 0; k < m.nu(); ++k) r->actuated.push_back(m.coordinate_names()[model::ix(m.independent()[model::ix(k)])]);
   for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu();
   r->dae.plant = "dae", r->ode.plant = "ode";
-  auto collect = [&](const std::string& plant, const validation::MechanismRow& row) { (plant == "dae" ? r->dae : r->ode).add(row); };
+  // Ctrl-C while the GIL is released (a law of fivebar's own): Python's
+  // handler runs only when Python code runs; poll it from the rows (at most
+  // every 0.1 s), and both plants stop at their next step (validate's way)
+  std::atomic<bool> interrupt{false};
+  bool signalled = false;
+  auto last_poll = std::chrono::steady_clock::now();
+  if (controller.is_none()) o.interrupt = &interrupt;
+  auto collect = [&](const std::string& plant, const validation::MechanismRow& row) {
+    (plant == "dae" ? r->dae : r->ode).add(row);
+    if (!o.interrupt) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_poll < std::chrono::milliseconds(100)) return;
+    last_poll = now;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) signalled = true, interrupt.store(true);
+  };
   auto pending = std::make_shared<PendingPythonError>();
   if (!controller.is_none()) {
     if (o.pd || o.compensator) throw py::value_error("run_mechanism: give either controller, or kp, kd and target, or compensator");
@@ -445,7 +460,7 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
       r->summary = validation::make_mechanism_summary(file, o, r->result);
     } else {
       auto finish = [&](const std::filesystem::path& staging) {
-        if (with_report) report::write_mechanism_report(staging);
+        if (with_report && !signalled) report::write_mechanism_report(staging);
       };
       validation::MechanismOutputs written = validation::write_mechanism_run(file, o, out, force, finish, collect);
       r->result = std::move(written.result);
@@ -454,6 +469,8 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
   } catch (const model::InputError& e) {
     raise_controller_error(e, *pending);
   }
+  // the KeyboardInterrupt, after the files of the run so far (with out=) are in place
+  if (signalled) throw py::error_already_set();
   r->dae.status = r->result.dae_status, r->dae.reason = r->result.dae_reason, r->dae.t_reached = r->result.dae_t;
   r->ode.status = r->result.ode_status, r->ode.reason = r->result.ode_reason, r->ode.t_reached = r->result.ode_t;
   return r;

@@ -8,8 +8,12 @@ energy routines. Runs are short (0.2 to 0.3 s).
 """
 
 import json
+import math
 import os
 import pathlib
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -468,3 +472,27 @@ def test_a_controller_model_of_its_own_keeps_the_static_load_nominal(tmp_path):
         fivebar.run_mechanism(plant, 0.1, controller_model=3)
     with pytest.raises(ValueError, match="only a model-based law"):
         fivebar.run_mechanism(plant, 0.1, kp=[kp], kd=[2.0], target=[target], controller_model=plant)
+
+
+def test_ctrl_c_stops_a_long_run_at_the_next_step_and_keeps_its_files(tmp_path):
+    # SIGINT from a timer while both plants integrate with the GIL released
+    # (a law of fivebar's own): KeyboardInterrupt well before the run's
+    # natural end (some 5 s of wall time), and with out= the run directory
+    # holds the rows so far, summary.json saying interrupted
+    out = tmp_path / "run"
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            fivebar.run_mechanism(FOUR_BAR, 2000.0, output_dt=0.01, kp=[0.5], kd=[0.05], target=[math.pi / 2],
+                                  max_steps=10**8, out=str(out))
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 3.0
+    s = json.loads((out / "summary.json").read_text())
+    for plant in ("dae", "ode"):
+        assert s["plants"][plant]["status"] == "interrupted", s["plants"][plant]
+        rows = len((out / (plant + ".csv")).read_text().splitlines()) - 1
+        assert rows == s["run"]["files"][plant + ".csv"]["rows"] > 1
+    assert not (out / "report.html").exists()
