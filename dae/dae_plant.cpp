@@ -76,12 +76,12 @@ struct IdaCallbacks {
 
 DaePlant::DaePlant(const model::Parameters& p, const DaeOptions& options,
                    std::unique_ptr<controller::Controller> c)
-    : controller_(std::move(c)),
+    : plant::DrivenPlant(*this, {p.singularity_threshold, options.max_steps, "IDA_TOO_MUCH_WORK"}),
+      controller_(std::move(c)),
       options_(options),
       system_(p, options, *(controller_ ? controller_ : throw std::invalid_argument("DaePlant: no controller"))),
       ws_(system_.layout().size, options.fivebar_kernels),
-      dense_(N_VClone(ws_.y.get())),
-      driver_(*this, {p.singularity_threshold, options.max_steps, "IDA_TOO_MUCH_WORK"}) {
+      dense_(N_VClone(ws_.y.get())) {
   check_created(dense_.get(), "N_VClone");
   sampler_ = dynamic_cast<controller::SampledController*>(controller_.get());
   if (sampler_) driver_.set_discrete_update(sampler_->options().period, [this](double t) { sample_input(t); });
@@ -298,6 +298,7 @@ void DaePlant::restart(double t, const double* x) {
 }
 
 DaeSample DaePlant::sample() const {
+  if (!initialised_) throw std::logic_error("DaePlant::sample before reset");
   const Layout& l = system_.layout();
   const double* y = driver_.state().data();
   const double t = driver_.time();

@@ -54,7 +54,7 @@ struct DaeSample {
 
 /// IDA is the plant's plant::Stepper (one IDA_ONE_STEP call per step, IDA's
 /// interpolant as the dense output); the event logic is plant::Driver's.
-class DaePlant final : private plant::Stepper {
+class DaePlant final : private plant::Stepper, public plant::DrivenPlant {
  public:
   /// Owns its controller instance. Validates p and options.
   DaePlant(const model::Parameters& p, const DaeOptions& options, std::unique_ptr<controller::Controller> c);
@@ -92,17 +92,9 @@ class DaePlant final : private plant::Stepper {
   DaeSample sample() const;
   /// Integration counters so far.
   SolverStats stats() const;
-  /// Peaks over the accepted steps since reset (plant::StepPeaks).
-  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
-  /// Current time [s].
-  double time() const { return driver_.time(); }
   const DaeSystem& system() const { return system_; }
   const DaeOptions& options() const { return options_; }
 
-  /// Why the plant stopped (empty while it runs).
-  const std::string& stop_reason() const { return driver_.stop_reason(); }
-  /// What stopped it when advance_to returned stopped.
-  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
   /// The run's watch, consulted after every accepted step (null: none).
   /// Borrowed: it must outlive the plant's use of it.
   void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch); }
@@ -152,7 +144,6 @@ class DaePlant final : private plant::Stepper {
   SolverStats before_restart_;
   std::exception_ptr callback_error_;
   std::string last_message_;
-  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::dae

@@ -43,7 +43,8 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
     : MechanismDae(mechanism, options, model::make_law(std::move(input)).get()) {}
 
 MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDaeOptions& options, const model::MechanismLaw* law)
-    : mechanism_(mechanism),
+    : plant::DrivenPlant(*this, {-1.0, options.max_steps, "IDA_TOO_MUCH_WORK"}),  // no singularity stop: the closure is held through them
+      mechanism_(mechanism),
       options_(options),
       law_(law ? law->clone() : nullptr),
       data_(mechanism.make_data()),
@@ -61,9 +62,7 @@ MechanismDae::MechanismDae(const model::Mechanism& mechanism, const MechanismDae
       xi_(VecX::Zero(ns_)),
       dxi_(VecX::Zero(ns_)),
       margin_data_(mechanism.make_data()),
-      own_watch_(options.max_steps, std::nullopt, nullptr),
-      // no singularity stop: the closure is held through singular configurations
-      driver_(*this, {-1.0, options.max_steps, "IDA_TOO_MUCH_WORK"}) {
+      own_watch_(options.max_steps, std::nullopt, nullptr) {
   check_created(dense_.get(), "N_VClone");
   driver_.set_watch(&own_watch_);
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismDaeOptions::rtol must be in (0, 1)");
@@ -309,9 +308,13 @@ std::string MechanismDae::describe() const {
   return os.str();
 }
 
-double MechanismDae::work() const { return with_work_ ? driver_.state()[model::ix(work_index())] : 0.0; }
+// (before the first reset the driver holds no state: zeros)
+double MechanismDae::work() const { return with_work_ && !driver_.state().empty() ? driver_.state()[model::ix(work_index())] : 0.0; }
 
-VecX MechanismDae::lambda() const { return Eigen::Map<const VecX>(driver_.state().data() + 2 * nq_, nc_); }
+VecX MechanismDae::lambda() const {
+  if (driver_.state().empty()) return VecX::Zero(nc_);
+  return Eigen::Map<const VecX>(driver_.state().data() + 2 * nq_, nc_);
+}
 
 MechanismDaeStats MechanismDae::stats() const {
   MechanismDaeStats s;

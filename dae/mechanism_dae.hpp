@@ -59,7 +59,7 @@ struct MechanismDaeStats {
   long jacobians = 0;
 };
 
-class MechanismDae final : private plant::Stepper {
+class MechanismDae final : private plant::Stepper, public plant::DrivenPlant {
  public:
   /// The mechanism is borrowed and must outlive the plant; the plant runs
   /// its own clone of the law (none: u = 0).
@@ -87,13 +87,7 @@ class MechanismDae final : private plant::Stepper {
   /// The run's watch (null: the plant's own, with options.max_steps).
   /// Borrowed: it must outlive the plant's use of it.
   void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch ? watch : &own_watch_); }
-  /// Why the plant stopped (empty while it runs), and what stopped it.
-  const std::string& stop_reason() const { return driver_.stop_reason(); }
-  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
-  /// Peaks over the accepted steps (the actuated rates).
-  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
 
-  double time() const { return driver_.time(); }
   const model::VecX& q() const { return q_; }
   const model::VecX& v() const { return v_; }
   /// lambda at time(): the constraint forces' multipliers [N or N m]
@@ -154,7 +148,6 @@ class MechanismDae final : private plant::Stepper {
   std::unique_ptr<model::MechanismData> margin_data_;  ///< the measure's evaluations (margin() is const)
   mutable model::VecX margin_q_;
   plant::RunWatch own_watch_;
-  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::dae

@@ -17,7 +17,8 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
     : MechanismOde(mechanism, options, model::make_law(std::move(input)).get()) {}
 
 MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOdeOptions& options, const model::MechanismLaw* law)
-    : mechanism_(mechanism),
+    : plant::DrivenPlant(*this, {options.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}),
+      mechanism_(mechanism),
       options_(options),
       law_(law ? law->clone() : nullptr),
       ni_(mechanism.nq() - mechanism.nc()),
@@ -42,8 +43,7 @@ MechanismOde::MechanismOde(const model::Mechanism& mechanism, const MechanismOde
       v_out_(VecX::Zero(nq_)),
       xi_out_(VecX::Zero(ns_)),
       x_(VecX::Zero(nx_)),
-      own_watch_(options.max_steps, std::nullopt, nullptr),
-      driver_(*this, {options.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}) {
+      own_watch_(options.max_steps, std::nullopt, nullptr) {
   driver_.set_watch(&own_watch_);
   if (!(options_.rtol > 0.0 && options_.rtol < 1.0)) throw std::invalid_argument("MechanismOdeOptions::rtol must be in (0, 1)");
   if (!(options_.atol > 0.0)) throw std::invalid_argument("MechanismOdeOptions::atol must be > 0");

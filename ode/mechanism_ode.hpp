@@ -78,7 +78,7 @@ struct MechanismOdeStats {
   long newton_iterations = 0;  ///< the assemblies' iterations summed
 };
 
-class MechanismOde final : public OdeFunctions, private plant::Stepper {
+class MechanismOde final : public OdeFunctions, private plant::Stepper, public plant::DrivenPlant {
  public:
   /// The mechanism is borrowed and must outlive the plant; the plant runs
   /// its own clone of the law (none: u = 0).
@@ -100,18 +100,12 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper {
   plant::Status advance_to(double t);
   /// The run's watch (null: the plant's own, with options.max_steps).
   void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch ? watch : &own_watch_); }
-  /// Why the plant stopped (empty while it runs), and what stopped it.
-  const std::string& stop_reason() const { return driver_.stop_reason(); }
-  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
-  /// Peaks over the accepted steps (the actuated rates).
-  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
 
-  double time() const { return driver_.time(); }
   /// all nq coordinates and rates at time()
   const model::VecX& q() const { return q_out_; }
   const model::VecX& v() const { return v_out_; }
   /// W at time(): the work of the inputs less the dampers' dissipation since the start [J]
-  double work() const { return with_work_ ? driver_.state()[model::ix(nx_ - 1)] : 0.0; }
+  double work() const { return with_work_ && !driver_.state().empty() ? driver_.state()[model::ix(nx_ - 1)] : 0.0; }
   /// the law's state xi at time() (empty without a law or for a static one)
   const model::VecX& law_state() const { return xi_out_; }
   MechanismOdeStats stats() const { return stats_; }
@@ -164,7 +158,6 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper {
   model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, xi_out_, x_;
   plant::RunWatch own_watch_;
-  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::ode

@@ -23,13 +23,13 @@ DenseStepperKind kind_of(Stepper s) {
 }  // namespace
 
 OdePlant::OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c)
-    : controller_(std::move(c)),
+    : plant::DrivenPlant(*this, {p.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}),
+      controller_(std::move(c)),
       options_(options),
       system_(p, *(controller_ ? controller_ : throw std::invalid_argument("OdePlant: no controller")), kRhsSingularityThreshold,
               options.jacobian),
       scratch_(static_cast<std::size_t>(system_.layout().size)),
-      requested_stepper_(options.stepper),
-      driver_(*this, {p.singularity_threshold, options.max_steps, "ODE_TOO_MANY_STEPS"}) {
+      requested_stepper_(options.stepper) {
   options_.validate();
   sampler_ = dynamic_cast<controller::SampledController*>(controller_.get());
   if (sampler_) driver_.set_discrete_update(sampler_->options().period, [this](double t) { sample_input(t); });
@@ -160,6 +160,7 @@ void OdePlant::restart() {
 }
 
 OdeSample OdePlant::sample() const {
+  if (!initialised_) throw std::logic_error("OdePlant::sample before reset");
   const Layout& l = system_.layout();
   // the reduced terms once: the chain for the row, D and g for the torque
   const double* x = driver_.state().data();

@@ -39,7 +39,7 @@ struct OdeSample {
 
 /// The odeint stepper is the plant's plant::Stepper; the event logic is
 /// plant::Driver's.
-class OdePlant final : private plant::Stepper {
+class OdePlant final : private plant::Stepper, public plant::DrivenPlant {
  public:
   /// Owns its controller instance. Validates p and options.
   OdePlant(const model::Parameters& p, const OdeOptions& options, std::unique_ptr<controller::Controller> c);
@@ -78,18 +78,12 @@ class OdePlant final : private plant::Stepper {
   /// The current state as one output row.
   OdeSample sample() const;
   /// Why the plant stopped (empty while it runs).
-  const std::string& stop_reason() const { return driver_.stop_reason(); }
-  /// What stopped it when advance_to returned stopped.
-  plant::StopCause stop_cause() const { return driver_.stop_cause(); }
   /// The run's watch, consulted after every accepted step (null: none).
   void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch); }
   /// Integration counters so far (rejected steps are not counted by odeint:
   /// error_test_failures stays 0).
   SolverStats stats() const;
   /// Peaks over the accepted steps since reset (plant::StepPeaks).
-  const plant::StepPeaks& step_peaks() const { return driver_.step_peaks(); }
-  /// Current time [s].
-  double time() const { return driver_.time(); }
   const OdeSystem& system() const { return system_; }
   /// The options in force: with stepper automatic, the stepper running now
   /// (chosen at reset() from the start's linearisation, possibly switched
@@ -143,7 +137,6 @@ class OdePlant final : private plant::Stepper {
   /// the sample at t (from the output state there) and the restart with its torque
   void sample_input(double t);
   int retries_ = 0;  ///< failed evaluations in a row (step())
-  plant::Driver driver_;  ///< declared last: it reads size() when built
 };
 
 }  // namespace fivebar::ode

@@ -95,13 +95,15 @@ struct DriverLimits {
 
 class Driver {
  public:
-  /// The stepper is borrowed and must outlive the driver.
-  Driver(Stepper& stepper, DriverLimits limits)
-      : stepper_(stepper), limits_(std::move(limits)), x_(static_cast<std::size_t>(stepper.size())), scratch_(x_.size()) {}
+  /// The stepper is borrowed and must outlive the driver; it is not used
+  /// before reset() (a plant may pass itself while it is being built).
+  Driver(Stepper& stepper, DriverLimits limits) : stepper_(stepper), limits_(std::move(limits)) {}
 
   /// Starts the bookkeeping at the stepper's state, which the plant has just
   /// initialised at t0: the output state, the peaks, the counters.
   void reset(double t0) {
+    x_.resize(static_cast<std::size_t>(stepper_.size()));
+    scratch_.resize(x_.size());
     std::copy(stepper_.stepper_state(), stepper_.stepper_state() + x_.size(), x_.begin());
     t_ = t0;
     peaks_ = {};
@@ -293,6 +295,24 @@ class Driver {
   double period_ = 0.0;
   long next_update_ = 1;  ///< k of the next update's instant t0 + k period
   std::function<void(double)> update_;
+};
+
+/// What every plant on a driver shows of it. A plant derives from it and
+/// from Stepper (Stepper first: the driver is given the plant itself).
+class DrivenPlant {
+ public:
+  /// Current (output) time [s].
+  double time() const { return driver_.time(); }
+  /// Why the plant stopped (empty while it runs).
+  const std::string& stop_reason() const { return driver_.stop_reason(); }
+  /// What stopped it when advance_to returned stopped.
+  StopCause stop_cause() const { return driver_.stop_cause(); }
+  /// Peaks over the accepted steps since reset (StepPeaks).
+  const StepPeaks& step_peaks() const { return driver_.step_peaks(); }
+
+ protected:
+  DrivenPlant(Stepper& stepper, DriverLimits limits) : driver_(stepper, std::move(limits)) {}
+  Driver driver_;
 };
 
 }  // namespace fivebar::plant
