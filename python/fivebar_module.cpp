@@ -227,10 +227,11 @@ py::dict check_dict(const validation::Check& c) {
 struct MechanismRows {
   std::string plant, status, reason;
   double t_reached = 0.0;
-  py::ssize_t nq = 0, nu = 0, ns = 0;
-  std::vector<double> t, q, v, u, xi, energy, kinetic, work, closure, velocity_closure;
+  py::ssize_t nq = 0, nu = 0, ns = 0, nl = 0;  ///< nl: multipliers per row (nc in the DAE's rows, 0 in the ODE's)
+  std::vector<double> t, q, v, u, xi, energy, kinetic, work, closure, velocity_closure, lam;
   void add(const validation::MechanismRow& r) {
     t.push_back(r.t);
+    lam.insert(lam.end(), r.lambda.data(), r.lambda.data() + r.lambda.size());
     xi.insert(xi.end(), r.xi.data(), r.xi.data() + r.xi.size());
     q.insert(q.end(), r.q.data(), r.q.data() + r.q.size());
     v.insert(v.end(), r.v.data(), r.v.data() + r.v.size());
@@ -425,6 +426,7 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
   r->coordinates = m.coordinate_names();
   for (int k = 0; k < m.nu(); ++k) r->actuated.push_back(m.coordinate_names()[model::ix(m.independent()[model::ix(k)])]);
   for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu();
+  r->dae.nl = m.nc();
   r->dae.plant = "dae", r->ode.plant = "ode";
   // Ctrl-C while the GIL is released (a law of fivebar's own): Python's
   // handler runs only when Python code runs; poll it from the rows (at most
@@ -598,6 +600,12 @@ names the key that is wrong.)")
       .def_property_readonly("work", [](const MechanismRows& r) { return r.array(r.work, 0); })
       .def_property_readonly("closure", [](const MechanismRows& r) { return r.array(r.closure, 0); })
       .def_property_readonly("velocity_closure", [](const MechanismRows& r) { return r.array(r.velocity_closure, 0); })
+      .def_property_readonly("lam", [](const MechanismRows& r) {
+        // (n, nc) for the DAE, (n, 0) for the ODE: always two-dimensional
+        py::array_t<double> a({static_cast<py::ssize_t>(r.t.size()), r.nl});
+        std::copy(r.lam.begin(), r.lam.end(), a.mutable_data());
+        return a;
+      })
       .def("__repr__", [](const MechanismRows& r) {
         return "<fivebar.MechanismPlantRun " + r.plant + ": " + r.status + ", " + std::to_string(r.t.size()) + " rows>";
       });

@@ -23,7 +23,9 @@ std::string csv_row(const validation::MechanismRow& r) {
   for (Eigen::Index i = 0; i < r.v.size(); ++i) os << "," << r.v(i);
   for (Eigen::Index i = 0; i < r.u.size(); ++i) os << "," << r.u(i);
   for (Eigen::Index i = 0; i < r.xi.size(); ++i) os << "," << r.xi(i);
-  os << "," << r.energy << "," << r.work << "," << r.closure << "," << r.velocity_closure << "\n";
+  os << "," << r.energy << "," << r.work << "," << r.closure << "," << r.velocity_closure;
+  for (Eigen::Index i = 0; i < r.lambda.size(); ++i) os << "," << r.lambda(i);  // the DAE's rows only
+  os << "\n";
   return os.str();
 }
 
@@ -119,7 +121,7 @@ json describe_mechanism(const MechanismFile& f) {
   return j;
 }
 
-std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o) {
+std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o, bool dae) {
   const model::PlanarLinkage& m = *f.mechanism;
   std::string h = "t";
   for (const std::string& n : m.coordinate_names()) h += ",q_" + n;
@@ -128,7 +130,11 @@ std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptio
   if (const auto law = make_mechanism_law(f, o)) {
     for (int k = 0; k < law->state_size(); ++k) h.append(",").append(law->state_name(k));
   }
-  return h + ",energy,work,closure,velocity_closure\n";
+  h += ",energy,work,closure,velocity_closure";
+  if (dae) {
+    for (int k = 0; k < m.nc(); ++k) h += plant::numbered_name(",lambda", k + 1);
+  }
+  return h + "\n";
 }
 
 json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o, const MechanismRunResult& r) {
@@ -183,9 +189,8 @@ MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunO
   validate_mechanism_run(f, o);
   RunDirectory out(dir, force);
   OutputFile dae_csv(out.staging() / "dae.csv"), ode_csv(out.staging() / "ode.csv");
-  const std::string header = mechanism_csv_header(f, o);
-  dae_csv.write(header);
-  ode_csv.write(header);
+  dae_csv.write(mechanism_csv_header(f, o, true));
+  ode_csv.write(mechanism_csv_header(f, o, false));
   const long expected_rows = std::lround(o.t_end / o.output_dt) + 1;
   FrameRecorder dae_frames(*f.mechanism, expected_rows), ode_frames(*f.mechanism, expected_rows);
   MechanismOutputs result;

@@ -32,8 +32,9 @@ nlohmann::json describe_mechanism(const MechanismFile& f);
 /// The header of dae.csv and ode.csv: t, q_<name>, v_<name> per coordinate,
 /// u_<name> per actuator, the input law's state entries by their names
 /// (the compensator's z1hat_<name>, z2hat_<name>), energy, work, closure,
-/// velocity_closure.
-std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o);
+/// velocity_closure; in dae.csv (dae) then lambda1 .. lambda<nc>, the DAE's
+/// closure multipliers in the order of phi's rows.
+std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptions& o, bool dae);
 
 /// summary.json of a finished run, but for the record of its files: the
 /// description, "run" {t_end, output_dt, rtol, rows, formulation}, "input"

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -322,6 +323,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       row->v = plant.v();
       row->work = plant.work();
       row->xi = plant.law_state();
+      if constexpr (std::is_same_v<std::decay_t<decltype(plant)>, dae::MechanismDae>) row->lambda = plant.lambda();
       complete_row(m, row_law.get(), *data, row);
       *reached = t;
       return true;

@@ -105,6 +105,10 @@ struct MechanismRow {
   double work = 0.0;          ///< W: the inputs' work less the dampers' dissipation since the start [J]
   double closure = 0.0;       ///< max |phi| [m or rad]
   double velocity_closure = 0.0;  ///< max |Phi_q v|
+  /// The DAE's closure multipliers (its rows only; empty in the ODE's), in
+  /// the order of phi's rows: the constraint forces Phi_q^T lambda are the
+  /// cut joints' reactions [N, or N m for an angle row]
+  model::VecX lambda;
   double margin = 1.0;        ///< the singularity measure at q (1 without a loop)
 };
 

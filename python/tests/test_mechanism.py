@@ -496,3 +496,19 @@ def test_ctrl_c_stops_a_long_run_at_the_next_step_and_keeps_its_files(tmp_path):
         rows = len((out / (plant + ".csv")).read_text().splitlines()) - 1
         assert rows == s["run"]["files"][plant + ".csv"]["rows"] > 1
     assert not (out / "report.html").exists()
+
+
+def test_the_dae_rows_carry_the_closure_multipliers_as_dae_csv_does(tmp_path):
+    # one column per row of phi in the DAE's rows and in dae.csv, none for
+    # the ODE; the values are the file's to its 17 digits
+    r = fivebar.run_mechanism(FOUR_BAR, 0.05, kp=[0.5], kd=[0.05], target=[math.pi / 2], out=str(tmp_path / "run"))
+    m = fivebar.load_mechanism(FOUR_BAR)
+    assert r.dae.lam.shape == (r.dae.row_count, m.nc) and m.nc == 2
+    assert r.ode.lam.shape == (r.ode.row_count, 0)
+    assert np.all(np.isfinite(r.dae.lam)) and np.max(np.abs(r.dae.lam)) > 0.0
+    lines = (tmp_path / "run" / "dae.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[-2:] == ["lambda1", "lambda2"]
+    written = np.array([[float(x) for x in line.split(",")[-2:]] for line in lines[1:]])
+    np.testing.assert_array_equal(written, r.dae.lam)
+    assert (tmp_path / "run" / "ode.csv").read_text().splitlines()[0].split(",")[-1] == "velocity_closure"

@@ -3,11 +3,16 @@
 // energy invariant.
 
 #include <map>
+#include <numbers>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "controller/baselines.hpp"
+#include "dae/dae_plant.hpp"
 #include "dae/mechanism_dae.hpp"
+#include "model/five_bar_mechanism.hpp"
 #include "model/planar_linkage.hpp"
 #include "support/andrews.hpp"
 
@@ -85,6 +90,48 @@ TEST(MechanismDae, TheIndexOneAndIndexThreeFormsAgainstAndrewsReference) {
   EXPECT_GT(drifts[Formulation::index1], 100.0 * drifts[Formulation::index3]);
   EXPECT_GT(gaps[Formulation::index3].rates, 100.0 * gaps[Formulation::index1].rates);
   EXPECT_LE(gaps[Formulation::index3].angles, 1e-4);
+}
+
+TEST(MechanismDae, TheMultipliersOfTheFiveBarAsALinkageAreTheClosedFormPlantsOnes) {
+  // Two derivations of the same constraint forces: the closed-form five-bar's
+  // DAE plant (its own serial dynamics and phi) and the general DAE on the
+  // five-bar written as a PlanarLinkage, whose phi and Phi_q equal the closed
+  // form's (PlanarLinkage tests), so that both solve M v' + h = Phi_q^T
+  // lambda for the same lambda. A free swing from q^i at rtol 1e-8: at the
+  // start both lambdas come from the acceleration-level system (measured
+  // 5e-16 of their scale, the KKT solves' rounding; bounded at 1e-12). On
+  // the output grid each lambda is IDA's interpolant of an algebraic
+  // variable, which the error test does not see (docs/mechanisms.md): the
+  // two step sequences differ, and so do the interpolants, by 4.9e-6 of
+  // the peak |lambda| over 0.3 s (measured); bounded at 2e-5.
+  const model::Parameters p;
+  const model::PlanarLinkage linkage(model::make_five_bar_linkage(p));
+  dae::DaePlant closed(p, dae::DaeOptions{}, std::make_unique<controller::NoTorque>());
+  const Vec2 q0(std::numbers::pi / 2, std::numbers::pi * 100.0 / 180.0);
+  closed.reset(q0, Vec2::Zero());
+  const model::VecX qfull = closed.sample().q;
+  MechanismDae general(linkage, MechanismDaeOptions{});
+  general.reset(0.0, qfull, model::VecX::Zero(4));
+  const auto gap = [&] {
+    const Vec2 a = closed.sample().lambda;
+    const model::VecX b = general.lambda();
+    return std::pair{(b - model::VecX(a)).cwiseAbs().maxCoeff(), a.cwiseAbs().maxCoeff()};
+  };
+  const auto [start_gap, start_scale] = gap();
+  EXPECT_GT(start_scale, 0.1);  // the gravity load at the start (0.52 N): not a vanishing force
+  EXPECT_LE(start_gap, 1e-12 * start_scale);
+  double worst = 0.0, scale = start_scale;
+  for (int k = 1; k <= 300; ++k) {
+    ASSERT_EQ(closed.advance_to(1e-3 * k), plant::Status::ok);
+    ASSERT_EQ(general.advance_to(1e-3 * k), plant::Status::ok);
+    const auto [g, s] = gap();
+    worst = std::max(worst, g);
+    scale = std::max(scale, s);
+  }
+  EXPECT_LE(worst, 2e-5 * scale) << "scale " << scale;
+  std::ostringstream measured;
+  measured << worst / scale << " (start " << start_gap / start_scale << ")";
+  ::testing::Test::RecordProperty("lambda_gap_relative", measured.str());
 }
 
 TEST(MechanismDae, RefusesAStartThatIsNotAssembled) {

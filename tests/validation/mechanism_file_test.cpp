@@ -458,7 +458,10 @@ TEST(MechanismFile, TheCompensatorMovesTheFourBarAndTheSliderCrankOntoTheirTarge
     ASSERT_EQ(law->state_size(), 2);
     const std::string coordinate = f.mechanism->coordinate_names()[static_cast<std::size_t>(a)];
     EXPECT_EQ(law->state_name(0), "z1hat_" + coordinate);
-    EXPECT_THAT(mechanism_csv_header(f, o), ::testing::HasSubstr(",z1hat_" + coordinate + ",z2hat_" + coordinate + ",energy"));
+    EXPECT_THAT(mechanism_csv_header(f, o, false), ::testing::HasSubstr(",z1hat_" + coordinate + ",z2hat_" + coordinate + ",energy"));
+    // the DAE's file carries its multipliers, one column per row of phi; the ODE's has none
+    EXPECT_THAT(mechanism_csv_header(f, o, true), ::testing::EndsWith(",velocity_closure,lambda1,lambda2\n"));
+    EXPECT_THAT(mechanism_csv_header(f, o, false), ::testing::EndsWith(",velocity_closure\n"));
     double worst_rate_estimate_late = 0.0, peak_rate = 0.0;
     MechanismRow last;
     const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
