@@ -176,6 +176,21 @@ std::vector<FigureSpec> mechanism_figure_specs(const MechanismRunFiles& run, std
     specs.push_back(std::move(f));
   }
 
+  // the DAE's closure multipliers (a run's dae.csv carries lambda1 ..
+  // lambda<nc>; a run written before it, or one without a DAE row, has none)
+  if (run.dae.rows() > 0 && run.dae.has("lambda1")) {
+    FigureSpec f = make_spec("multipliers", "Closure multipliers (DAE)",
+                             "The DAE plant's Lagrange multipliers lambda_k, one per row of phi in the order of the closures: "
+                             "Phi_q^T lambda are the cut joints' reaction forces [N, or N m for an angle row]. Between IDA's "
+                             "steps they are its interpolant, outside the error test.",
+                             "lambda");
+    for (int k = 1; run.dae.has("lambda" + std::to_string(k)); ++k) {
+      const std::string name = "lambda" + std::to_string(k);
+      f.series.push_back(make_series(name, run.dae["t"], run.dae[name], k - 1, false, max_points));
+    }
+    specs.push_back(std::move(f));
+  }
+
   // the energy balance: E(t) - E(0) - W(t) of each plant
   {
     FigureSpec f = make_spec("energy", "Energy balance of " + whose,

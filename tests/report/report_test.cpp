@@ -187,8 +187,9 @@ TEST(MechanismPage, IsWellFormedAndHoldsTheChecksTheCoordinatesAndTheFigures) {
   std::vector<std::string> ids;
   for (const FigureSpec& f : specs) ids.push_back(f.id);
   // revolute coordinates only, and no inputs on a passive run
-  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "difference", "closure", "energy"));
+  EXPECT_THAT(ids, ::testing::ElementsAre("angles", "difference", "closure", "multipliers", "energy"));
   EXPECT_EQ(specs[0].series.size(), 6U);  // three coordinates, two plants
+  EXPECT_EQ(specs[3].series.size(), 2U);  // the four-bar's two closure rows, the DAE's alone
   for (const std::string& id : ids) EXPECT_EQ(xml.count("//h:figure[@id='fig-" + id + "']/s:svg"), 1) << id;
   EXPECT_EQ(xml.count("//h:figure[@id='fig-linkage']/s:svg//s:polygon[@id='body-2']"), 1);
   for (const char* file : {"summary.json", "dae.csv", "ode.csv", "linkage.json"}) {
