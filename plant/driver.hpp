@@ -16,8 +16,9 @@
 /// update (a sampled controller's sample) is the driver's too: it stops the
 /// integrator exactly at each instant and calls the update there.
 ///
-/// The DAE plant (IDA, one step at a time) and the ODE plant (odeint's
-/// dense-output steppers) are Steppers (docs/architecture.md).
+/// The five-bar's DAE plant (IDA, one step at a time) and ODE plant
+/// (odeint's dense-output steppers) and the general plants of a mechanism
+/// (MechanismDae, MechanismOde) are Steppers (docs/architecture.md).
 
 #include <algorithm>
 #include <chrono>

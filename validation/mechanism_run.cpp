@@ -302,10 +302,17 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       plant::Status s = plant::Status::ok;
       try {
         s = plant.advance_to(t);
+      } catch (const model::InputError&) {
+        throw;  // the input law gave up: not this plant's failure
       } catch (const plant::SolverError& e) {
         *on = false;
         // the ODE's Newton lost the branch; any other failure is the integrator's
         *status = e.flag_name() == "ODE_NEWTON_FAILED" ? "assembly_failure" : "solver_failure";
+        *reason = e.what();
+        return false;
+      } catch (const std::exception& e) {  // anything else the plant met (a SUNDIALS call): its failure, named
+        *on = false;
+        *status = "solver_failure";
         *reason = e.what();
         return false;
       }
