@@ -223,8 +223,6 @@ void MechanismDae::reset(double t0, const VecX& q0, const VecX& v0) {
   check_ida(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
   check_ida(IDASetInitStep(mem, first_step(t0, q0, v0, x.head(nq_), xi0, xi_rate0)), "IDASetInitStep");
   ida_t_ = t0;
-  steps_before_ = 0;
-  IDAGetNumSteps(mem, &steps_before_);
   input_error_ = nullptr;
   driver_.reset(t0);
   unpack(y);

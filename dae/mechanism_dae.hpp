@@ -142,7 +142,6 @@ class MechanismDae final : private plant::Stepper, public plant::DrivenPlant {
   VectorPtr dense_;  ///< IDA's interpolant at a time, before it is copied out
   bool initialised_ = false;
   double ida_t_ = 0.0;     ///< IDA's own time
-  long steps_before_ = 0;  ///< IDA's step count at the last reset
   std::exception_ptr input_error_;
   model::VecX q_, v_, u_, xi_, dxi_;
   std::unique_ptr<model::MechanismData> margin_data_;  ///< the measure's evaluations (margin() is const)
