@@ -139,9 +139,11 @@ validation::Plants plants_from(const std::string& which) {
 
 /// Runs s with its own controller (obj None, the GIL released while it
 /// integrates) or with a Python controller (the GIL held).
-std::shared_ptr<Result> validate(const Scenario& s, const py::object& controller_obj, const std::string& plants) {
+std::shared_ptr<Result> validate(const Scenario& s, const py::object& controller_obj, const std::string& plants,
+                                 std::optional<double> timeout) {
   validation::RunOptions options;
   options.plants = plants_from(plants);
+  options.timeout_s = timeout;  // checked by the package: None or a positive number
   if (controller_obj.is_none()) {
     // Ctrl-C: Python's handler only runs when Python code runs; poll it from
     // the progress callback (main thread only, at most every 0.1 s)
@@ -371,9 +373,11 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
                                               const std::optional<py::dict>& compensator, const std::optional<py::dict>& requirements,
                                               const std::shared_ptr<validation::MechanismFile>& controller_model,
                                               const py::object& controller,
-                                              const std::string& out, bool force, bool with_report, const std::string& plants) {
+                                              const std::string& out, bool force, bool with_report, const std::string& plants,
+                                              std::optional<double> timeout) {
   validation::MechanismRunOptions o;
   o.plants = plants_from(plants);
+  o.timeout_s = timeout;
   if (controller_model) o.controller_model = controller_model->mechanism;
   o.t_end = t_end, o.output_dt = output_dt, o.rtol = rtol, o.max_steps = max_steps;
   o.formulation = dae::parse_formulation(formulation);
@@ -551,7 +555,7 @@ names the key that is wrong.)")
 
   m.def("_parse_scenario_text", &validation::parse_scenario_text, "text"_a, "source"_a);
   m.def("_load_scenario", &validation::parse_scenario_file, "path"_a);
-  m.def("_validate", &validate, "scenario"_a, "controller"_a, "plants"_a);
+  m.def("_validate", &validate, "scenario"_a, "controller"_a, "plants"_a, "timeout"_a);
 
   py::class_<validation::MechanismFile, std::shared_ptr<validation::MechanismFile>>(m, "Mechanism",
                                                                                    "A mechanism file read and assembled (docs/mechanisms.md)")
@@ -576,7 +580,7 @@ names the key that is wrong.)")
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
         "gravity"_a, "compensator"_a, "requirements"_a, "controller_model"_a, "controller"_a, "out"_a, "force"_a, "report"_a,
-        "plants"_a);
+        "plants"_a, "timeout"_a);
   m.def("_run_linkage_scenario", &run_linkage_scenario, "path"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")

@@ -101,13 +101,26 @@ class Controller:
         raise NotImplementedError(f"{type(self).__name__}.torque() is not defined")
 
 
-def validate(scenario, controller=None, *, plants="both"):
+def _timeout(caller, timeout):
+    """None, or a wall-clock limit in seconds (a positive finite number)."""
+    if timeout is None:
+        return None
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)):
+        raise TypeError(f"{caller}: timeout must be a number of seconds or None, got {type(timeout).__name__}")
+    if not (timeout > 0.0 and timeout < float("inf")):
+        raise ValueError(f"{caller}: timeout must be a positive number of seconds, got {timeout!r}")
+    return float(timeout)
+
+
+def validate(scenario, controller=None, *, plants="both", timeout=None):
     """Runs the scenario and judges it; returns a Result.
 
     controller: None (the scenario's own controller, integrated with the GIL
     released, so runs in several threads proceed in parallel) or a
     fivebar.Controller instance (called with the GIL held). plants: "both"
     (validation: DAE and ODE in lockstep, compared), "dae" or "ode".
+    timeout: a wall-clock limit [s] (None: none); past it both plants stop
+    at their next step, status "timeout", as `fivebar validate --timeout`.
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"validate: scenario must be a fivebar.Scenario, got {type(scenario).__name__}")
@@ -117,7 +130,7 @@ def validate(scenario, controller=None, *, plants="both"):
         raise TypeError(f"validate: plants must be a str, got {type(plants).__name__}")
     if plants not in ("both", "dae", "ode"):
         raise ValueError(f"validate: plants must be 'both', 'dae' or 'ode', got {plants!r}")
-    return _core._validate(scenario, controller, plants)
+    return _core._validate(scenario, controller, plants, _timeout("validate", timeout))
 
 
 def _write(self, out_dir, *, force=False, report=True):
@@ -172,7 +185,7 @@ def _gains(name, value):
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
                   target=None, gravity=False, compensator=None, requirements=None, controller_model=None, controller=None,
-                  out=None, force=False, report=True, plants="both"):
+                  out=None, force=False, report=True, plants="both", timeout=None):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -216,9 +229,12 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
     out: a directory to write summary.json, dae.csv, ode.csv, linkage.json
     and (report=True) report.html into, all together or not at all; a
     directory holding a run raises FileExistsError unless force. Without a
-    controller the GIL is released while the plants integrate; the run
-    cannot be interrupted, so bound it with t_end and max_steps (each
-    plant's accepted steps).
+    controller the GIL is released while the plants integrate, and Ctrl-C
+    stops both at their next step (KeyboardInterrupt; with out, the rows so
+    far are written, summary.json saying "interrupted").
+    timeout: a wall-clock limit [s] (None: none); past it both plants stop
+    at their next step, status "timeout" (`fivebar mechanism --timeout`).
+    max_steps bounds each plant's accepted steps.
     plants: "both" (default), or "dae" or "ode" to run that plant alone (as
     a sweep's plants: does): the other plant's status is "not_run" and its
     rows are empty, the checks that need it are "not_checked", and the
@@ -258,4 +274,4 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
                                 None if requirements is None else {str(k): float(v) for k, v in requirements.items()},
                                 controller_model, controller,
                                 "" if out is None else _os.fspath(out),
-                                bool(force), bool(report), str(plants))
+                                bool(force), bool(report), str(plants), _timeout("run_mechanism", timeout))

@@ -512,3 +512,22 @@ def test_the_dae_rows_carry_the_closure_multipliers_as_dae_csv_does(tmp_path):
     written = np.array([[float(x) for x in line.split(",")[-2:]] for line in lines[1:]])
     np.testing.assert_array_equal(written, r.dae.lam)
     assert (tmp_path / "run" / "ode.csv").read_text().splitlines()[0].split(",")[-1] == "velocity_closure"
+
+
+def test_a_timeout_stops_both_plants_with_their_rows_so_far():
+    # a wall-clock limit far below the run's length: both plants stop as
+    # timeout, each with rows, the verdict aborted; a bad limit is refused
+    r = fivebar.run_mechanism(FOUR_BAR, 2000.0, output_dt=0.01, kp=[0.5], kd=[0.05], target=[math.pi / 2],
+                              max_steps=10**8, timeout=0.2)
+    assert (r.dae.status, r.ode.status) == ("timeout", "timeout")
+    assert r.verdict == "aborted"
+    assert 0 < r.dae.row_count < 200001 and 0 < r.ode.row_count < 200001
+    for bad, error in ((0.0, ValueError), (float("nan"), ValueError), ("1", TypeError), (True, TypeError)):
+        with pytest.raises(error, match="timeout"):
+            fivebar.run_mechanism(FOUR_BAR, 0.1, timeout=bad)
+    s = fivebar.Scenario(initial={"q_deg": [90, 100]}, target={"q_deg": [150, 160]},
+                         controller={"type": "pd_gravity"}, simulation={"t_end": 2000.0})
+    v = fivebar.validate(s, timeout=0.2)
+    assert v.dae.status == "timeout" or v.ode.status == "timeout", (v.dae.status, v.ode.status)
+    with pytest.raises(ValueError, match="timeout"):
+        fivebar.validate(s, timeout=-1.0)
