@@ -113,6 +113,7 @@ class MechanismDae final : private plant::Stepper, public plant::DrivenPlant {
   void interpolate(double t, double* x) override;
   /// never called: every advance stops exactly at its time (throws std::logic_error)
   void restart(double t, const double* x) override;
+  /// the measure at x (the driver, without a singularity stop here, never asks)
   double margin(const double* x) const override;
   double speed(const double* x) const override;
   std::string component_name(int i) const override;

@@ -89,7 +89,9 @@ class Stepper {
 
 /// How the driver judges a run.
 struct DriverLimits {
-  double threshold = 0.0;  ///< the smallest admissible singularity margin
+  /// the smallest admissible singularity margin; negative: no singularity
+  /// stop and no singular band (the margin is then never evaluated)
+  double threshold = 0.0;
   long max_steps = 0;      ///< accepted steps per advance_to before a StepFailure
   std::string too_many_steps_flag = "TOO_MANY_STEPS";  ///< that failure's flag name
 };
@@ -215,7 +217,7 @@ class Driver {
           return stop(Status::stopped, describe_stop(c, t_, watch_->max_steps()));
         }
       }
-      if (stepper_.margin(y) <= limits_.threshold) {
+      if (limits_.threshold >= 0.0 && stepper_.margin(y) <= limits_.threshold) {
         crossing = locate_crossing(std::max(t_before, t_), stepper_.stepper_time());
       } else {
         peaks_.add(stepper_.speed(y));
@@ -252,8 +254,8 @@ class Driver {
 
   /// A step that could not be taken: singular inside the band, else a SolverError.
   Status failed(const StepFailure& e, double t) {
-    const double margin = stepper_.margin(stepper_.stepper_state());
-    if (margin < kSingularBand * limits_.threshold) {
+    const double margin = limits_.threshold >= 0.0 ? stepper_.margin(stepper_.stepper_state()) : 0.0;
+    if (limits_.threshold >= 0.0 && margin < kSingularBand * limits_.threshold) {
       std::ostringstream why;
       why << e.flag() << " at t = " << stepper_.stepper_time() << " s with singularity margin " << margin << " (threshold "
           << limits_.threshold << "): the run reached the singular band" << e.band_detail();

@@ -54,7 +54,11 @@ class LineStepper final : public Stepper {
     t_ = prev_ = t;
     x_ = {x[0], x[1]};
   }
-  double margin(const double* x) const override { return 1.0 - x[0]; }
+  double margin(const double* x) const override {
+    ++margins;
+    return 1.0 - x[0];
+  }
+  mutable int margins = 0;  ///< margin evaluations
   double speed(const double* x) const override { return x[1]; }
   std::string component_name(int i) const override { return i == 0 ? "s" : "v"; }
   std::string describe() const override { return "line stepper"; }
@@ -256,6 +260,21 @@ TEST_F(DriverTest, DiscreteUpdatesComeAtTheirInstantsWithTheStepperStoppedThere)
   ASSERT_EQ(d.advance_to(1.0, false), Status::singular);
   EXPECT_NEAR(d.time(), kCrossing, ulps(8));
   EXPECT_EQ(at.size(), 18u);  // 0.04 k <= 0.75 for k <= 18
+}
+
+TEST_F(DriverTest, ANegativeThresholdMeansNoSingularityStopAndNoMarginEvaluation) {
+  // a plant that holds its constraints through singularities (the general
+  // DAE): past the line's margin 0.25 at t = 0.75, no stop, no band, and the
+  // margin never asked for; a failure is then a SolverError wherever it is
+  LineStepper s;
+  Driver d(s, {-1.0, 1000, "TOO_MANY_STEPS"});
+  s.init(0.0);
+  d.reset(0.0);
+  EXPECT_EQ(d.advance_to(1.2, false), Status::ok);
+  EXPECT_EQ(s.margins, 0);
+  s.before_step = [](double) { throw StepFailure("FLAG", " (detail)"); };
+  EXPECT_THROW(d.advance_to(2.0, false), SolverError);
+  EXPECT_EQ(s.margins, 0);
 }
 
 TEST_F(DriverTest, TimeMustNotGoBack) {
