@@ -58,12 +58,13 @@ class OdePlant final : private plant::Stepper, public plant::DrivenPlant {
   /// step, or at the last accepted step when stepping fails inside the
   /// singular band (plant::kSingularBand); the plant then refuses to advance.
   /// A step whose evaluation leaves the workspace is retried from the last
-  /// accepted state with a 10x smaller step, up to 10 times. Returns
-  /// diverged when a step makes the state NaN or infinite (time() stays at
-  /// the last output time), stopped at the step just taken when the watch
-  /// says so; after a stop the plant refuses to advance. Throws SolverError
-  /// after max_steps steps in one call or on a failure outside the singular
-  /// band.
+  /// accepted state with a 10x smaller step, up to 10 times in a row
+  /// without progress. Returns diverged when a step makes the state NaN or
+  /// infinite (time() stays at the last output time), stopped at the step
+  /// just taken when the watch says so; after a stop the plant refuses to
+  /// advance. Throws SolverError on a failure outside the singular band
+  /// (more than max_steps steps in one call is one; inside the band it is a
+  /// singular stop, plant::Driver).
   PlantStatus advance_to(double t, bool stop_exactly = false);
 
   /// Restarts the stepper at the current state after an input jump.
