@@ -297,13 +297,13 @@ void DaePlant::restart(double t, const double* x) {
   if (options_.initial_step == 0.0) check_ida(IDASetInitStep(ws_.ida.get(), first_step(false)), "IDASetInitStep");
 }
 
-DaeSample DaePlant::sample() const {
+plant::Row DaePlant::sample() const {
   if (!initialised_) throw std::logic_error("DaePlant::sample before reset");
   const Layout& l = system_.layout();
   const double* y = driver_.state().data();
   const double t = driver_.time();
   const model::Parameters& p = system_.parameters();
-  DaeSample s;
+  plant::Row s;
   s.t = t;
   s.q = Eigen::Map<const Vec4>(y + l.q);
   s.dq = Eigen::Map<const Vec4>(y + l.v);
@@ -313,10 +313,11 @@ DaeSample DaePlant::sample() const {
   const model::JointTrig trig = model::calc_joint_trig(s.q);
   s.phi = model::calc_constraint(p, trig);
   s.dphi = model::calc_constraint_jacobian(p, trig) * s.dq;
-  s.energy = model::calc_total_energy(p, trig, s.dq);
+  s.kinetic = model::calc_kinetic_energy(p, trig, s.dq);
+  s.energy = s.kinetic + model::calc_potential_energy(p, trig);  // calc_total_energy's sum
   s.work = y[l.work];
   s.margin = model::calc_singularity_margin(trig);  // DaeSystem::singularity_margin's
-  s.controller_state.assign(y + l.xi, y + l.xi + l.n_xi);
+  s.xi.assign(y + l.xi, y + l.xi + l.n_xi);
   return s;
 }
 

@@ -19,6 +19,7 @@
 #include "model/types.hpp"
 #include "plant/driver.hpp"
 #include "plant/plant.hpp"
+#include "plant/row.hpp"
 
 namespace fivebar::dae {
 
@@ -36,21 +37,6 @@ inline constexpr double kIndex3StartLift = 10.0;
 /// of the floor: measured on the paper's start, 0.16 (L = 36) ran and 0.11
 /// (L = 42) and below failed at t = 0.
 inline constexpr double kIndex3RefuseRatio = 0.15;
-
-/// One output row of the DAE plant.
-struct DaeSample {
-  double t = 0.0;                ///< time [s]
-  Vec4 q = Vec4::Zero();         ///< q' [rad]
-  Vec4 dq = Vec4::Zero();        ///< dq' = v' [rad/s]
-  Vec2 u = Vec2::Zero();         ///< motor torques [N m]
-  Vec2 lambda = Vec2::Zero();    ///< Lagrange multipliers of the closure [N]
-  Vec2 phi = Vec2::Zero();       ///< phi(q'), position drift [m]
-  Vec2 dphi = Vec2::Zero();      ///< Phi_q dq', velocity drift [m/s]
-  double energy = 0.0;           ///< T + V [J]
-  double work = 0.0;             ///< W = integral of u . dq dt [J]
-  double margin = 0.0;           ///< singularity margin [-]
-  std::vector<double> controller_state;  ///< xi
-};
 
 /// IDA is the plant's plant::Stepper (one IDA_ONE_STEP call per step, IDA's
 /// interpolant as the dense output); the event logic is plant::Driver's.
@@ -89,7 +75,7 @@ class DaePlant final : private plant::Stepper, public plant::DrivenPlant {
   controller::Controller& controller() { return *controller_; }
 
   /// The current state as one output row.
-  DaeSample sample() const;
+  plant::Row sample() const;
   /// Integration counters so far.
   SolverStats stats() const;
   const DaeSystem& system() const { return system_; }

@@ -159,7 +159,7 @@ void OdePlant::restart() {
   driver_.restarted();
 }
 
-OdeSample OdePlant::sample() const {
+plant::Row OdePlant::sample() const {
   if (!initialised_) throw std::logic_error("OdePlant::sample before reset");
   const Layout& l = system_.layout();
   // the reduced terms once: the chain for the row, D and g for the torque
@@ -168,15 +168,18 @@ OdeSample OdePlant::sample() const {
   model::ReducedTerms terms;
   system_.reduced_terms(x, &terms);
   const model::ChainState& chain = terms.chain;
-  OdeSample s;
+  plant::Row s;
   s.t = t;
   s.q = chain.q_full;
   s.dq = chain.dq_full;
   s.u = system_.torque(t, x, terms);
-  s.energy = model::calc_total_energy(system_.parameters(), chain.q_full, chain.dq_full);
+  // calc_total_energy's sum, its terms kept apart
+  const model::JointTrig trig = model::calc_joint_trig(chain.q_full);
+  s.kinetic = model::calc_kinetic_energy(system_.parameters(), trig, chain.dq_full);
+  s.energy = s.kinetic + model::calc_potential_energy(system_.parameters(), trig);
   s.work = x[l.work];
   s.margin = chain.margin;
-  s.controller_state.assign(x + l.xi, x + l.xi + l.n_xi);
+  s.xi.assign(x + l.xi, x + l.xi + l.n_xi);
   return s;
 }
 

@@ -18,24 +18,13 @@
 #include "ode/system.hpp"
 #include "plant/driver.hpp"
 #include "plant/plant.hpp"
+#include "plant/row.hpp"
 
 namespace fivebar::ode {
 
 using plant::SolverError;
 using plant::SolverStats;
 using PlantStatus = plant::Status;
-
-/// One output row of the ODE plant.
-struct OdeSample {
-  double t = 0.0;          ///< time [s]
-  Vec4 q = Vec4::Zero();   ///< q' = sigma(q) [rad]
-  Vec4 dq = Vec4::Zero();  ///< dq' = rho dq [rad/s]
-  Vec2 u = Vec2::Zero();   ///< motor torques [N m]
-  double energy = 0.0;     ///< T + V [J]
-  double work = 0.0;       ///< W = integral of u . dq dt [J]
-  double margin = 0.0;     ///< singularity margin [-]
-  std::vector<double> controller_state;  ///< xi
-};
 
 /// The odeint stepper is the plant's plant::Stepper; the event logic is
 /// plant::Driver's.
@@ -77,7 +66,7 @@ class OdePlant final : private plant::Stepper, public plant::DrivenPlant {
   controller::Controller& controller() { return *controller_; }
 
   /// The current state as one output row.
-  OdeSample sample() const;
+  plant::Row sample() const;
   /// Why the plant stopped (empty while it runs).
   /// The run's watch, consulted after every accepted step (null: none).
   void set_watch(const plant::RunWatch* watch) { driver_.set_watch(watch); }

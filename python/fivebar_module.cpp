@@ -185,32 +185,50 @@ std::shared_ptr<Result> validate(const Scenario& s, const py::object& controller
   }
 }
 
-/// A read-only numpy view of one field of every row, no copy: rows are an
-/// array of Row structs, so a column is a strided view whose base (the
-/// Python PlantRun, which keeps its Result alive) owns the memory.
-py::array column(const py::object& owner, const PlantRun& run, const double* first_row_field, py::ssize_t width) {
-  const auto n = static_cast<py::ssize_t>(run.rows.size());
+/// A read-only numpy view of one field of every row, no copy: a run's rows
+/// are an array of Row structs (plant/row.hpp: every vector inline, at a
+/// fixed offset), so a column is a strided view whose base (the Python
+/// object, which keeps its rows alive) owns the memory. A scalar field is
+/// one-dimensional, a vector field (rows, width): the width of the rows'
+/// field (every row of one plant has the same), empty_width without rows.
+template <typename Owner, typename Field>
+py::array field_view(const py::object& self, Field Row::*field, py::ssize_t empty_width = 0) {
+  const std::vector<Row>& rows = self.cast<const Owner&>().rows;
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  static const double kNoRows[1] = {0.0};
+  const double* first = kNoRows;
   std::vector<py::ssize_t> shape{n};
   std::vector<py::ssize_t> strides{static_cast<py::ssize_t>(sizeof(Row))};
-  if (width > 1) shape.push_back(width), strides.push_back(static_cast<py::ssize_t>(sizeof(double)));
-  static const double kNoRows[4] = {0.0, 0.0, 0.0, 0.0};
-  py::array a(py::dtype::of<double>(), shape, strides, n == 0 ? kNoRows : first_row_field, owner);
+  if constexpr (std::is_same_v<Field, double>) {
+    if (n > 0) first = &(rows.front().*field);
+  } else {
+    py::ssize_t width = empty_width;
+    if (n > 0) {
+      const auto& f = rows.front().*field;
+      width = static_cast<py::ssize_t>(f.size());
+      if (width > 0) first = f.data();
+    }
+    shape.push_back(width);
+    strides.push_back(static_cast<py::ssize_t>(sizeof(double)));
+  }
+  py::array a(py::dtype::of<double>(), shape, strides, first, self);
   a.attr("setflags")("write"_a = false);
   return a;
 }
 
-/// PlantRun columns: offsets of the fields inside Row.
-template <typename Field>
-py::array field_view(const py::object& self, Field Row::*field, py::ssize_t width) {
-  const PlantRun& run = self.cast<const PlantRun&>();
-  const double* first = nullptr;
-  if (!run.rows.empty()) {
-    const auto& f = run.rows.front().*field;
-    if constexpr (std::is_same_v<Field, double>) first = &f;
-    else first = f.data();
+/// The rows' controller or law state (a vector per row): a copy, not a view.
+py::array_t<double> state_array(const std::vector<Row>& rows, std::size_t empty_width) {
+  const std::size_t n = rows.empty() ? empty_width : rows.front().xi.size();
+  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(n)});
+  auto w = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    for (std::size_t k = 0; k < n; ++k) w(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(k)) = rows[i].xi[k];
   }
-  return column(self, run, first, width);
+  return a;
 }
+
+/// The five-bar's DAE-only columns: 2 wide in the DAE's rows, empty in the ODE's.
+py::ssize_t dae_width(const py::object& self) { return self.cast<const PlantRun&>().plant == "dae" ? 2 : 0; }
 
 py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
@@ -224,28 +242,20 @@ py::dict check_dict(const validation::Check& c) {
   return d;
 }
 
-/// One plant's rows of a mechanism run, column by column (copied out of the
-/// run as it goes: the run hands each row over once).
+/// One plant's rows of a mechanism run (kept as the run hands each row
+/// over; the columns are views, as a PlantRun's).
 struct MechanismRows {
   std::string plant, status, reason;
   double t_reached = 0.0;
-  py::ssize_t nq = 0, nu = 0, ns = 0, nl = 0;  ///< nl: multipliers per row (nc in the DAE's rows, 0 in the ODE's)
-  std::vector<double> t, q, v, u, xi, energy, kinetic, work, closure, velocity_closure, lam;
-  void add(const validation::MechanismRow& r) {
-    t.push_back(r.t);
-    lam.insert(lam.end(), r.lambda.data(), r.lambda.data() + r.lambda.size());
-    xi.insert(xi.end(), r.xi.data(), r.xi.data() + r.xi.size());
-    q.insert(q.end(), r.q.data(), r.q.data() + r.q.size());
-    v.insert(v.end(), r.v.data(), r.v.data() + r.v.size());
-    u.insert(u.end(), r.u.data(), r.u.data() + r.u.size());
-    energy.push_back(r.energy), kinetic.push_back(r.kinetic), work.push_back(r.work);
-    closure.push_back(r.closure), velocity_closure.push_back(r.velocity_closure);
-  }
-  /// a column (width 0) or a block of width columns as a fresh numpy array
-  py::array_t<double> array(const std::vector<double>& data, py::ssize_t width) const {
-    const auto n = static_cast<py::ssize_t>(t.size());
-    py::array_t<double> a = width == 0 ? py::array_t<double>(n) : py::array_t<double>({n, width});
-    std::copy(data.begin(), data.end(), a.mutable_data());
+  /// the columns' widths when there are no rows (nl: the multipliers, nc
+  /// in the DAE's rows, 0 in the ODE's; nc: the closure rows)
+  py::ssize_t nq = 0, nu = 0, ns = 0, nl = 0, nc = 0;
+  std::vector<Row> rows;
+  /// max |phi| or max |Phi_q v| of each row (a copy)
+  py::array_t<double> closures(double (Row::*of)() const) const {
+    py::array_t<double> a(static_cast<py::ssize_t>(rows.size()));
+    double* out = a.mutable_data();
+    for (const Row& r : rows) *out++ = (r.*of)();
     return a;
   }
 };
@@ -429,7 +439,7 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
   const model::PlanarLinkage& m = *file.mechanism;
   r->coordinates = m.coordinate_names();
   for (int k = 0; k < m.nu(); ++k) r->actuated.push_back(m.coordinate_names()[model::ix(m.independent()[model::ix(k)])]);
-  for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu();
+  for (MechanismRows* rows : {&r->dae, &r->ode}) rows->nq = m.nq(), rows->nu = m.nu(), rows->nc = m.nc();
   r->dae.nl = m.nc();
   r->dae.plant = "dae", r->ode.plant = "ode";
   // Ctrl-C while the GIL is released (a law of fivebar's own): Python's
@@ -439,8 +449,8 @@ std::shared_ptr<MechanismRunPy> execute_mechanism_run(const validation::Mechanis
   bool signalled = false;
   auto last_poll = std::chrono::steady_clock::now();
   if (controller.is_none()) o.interrupt = &interrupt;
-  auto collect = [&](const std::string& plant, const validation::MechanismRow& row) {
-    (plant == "dae" ? r->dae : r->ode).add(row);
+  auto collect = [&](const std::string& plant, const validation::Row& row) {
+    (plant == "dae" ? r->dae : r->ode).rows.push_back(row);
     if (!o.interrupt) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - last_poll < std::chrono::milliseconds(100)) return;
@@ -588,30 +598,38 @@ names the key that is wrong.)")
       .def_readonly("status", &MechanismRows::status)
       .def_readonly("reason", &MechanismRows::reason)
       .def_readonly("t_reached", &MechanismRows::t_reached)
-      .def_property_readonly("row_count", [](const MechanismRows& r) { return r.t.size(); })
-      .def_property_readonly("t", [](const MechanismRows& r) { return r.array(r.t, 0); })
-      .def_property_readonly("q", [](const MechanismRows& r) { return r.array(r.q, r.nq); })
-      .def_property_readonly("v", [](const MechanismRows& r) { return r.array(r.v, r.nq); })
-      .def_property_readonly("u", [](const MechanismRows& r) { return r.array(r.u, r.nu); })
-      .def_property_readonly("xi", [](const MechanismRows& r) {
-        // a static law has no state: rows x 0, not array()'s column
-        if (r.ns == 0) return py::array_t<double>(std::vector<py::ssize_t>{static_cast<py::ssize_t>(r.t.size()), 0});
-        return r.array(r.xi, r.ns);
-      },
+      .def_property_readonly("row_count", [](const MechanismRows& r) { return r.rows.size(); })
+      .def_property_readonly("t", [](const py::object& self) { return field_view<MechanismRows>(self, &Row::t); })
+      .def_property_readonly("q", [](const py::object& self) {
+        return field_view<MechanismRows>(self, &Row::q, self.cast<const MechanismRows&>().nq);
+      })
+      .def_property_readonly("v", [](const py::object& self) {
+        return field_view<MechanismRows>(self, &Row::dq, self.cast<const MechanismRows&>().nq);
+      })
+      .def_property_readonly("u", [](const py::object& self) {
+        return field_view<MechanismRows>(self, &Row::u, self.cast<const MechanismRows&>().nu);
+      })
+      .def_property_readonly("xi", [](const MechanismRows& r) { return state_array(r.rows, static_cast<std::size_t>(r.ns)); },
                              "the input law's state per row (rows x MechanismRun.law_states), e.g. the compensator's observer")
-      .def_property_readonly("energy", [](const MechanismRows& r) { return r.array(r.energy, 0); })
-      .def_property_readonly("kinetic", [](const MechanismRows& r) { return r.array(r.kinetic, 0); })
-      .def_property_readonly("work", [](const MechanismRows& r) { return r.array(r.work, 0); })
-      .def_property_readonly("closure", [](const MechanismRows& r) { return r.array(r.closure, 0); })
-      .def_property_readonly("velocity_closure", [](const MechanismRows& r) { return r.array(r.velocity_closure, 0); })
-      .def_property_readonly("lam", [](const MechanismRows& r) {
+      .def_property_readonly("energy", [](const py::object& self) { return field_view<MechanismRows>(self, &Row::energy); })
+      .def_property_readonly("kinetic", [](const py::object& self) { return field_view<MechanismRows>(self, &Row::kinetic); })
+      .def_property_readonly("work", [](const py::object& self) { return field_view<MechanismRows>(self, &Row::work); })
+      .def_property_readonly("margin", [](const py::object& self) { return field_view<MechanismRows>(self, &Row::margin); },
+                             "the singularity measure at each row's q")
+      .def_property_readonly("phi", [](const py::object& self) {
+        return field_view<MechanismRows>(self, &Row::phi, self.cast<const MechanismRows&>().nc);
+      }, "the closure residual phi(q) per row (rows x nc)")
+      .def_property_readonly("dphi", [](const py::object& self) {
+        return field_view<MechanismRows>(self, &Row::dphi, self.cast<const MechanismRows&>().nc);
+      }, "the velocity residual Phi_q v per row (rows x nc)")
+      .def_property_readonly("closure", [](const MechanismRows& r) { return r.closures(&Row::closure); })
+      .def_property_readonly("velocity_closure", [](const MechanismRows& r) { return r.closures(&Row::velocity_closure); })
+      .def_property_readonly("lam", [](const py::object& self) {
         // (n, nc) for the DAE, (n, 0) for the ODE: always two-dimensional
-        py::array_t<double> a({static_cast<py::ssize_t>(r.t.size()), r.nl});
-        std::copy(r.lam.begin(), r.lam.end(), a.mutable_data());
-        return a;
+        return field_view<MechanismRows>(self, &Row::lambda, self.cast<const MechanismRows&>().nl);
       })
       .def("__repr__", [](const MechanismRows& r) {
-        return "<fivebar.MechanismPlantRun " + r.plant + ": " + r.status + ", " + std::to_string(r.t.size()) + " rows>";
+        return "<fivebar.MechanismPlantRun " + r.plant + ": " + r.status + ", " + std::to_string(r.rows.size()) + " rows>";
       });
 
   py::class_<MechanismRunPy, std::shared_ptr<MechanismRunPy>>(m, "MechanismRun")
@@ -643,25 +661,17 @@ names the key that is wrong.)")
       .def_readonly("reason", &PlantRun::reason)
       .def_readonly("t_reached", &PlantRun::t_reached)
       .def_readonly("row_count", &PlantRun::row_count)
-      .def_property_readonly("t", [](const py::object& self) { return field_view(self, &Row::t, 1); })
-      .def_property_readonly("q", [](const py::object& self) { return field_view(self, &Row::q, 4); })
-      .def_property_readonly("dq", [](const py::object& self) { return field_view(self, &Row::dq, 4); })
-      .def_property_readonly("u", [](const py::object& self) { return field_view(self, &Row::u, 2); })
-      .def_property_readonly("lam", [](const py::object& self) { return field_view(self, &Row::lambda, 2); })
-      .def_property_readonly("phi", [](const py::object& self) { return field_view(self, &Row::phi, 2); })
-      .def_property_readonly("dphi", [](const py::object& self) { return field_view(self, &Row::dphi, 2); })
-      .def_property_readonly("energy", [](const py::object& self) { return field_view(self, &Row::energy, 1); })
-      .def_property_readonly("work", [](const py::object& self) { return field_view(self, &Row::work, 1); })
-      .def_property_readonly("margin", [](const py::object& self) { return field_view(self, &Row::margin, 1); })
-      .def_property_readonly("xi", [](const PlantRun& run) {
-        // the controller state is a vector per row: a copy, not a view
-        const std::size_t n = run.rows.empty() ? 0 : run.rows.front().xi.size();
-        py::array_t<double> a({static_cast<py::ssize_t>(run.rows.size()), static_cast<py::ssize_t>(n)});
-        auto w = a.mutable_unchecked<2>();
-        for (std::size_t i = 0; i < run.rows.size(); ++i)
-          for (std::size_t k = 0; k < n; ++k) w(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(k)) = run.rows[i].xi[k];
-        return a;
-      })
+      .def_property_readonly("t", [](const py::object& self) { return field_view<PlantRun>(self, &Row::t); })
+      .def_property_readonly("q", [](const py::object& self) { return field_view<PlantRun>(self, &Row::q, 4); })
+      .def_property_readonly("dq", [](const py::object& self) { return field_view<PlantRun>(self, &Row::dq, 4); })
+      .def_property_readonly("u", [](const py::object& self) { return field_view<PlantRun>(self, &Row::u, 2); })
+      .def_property_readonly("lam", [](const py::object& self) { return field_view<PlantRun>(self, &Row::lambda, dae_width(self)); })
+      .def_property_readonly("phi", [](const py::object& self) { return field_view<PlantRun>(self, &Row::phi, dae_width(self)); })
+      .def_property_readonly("dphi", [](const py::object& self) { return field_view<PlantRun>(self, &Row::dphi, dae_width(self)); })
+      .def_property_readonly("energy", [](const py::object& self) { return field_view<PlantRun>(self, &Row::energy); })
+      .def_property_readonly("work", [](const py::object& self) { return field_view<PlantRun>(self, &Row::work); })
+      .def_property_readonly("margin", [](const py::object& self) { return field_view<PlantRun>(self, &Row::margin); })
+      .def_property_readonly("xi", [](const PlantRun& run) { return state_array(run.rows, 0); })
       .def_property_readonly("stats", [](const PlantRun& p) {
         py::dict d;
         d["steps"] = p.stats.steps, d["rhs_evals"] = p.stats.rhs_evals, d["jacobian_evals"] = p.stats.jacobian_evals;

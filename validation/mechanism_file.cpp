@@ -3,8 +3,10 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
+#include "plant/row.hpp"
 #include "validation/input_file.hpp"
 #include "validation/scenario.hpp"
 #include "validation/yaml_reader.hpp"
@@ -58,6 +60,15 @@ class MechanismReader {
       file.mechanism = std::make_shared<const model::PlanarLinkage>(std::move(d));
     } catch (const model::LinkageError& e) {
       r_.fail(node_at(root_, e.path()), e.path(), std::string(e.what()).substr(e.path().size() + 2));
+    }
+    // a run's rows hold every coordinate, constraint and input inline
+    for (const auto& [key, n, what] : {std::tuple{"joints", file.mechanism->nq(), "coordinates"},
+                                       {"closures", file.mechanism->nc(), "closure constraints"},
+                                       {"actuated", file.mechanism->nu(), "actuators"}}) {
+      if (n > plant::kRowCapacity) {
+        r_.fail(root_[key], key, std::to_string(n) + " " + what + " exceed the " + std::to_string(plant::kRowCapacity) +
+                                     " a run's output rows hold");
+      }
     }
     read_configuration(&file);
     if (const YAML::Node t = root_["singularity_threshold"]) {

@@ -15,15 +15,15 @@ namespace {
 
 using nlohmann::json;
 
-std::string csv_row(const validation::MechanismRow& r) {
+std::string csv_row(const validation::Row& r) {
   std::ostringstream os;
   os.precision(17);
   os << r.t;
   for (Eigen::Index i = 0; i < r.q.size(); ++i) os << "," << r.q(i);
-  for (Eigen::Index i = 0; i < r.v.size(); ++i) os << "," << r.v(i);
+  for (Eigen::Index i = 0; i < r.dq.size(); ++i) os << "," << r.dq(i);
   for (Eigen::Index i = 0; i < r.u.size(); ++i) os << "," << r.u(i);
-  for (Eigen::Index i = 0; i < r.xi.size(); ++i) os << "," << r.xi(i);
-  os << "," << r.energy << "," << r.work << "," << r.closure << "," << r.velocity_closure;
+  for (const double x : r.xi) os << "," << x;
+  os << "," << r.energy << "," << r.work << "," << r.closure() << "," << r.velocity_closure();
   for (Eigen::Index i = 0; i < r.lambda.size(); ++i) os << "," << r.lambda(i);  // the DAE's rows only
   os << "\n";
   return os.str();
@@ -38,7 +38,7 @@ class FrameRecorder {
       : m_(m), outline_(model::linkage_outline(m.description())), data_(m.make_data()),
         stride_(std::max(1L, (expected_rows + kFrames - 1) / kFrames)) {}
 
-  void add(const MechanismRow& r) {
+  void add(const Row& r) {
     if (rows_++ % stride_ == 0) {
       frames_.push_back(frame(r.t, r.q));
       last_in_ = true;
@@ -185,7 +185,7 @@ json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o
 
 MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunOptions& o, const std::filesystem::path& dir, bool force,
                                      const std::function<void(const std::filesystem::path&)>& finish,
-                                     const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
+                                     const std::function<void(const std::string&, const Row&)>& on_row) {
   validate_mechanism_run(f, o);
   RunDirectory out(dir, force);
   OutputFile dae_csv(out.staging() / "dae.csv"), ode_csv(out.staging() / "ode.csv");
@@ -195,7 +195,7 @@ MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunO
   FrameRecorder dae_frames(*f.mechanism, expected_rows), ode_frames(*f.mechanism, expected_rows);
   MechanismOutputs result;
   MechanismRunResult& r = result.result;
-  r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+  r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
     const bool dae = plant == "dae";
     (dae ? dae_csv : ode_csv).write(csv_row(row));
     (dae ? dae_frames : ode_frames).add(row);

@@ -61,6 +61,6 @@ struct MechanismOutputs {
 /// WriteError.
 MechanismOutputs write_mechanism_run(const MechanismFile& f, const MechanismRunOptions& o, const std::filesystem::path& dir, bool force,
                                      const std::function<void(const std::filesystem::path& staging)>& finish = {},
-                                     const std::function<void(const std::string& plant, const MechanismRow&)>& on_row = {});
+                                     const std::function<void(const std::string& plant, const Row&)>& on_row = {});
 
 }  // namespace fivebar::validation

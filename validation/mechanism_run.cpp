@@ -73,15 +73,28 @@ std::optional<std::vector<double>> law_target(const MechanismRunOptions& o) {
   return std::nullopt;
 }
 
-/// Fills the row's derived fields at (q, v).
-void complete_row(const model::Mechanism& m, model::MechanismLaw* law, model::MechanismData& d, MechanismRow* r) {
-  r->u = VecX::Zero(m.nu());
-  if (law) law->input(r->t, r->xi, r->q, r->v, &r->u);
-  r->kinetic = m.kinetic_energy(r->q, r->v, d);
-  r->energy = r->kinetic + m.potential_energy(r->q, d);
-  m.calc_constraint(r->q, d);
-  r->closure = m.nc() > 0 ? d.phi.cwiseAbs().maxCoeff() : 0.0;
-  r->velocity_closure = m.nc() > 0 ? (d.phi_q * r->v).cwiseAbs().maxCoeff() : 0.0;
+/// A plant's row at its output time t: the state from the plant, the
+/// derived fields evaluated at it (the input by the run's copy of the law,
+/// at the plant's law state; u is the caller's workspace).
+template <typename Plant>
+void fill_row(const model::Mechanism& m, model::MechanismLaw* law, model::MechanismData& d, const Plant& plant, double t, VecX* u, Row* r) {
+  const VecX& q = plant.q();
+  const VecX& v = plant.v();
+  const VecX& xi = plant.law_state();
+  r->t = t;
+  r->q = q;
+  r->dq = v;
+  r->work = plant.work();
+  r->xi.assign(xi.data(), xi.data() + xi.size());
+  if constexpr (std::is_same_v<Plant, dae::MechanismDae>) r->lambda = plant.lambda();
+  *u = VecX::Zero(m.nu());
+  if (law) law->input(t, xi, q, v, u);
+  r->u = *u;
+  r->kinetic = m.kinetic_energy(q, v, d);
+  r->energy = r->kinetic + m.potential_energy(q, d);
+  m.calc_constraint(q, d);
+  r->phi = d.phi;
+  r->dphi.noalias() = d.phi_q * v;
   r->margin = m.factor_dependent_block(d);  // from the phi_q just evaluated (1 for nc = 0)
 }
 
@@ -91,10 +104,10 @@ class MetricsFold {
   MetricsFold(const model::Mechanism& m, std::optional<std::vector<double>> target) : target_(std::move(target)) {
     actuated_.assign(m.independent().begin(), m.independent().begin() + m.nu());
   }
-  void add(const MechanismRow& row) {
+  void add(const Row& row) {
     if (row.u.size() > 0) out_.peak_input = std::max(out_.peak_input, row.u.cwiseAbs().maxCoeff());
     double rates = 0.0;
-    for (const int j : actuated_) rates += row.v(j) * row.v(j);
+    for (const int j : actuated_) rates += row.dq(j) * row.dq(j);
     out_.peak_velocity = std::max(out_.peak_velocity, std::sqrt(rates));
     out_.min_margin = std::min(out_.min_margin, row.margin);
     if (!target_) return;
@@ -180,6 +193,10 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
   if ((o.pd ? 1 : 0) + (o.input ? 1 : 0) + (o.law ? 1 : 0) + (o.compensator ? 1 : 0) > 1) {
     throw std::invalid_argument("a run takes one input law: the PD, the compensator or a law of its own");
   }
+  // a mechanism built in code, not read from a file (whose reader says where)
+  plant::check_row_capacity(file.mechanism->nq(), file.source + ": the mechanism's coordinates");
+  plant::check_row_capacity(file.mechanism->nc(), file.source + ": the mechanism's closure constraints");
+  plant::check_row_capacity(file.mechanism->nu(), file.source + ": the mechanism's actuators");
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
   if (o.compensator) {
     const auto ni = file.mechanism->independent().size();
@@ -252,7 +269,7 @@ std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& fil
 }
 
 MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& o,
-                                 const std::function<void(const std::string&, const MechanismRow&)>& on_row) {
+                                 const std::function<void(const std::string&, const Row&)>& on_row) {
   const model::Mechanism& m = *file.mechanism;
   const std::unique_ptr<model::MechanismLaw> law = make_mechanism_law(file, o);
   // the rows' inputs from the plants' law states, by a copy of the law's own
@@ -277,6 +294,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   dae.set_watch(&watch);
   ode.set_watch(&watch);
   auto data = m.make_data();
+  VecX u;  // the rows' input
   MechanismRunResult r;
   if (!dae_on) r.dae_status = "not_run";
   if (!ode_on) r.ode_status = "not_run";
@@ -290,14 +308,14 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   const bool scales_from_dae = o.plants != Plants::ode_only;
   for (long k = 0; k <= rows; ++k) {
     const double t = static_cast<double>(k) * o.output_dt;
-    MechanismRow a, b;
+    Row a, b;
     // one plant to t: its row at t (true), or its stop (off, with the
     // status, the reason and the time it stopped: a singular crossing as
     // the driver located it). The rows stay on the output grid: at a
     // crossing of a threshold such as 1e-6 the dependent rates rho v_i
     // carry the dense output's error times 1 / measure (the free five-bar's
     // energy there is 16 % off), a row no check should read
-    auto advance = [&](auto& plant, bool* on, MechanismRow* row, double* reached, std::string* status, std::string* reason) {
+    auto advance = [&](auto& plant, bool* on, Row* row, double* reached, std::string* status, std::string* reason) {
       if (!*on) return false;
       plant::Status s = plant::Status::ok;
       try {
@@ -325,13 +343,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
         if (s != plant::Status::diverged) *reached = plant.time();
         return false;
       }
-      row->t = t;
-      row->q = plant.q();
-      row->v = plant.v();
-      row->work = plant.work();
-      row->xi = plant.law_state();
-      if constexpr (std::is_same_v<std::decay_t<decltype(plant)>, dae::MechanismDae>) row->lambda = plant.lambda();
-      complete_row(m, row_law.get(), *data, row);
+      fill_row(m, row_law.get(), *data, plant, t, &u, row);
       *reached = t;
       return true;
     };
@@ -341,8 +353,8 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
     if (dae_row) {
       on_row("dae", a);
       dae_fold.add(a);
-      drift = std::max(drift, a.closure);
-      velocity_drift = std::max(velocity_drift, a.velocity_closure);
+      drift = std::max(drift, a.closure());
+      velocity_drift = std::max(velocity_drift, a.velocity_closure());
       energy_dae = std::max(energy_dae, std::abs(a.energy - e0 - a.work));
     }
     if (ode_row) {
@@ -351,7 +363,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
       energy_ode = std::max(energy_ode, std::abs(b.energy - e0 - b.work));
     }
     if (const bool on = scales_from_dae ? dae_row : ode_row; on) {
-      const MechanismRow* s = scales_from_dae ? &a : &b;
+      const Row* s = scales_from_dae ? &a : &b;
       peak_kinetic = std::max(peak_kinetic, s->kinetic);
       peak_work = std::max(peak_work, std::abs(s->work));
       q_scale = std::max(q_scale, s->q.cwiseAbs().maxCoeff());

@@ -18,10 +18,14 @@
 #include "dae/options.hpp"
 #include "model/mechanism.hpp"
 #include "model/planar_linkage.hpp"
+#include "plant/row.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/plants.hpp"
 
 namespace fivebar::validation {
+
+/// One output row of a plant (plant/row.hpp; runner.hpp names it too).
+using Row = plant::Row;
 
 /// u = kp (target - q_a) - kd v_a on the actuated coordinates, one gain
 /// and target per actuator [N m/rad, N m s/rad, rad] (N/m, N s/m, m for a
@@ -95,23 +99,6 @@ struct MechanismRunOptions {
   std::shared_ptr<const model::PlanarLinkage> controller_model;
 };
 
-/// One output row of one plant.
-struct MechanismRow {
-  double t = 0.0;
-  model::VecX q, v, u;
-  model::VecX xi;             ///< the input law's own state (the compensator's observer), empty for a static law
-  double energy = 0.0;        ///< T + V [J]
-  double kinetic = 0.0;       ///< T [J]
-  double work = 0.0;          ///< W: the inputs' work less the dampers' dissipation since the start [J]
-  double closure = 0.0;       ///< max |phi| [m or rad]
-  double velocity_closure = 0.0;  ///< max |Phi_q v|
-  /// The DAE's closure multipliers (its rows only; empty in the ODE's), in
-  /// the order of phi's rows: the constraint forces Phi_q^T lambda are the
-  /// cut joints' reactions [N, or N m for an angle row]
-  model::VecX lambda;
-  double margin = 1.0;        ///< the singularity measure at q (1 without a loop)
-};
-
 struct MechanismCheck {
   std::string name, label;
   double value = 0.0, limit = 0.0;  ///< value is +inf for a requirement that was never met (never settled)
@@ -169,6 +156,6 @@ std::unique_ptr<model::MechanismLaw> make_mechanism_law(const MechanismFile& fil
 /// "ode") as it is produced, and judges the run. An input law's
 /// model::InputError ends it, thrown on.
 MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOptions& options,
-                                 const std::function<void(const std::string& plant, const MechanismRow&)>& on_row);
+                                 const std::function<void(const std::string& plant, const Row&)>& on_row);
 
 }  // namespace fivebar::validation

@@ -20,39 +20,6 @@
 namespace fivebar::validation {
 namespace {
 
-Row to_row(const dae::DaeSample& s) {
-  return {s.t, s.q, s.dq, s.u, s.lambda, s.phi, s.dphi, s.energy, s.work, s.margin, s.controller_state};
-}
-Row to_row(const ode::OdeSample& s) {
-  Row r;
-  r.t = s.t, r.q = s.q, r.dq = s.dq, r.u = s.u, r.energy = s.energy, r.work = s.work, r.margin = s.margin;
-  r.xi = s.controller_state;
-  return r;
-}
-
-/// The first field of a row that is not finite ("u1", "energy"), or empty.
-std::string nonfinite_field(const Row& r) {
-  auto bad = [](double v) { return !std::isfinite(v); };
-  auto named = [](const char* base, Eigen::Index i) { return std::string(base) + std::to_string(i + 1); };
-  for (Eigen::Index i = 0; i < 4; ++i) {
-    if (bad(r.q(i))) return named("q", i);
-    if (bad(r.dq(i))) return named("dq", i);
-  }
-  for (Eigen::Index i = 0; i < 2; ++i) {
-    if (bad(r.u(i))) return named("u", i);
-    if (bad(r.lambda(i))) return named("lambda", i);
-    if (bad(r.phi(i))) return named("phi", i);
-    if (bad(r.dphi(i))) return named("dphi", i);
-  }
-  if (bad(r.energy)) return "energy";
-  if (bad(r.work)) return "work";
-  if (bad(r.margin)) return "margin";
-  for (std::size_t i = 0; i < r.xi.size(); ++i) {
-    if (bad(r.xi[i])) return named("xi", static_cast<Eigen::Index>(i));
-  }
-  return {};
-}
-
 /// One plant's run into its PlantRun: every row goes to `emit` once it is
 /// known to be finite; a non-finite one stops the plant as `diverged`
 /// instead. (A SampledController is sampled by the plant itself:
@@ -121,9 +88,9 @@ class PlantLoop {
   }
 
   void record() {
-    Row r = to_row(plant_->sample());
+    Row r = plant_->sample();
     if (sampler_) r.xi = sampler_->inner_state();
-    if (const std::string field = nonfinite_field(r); !field.empty()) {
+    if (const std::string field = plant::nonfinite_field(r); !field.empty()) {
       run_->status = "diverged";
       run_->reason = field + " is not finite at t = " + std::to_string(r.t) + " s" +
                      (run_->row_count == 0 ? " (the start: a value of the scenario is too large for double arithmetic)" : "");
@@ -267,8 +234,8 @@ void preflight(const Scenario& s) {
     } catch (const std::exception& e) {
       throw ScenarioError(s.source + ": initial: the " + plant + " plant cannot start: " + e.what());
     }
-    Row r = to_row(p.sample());
-    if (const std::string field = nonfinite_field(r); !field.empty()) {
+    const Row r = p.sample();
+    if (const std::string field = plant::nonfinite_field(r); !field.empty()) {
       throw ScenarioError(s.source + ": the " + plant + " plant's " + field +
                           " is not finite at the start: a value of the scenario (a gain, a velocity) is too large for "
                           "double arithmetic");

@@ -11,25 +11,15 @@
 
 #include "controller/controller.hpp"
 #include "plant/plant.hpp"
+#include "plant/row.hpp"
 #include "validation/plants.hpp"
 #include "validation/scenario.hpp"
 
 namespace fivebar::validation {
 
-/// One output row of either plant (the DAE-only fields stay zero for the ODE).
-struct Row {
-  double t = 0.0;
-  Vec4 q = Vec4::Zero();       ///< q' [rad]
-  Vec4 dq = Vec4::Zero();      ///< dq' [rad/s]
-  Vec2 u = Vec2::Zero();       ///< torque [N m]
-  Vec2 lambda = Vec2::Zero();  ///< DAE multipliers
-  Vec2 phi = Vec2::Zero();     ///< DAE position drift [m]
-  Vec2 dphi = Vec2::Zero();    ///< DAE velocity drift [m/s]
-  double energy = 0.0;         ///< T + V [J]
-  double work = 0.0;           ///< W [J]
-  double margin = 0.0;         ///< singularity margin
-  std::vector<double> xi;      ///< controller state (the inner one for a sampled controller)
-};
+/// One output row of either plant (plant/row.hpp: the DAE-only fields are
+/// empty in the ODE's rows).
+using Row = plant::Row;
 
 /// How one plant's run ended.
 struct PlantRun {

@@ -275,7 +275,7 @@ SampleRecord run_linkage_sample(const SweepSpec& spec, const SampleBuilder& buil
   // mechanism file's own run would refuse
   if (m.singularity_measure(s.mechanism.configuration, *d) < s.mechanism.singularity_threshold) return infeasible();
   s.options.plants = spec.plants;
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const Row&) {});
   return make_record(axes, r, elapsed());
 }
 

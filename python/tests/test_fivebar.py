@@ -113,8 +113,9 @@ def test_result_arrays_are_read_only_views_of_the_rows_with_their_shapes(builtin
     np.testing.assert_allclose(dae.t, np.arange(n) * 0.001, rtol=0, atol=1e-12)
     with pytest.raises(ValueError):
         dae.q[0, 0] = 1.0
-    # the ODE plant has no multipliers and no drift
-    assert not ode.lam.any() and not ode.phi.any()
+    # the ODE plant evaluates no multipliers and no drift: empty columns
+    for name in ("lam", "phi", "dphi"):
+        assert getattr(ode, name).shape == (n, 0), name
 
 
 def test_a_view_keeps_its_result_alive():

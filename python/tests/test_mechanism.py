@@ -531,3 +531,29 @@ def test_a_timeout_stops_both_plants_with_their_rows_so_far():
     assert v.dae.status == "timeout" or v.ode.status == "timeout", (v.dae.status, v.ode.status)
     with pytest.raises(ValueError, match="timeout"):
         fivebar.validate(s, timeout=-1.0)
+
+
+def test_the_rows_closure_residuals_are_the_four_bars_loop_gap_and_its_rate(passive):
+    # phi is pin B's gap, the coupler's end less the rocker's tip, and
+    # Phi_q v its rate, both written out by rigid-body kinematics; the same
+    # q and v in double arithmetic: round-off of the 0.35 m links (1e-15 m,
+    # and that times the rates of a few rad/s)
+    for run in (passive.dae, passive.ode):
+        n = run.row_count
+        assert run.phi.shape == run.dphi.shape == (n, 2)
+        _, coupler_end, rocker_end = four_bar_points(run.q)
+        np.testing.assert_allclose(run.phi, coupler_end - rocker_end, rtol=0, atol=1e-15)
+        t2, t3, t4 = run.q[:, 0], run.q[:, 1], run.q[:, 2]
+        w2, w3, w4 = run.v[:, 0], run.v[:, 0] + run.v[:, 1], run.v[:, 2]
+        rate = 0.1 * w2[:, None] * e_perp(t2) + 0.35 * w3[:, None] * e_perp(t2 + t3) - 0.25 * w4[:, None] * e_perp(t4)
+        np.testing.assert_allclose(run.dphi, rate, rtol=0, atol=1e-13)
+        np.testing.assert_array_equal(run.closure, np.max(np.abs(run.phi), axis=1))
+        np.testing.assert_array_equal(run.velocity_closure, np.max(np.abs(run.dphi), axis=1))
+        assert np.all((run.margin > 0.0) & (run.margin <= 1.0))
+        # views over the run's rows, as a PlantRun's
+        for name in ("t", "q", "v", "u", "energy", "kinetic", "work", "margin", "phi", "dphi", "lam"):
+            a = getattr(run, name)
+            assert not a.flags.owndata and not a.flags.writeable, name
+        assert np.may_share_memory(run.t, run.q)
+    # a residual, not a column of zeros
+    assert np.max(np.abs(passive.dae.phi)) > 0.0

@@ -30,7 +30,7 @@ struct RunSummary {
   double max_energy_drift = 0; ///< max |E - E0| [J]
   double max_balance = 0;      ///< max |E - E0 - W| [J]
   double energy0 = 0;          ///< E(0) [J]
-  DaeSample last;              ///< final sample
+  plant::Row last;              ///< final sample
   SolverStats stats;
   PlantStatus status = PlantStatus::ok;
 };
@@ -55,7 +55,7 @@ RunSummary run(const DaeOptions& o, std::unique_ptr<controller::Controller> c, c
   const int steps = static_cast<int>(std::lround(t_end / 1e-3));
   for (int k = 1; k <= steps; ++k) {
     s.status = plant.advance_to(k * 1e-3);
-    const DaeSample x = plant.sample();
+    const plant::Row x = plant.sample();
     s.max_phi = std::max(s.max_phi, x.phi.norm());
     s.max_dphi = std::max(s.max_dphi, x.dphi.norm());
     s.max_energy_drift = std::max(s.max_energy_drift, std::abs(x.energy - s.energy0));
@@ -158,21 +158,21 @@ TEST(DaePlant, ControllerStateIsIntegratedWithThePlant) {
   DaePlant plant(p, make_options(Formulation::ggl, 1e-10),
                  std::make_unique<fivebar::testing::DynamicTestController>());
   plant.reset(fivebar::testing::paper_initial(), Vec2::Zero());
-  auto rhs = [](const DaeSample& x, int i) {
-    return -3.0 * x.controller_state[static_cast<std::size_t>(i)] + std::sin(x.q(i) - 1.7) + 0.1 * x.dq(i);
+  auto rhs = [](const plant::Row& x, int i) {
+    return -3.0 * x.xi[static_cast<std::size_t>(i)] + std::sin(x.q(i) - 1.7) + 0.1 * x.dq(i);
   };
-  DaeSample prev = plant.sample();
-  Vec2 integral(prev.controller_state[0], prev.controller_state[1]);
+  plant::Row prev = plant.sample();
+  Vec2 integral(prev.xi[0], prev.xi[1]);
   const double dt = 1e-4;
   for (int k = 1; k <= 2000; ++k) {
     ASSERT_EQ(plant.advance_to(k * dt), PlantStatus::ok);
-    const DaeSample x = plant.sample();
+    const plant::Row x = plant.sample();
     for (int i = 0; i < 2; ++i) integral(i) += 0.5 * dt * (rhs(prev, i) + rhs(x, i));
     prev = x;
   }
   // trapezoidal error ~ T dt^2 |xi'''| / 12 ~ 0.2 * 1e-8 * 10 / 12 ~ 2e-9
-  EXPECT_NEAR(prev.controller_state[0], integral(0), 1e-8);
-  EXPECT_NEAR(prev.controller_state[1], integral(1), 1e-8);
+  EXPECT_NEAR(prev.xi[0], integral(0), 1e-8);
+  EXPECT_NEAR(prev.xi[1], integral(1), 1e-8);
 }
 
 TEST(DaePlant, StopsWithSingularStatusWhenTheLinksStretch) {
@@ -201,7 +201,7 @@ TEST(DaePlant, MultipliersMatchAKktSolveAtTheSampledState) {
     plant.reset(fivebar::testing::paper_initial(), Vec2(0.5, -0.5));
     for (double t : {0.1, 0.2, 0.3}) {
       ASSERT_EQ(plant.advance_to(t), PlantStatus::ok);
-      const DaeSample x = plant.sample();
+      const plant::Row x = plant.sample();
       Eigen::Matrix<double, 6, 6> kkt = Eigen::Matrix<double, 6, 6>::Zero();
       kkt.topLeftCorner<4, 4>() = model::calc_serial_mass_matrix(p, x.q);
       kkt.topRightCorner<4, 2>() = -model::calc_constraint_jacobian(p, x.q).transpose();

@@ -200,7 +200,7 @@ TEST(DaePlantKernels, ThePaperRunTakesTheSameStepsToTheSameStateWithEitherKernel
   controller::OutputFeedbackGains g;
   g.L = 800.0;
   const Vec2 qd = testing::paper_final();
-  DaeSample end[2];
+  plant::Row end[2];
   long steps[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
     DaeOptions o;

@@ -35,7 +35,7 @@ struct OdeRun {
   double max_energy_drift = 0;  ///< max |E - E0| [J]
   double max_balance = 0;       ///< max |E - E0 - W| [J]
   double energy0 = 0;
-  std::vector<OdeSample> samples;  ///< every 1 ms
+  std::vector<plant::Row> samples;  ///< every 1 ms
   SolverStats stats;
   PlantStatus status = PlantStatus::ok;
 };
@@ -49,7 +49,7 @@ OdeRun run(const OdeOptions& o, std::unique_ptr<controller::Controller> c, const
   const int steps = static_cast<int>(std::lround(t_end / 1e-3));
   for (int k = 1; k <= steps; ++k) {
     r.status = plant.advance_to(k * 1e-3);
-    const OdeSample x = plant.sample();
+    const plant::Row x = plant.sample();
     r.samples.push_back(x);
     r.max_energy_drift = std::max(r.max_energy_drift, std::abs(x.energy - r.energy0));
     r.max_balance = std::max(r.max_balance, std::abs(x.energy - r.energy0 - x.work));
@@ -112,14 +112,14 @@ TEST_P(OdeSteppers, WalkingIntoTheSingularityStopsThereWithoutNan) {
   const OdeRun r = run(make_options(GetParam(), 1e-8), std::make_unique<controller::ConstantTorque>(Vec2(2.0, -2.0)),
                        fivebar::testing::paper_initial(), 2.0);
   ASSERT_EQ(r.status, PlantStatus::singular);
-  const OdeSample& last = r.samples.back();
+  const plant::Row& last = r.samples.back();
   std::printf("%s stretching torque: singular at t = %.6f s, margin %.3e\n", to_string(GetParam()).c_str(), last.t,
               last.margin);
   // the DAE plant meets the same crossing at t = 0.2204 s; the bisection on
   // the dense output puts the margin at the threshold to ~the local error
   EXPECT_NEAR(last.t, 0.2204, 1e-3);
   EXPECT_NEAR(last.margin, model::Parameters{}.singularity_threshold, 1e-5);
-  for (const OdeSample& s : r.samples) {
+  for (const plant::Row& s : r.samples) {
     ASSERT_TRUE(s.q.allFinite() && s.dq.allFinite() && std::isfinite(s.energy)) << "t = " << s.t;
   }
 }
@@ -275,7 +275,7 @@ TEST(OdePlant, BothJacobiansGiveTheSameTrajectoryOnThePaperLoop) {
   const model::Parameters p;
   controller::OutputFeedbackGains gains;
   gains.L = 800.0;
-  OdeSample end[2];
+  plant::Row end[2];
   SolverStats stats[2];
   for (int k = 0; k < 2; ++k) {
     OdeOptions o;
@@ -366,7 +366,7 @@ TEST(OdeStepperChoice, AnAutomaticPlantSwitchesToRosenbrock4WhenTheLoopTurnsStif
   // the tolerance's reach (1e-6 rad at rtol 1e-8), in a small fraction of
   // the ~1e5 steps dopri5 would need for the remaining 0.8 s.
   const model::Parameters p;
-  OdeSample end[2];
+  plant::Row end[2];
   SolverStats stats[2];
   std::string choice;
   for (int k = 0; k < 2; ++k) {

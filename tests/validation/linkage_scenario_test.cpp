@@ -39,7 +39,7 @@ TEST(LinkageScenario, EveryShippedOneIsALinkageScenarioAndPassesWithItsControlle
     const LinkageScenario s = parse_linkage_scenario_file(path);
     EXPECT_EQ(s.name + ".yaml", e.path().filename().string());
     EXPECT_TRUE(s.options.requirements.any()) << path;  // each states what its controller must do
-    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const Row&) {});
     EXPECT_EQ(r.verdict, "pass") << path;
     EXPECT_EQ(r.controller_verdict, "pass") << path;
     ++seen;
@@ -55,8 +55,8 @@ TEST(LinkageScenario, AnInlinePendulumHoldsItsTargetWithItsStaticLoad) {
   // bar, m g (l / 2) cos(45 deg), to 1e-9 (the transient has decayed by 3 s)
   const LinkageScenario s = parse_linkage_scenario_file(linkages("pendulum-inline.yaml"));
   ASSERT_EQ(s.mechanism.mechanism->nc(), 0);
-  MechanismRow last;
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
+  Row last;
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const Row& row) {
     if (plant == "dae") last = row;
   });
   ASSERT_EQ(r.verdict, "pass");
@@ -73,9 +73,9 @@ TEST(LinkageScenario, TheMetricsPeakRateAndLeastMarginAreTheRowsOwn) {
   s.options.t_end = 0.3;
   s.options.requirements = {};  // it would not settle in 0.3 s
   double peak[2] = {0.0, 0.0}, least[2] = {1.0, 1.0};
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const MechanismRow& row) {
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [&](const std::string& plant, const Row& row) {
     const int k = plant == "dae" ? 0 : 1;
-    peak[k] = std::max(peak[k], std::hypot(row.v(0), row.v(1)));
+    peak[k] = std::max(peak[k], std::hypot(row.dq(0), row.dq(1)));
     least[k] = std::min(least[k], std::abs(std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3))));
   });
   ASSERT_EQ(r.verdict, "pass");
@@ -132,8 +132,8 @@ TEST(LinkageScenario, AControllerModelOfItsOwnIsAssembledAtTheStart) {
   LinkageScenario plain = s;
   plain.options.controller_model.reset();
   std::vector<VecX> a, b;
-  run_mechanism(s.mechanism, s.options, [&](const std::string&, const MechanismRow& r) { a.push_back(r.u); });
-  run_mechanism(plain.mechanism, plain.options, [&](const std::string&, const MechanismRow& r) { b.push_back(r.u); });
+  run_mechanism(s.mechanism, s.options, [&](const std::string&, const Row& r) { a.push_back(r.u); });
+  run_mechanism(plain.mechanism, plain.options, [&](const std::string&, const Row& r) { b.push_back(r.u); });
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << k;
 }

@@ -73,7 +73,7 @@ TEST(LinkageSweep, OnePlantSamplesAreThatPlantsPartOfTheBothPlantRun) {
     const SampleRecord o = run_sweep_sample(ode, SampleBuilder(ode), i);
     // the ODE's own metrics, from the same run with both plants
     LinkageScenario s = SampleBuilder(both).linkage(sample_axes(both, i));
-    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+    const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const Row&) {});
     EXPECT_EQ(d.outcome, b.outcome);
     EXPECT_EQ(o.outcome, b.outcome);
     EXPECT_EQ(d.final_error, b.final_error);  // the both-plant record's motion is the DAE's
@@ -171,7 +171,7 @@ TEST(LinkageSweep, ADaeWhoseStepsCollapseStopsAtItsStepFloorNotItsBudget) {
   ASSERT_EQ(axes.values, (std::vector<double>{60.0, 110.0}));
   LinkageScenario s = SampleBuilder(spec).linkage(axes);
   s.options.plants = Plants::dae_only;
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const Row&) {});
   EXPECT_EQ(r.dae_status, "solver_failure");
   EXPECT_LT(r.dae_t, 0.01);
   EXPECT_THAT(r.dae_reason, Not(HasSubstr("budget")));
@@ -235,7 +235,7 @@ TEST(LinkageSweep, AnExtractedSampleStandsAloneAndRunsTheSame) {
   const LinkageScenario s = parse_linkage_scenario_file(p.string());
   EXPECT_NEAR(s.mechanism.configuration(0), 160.0 * kDeg, 1e-15);
   EXPECT_EQ(s.options.pd->kp, std::vector<double>{4.0});
-  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult r = run_mechanism(s.mechanism, s.options, [](const std::string&, const Row&) {});
   const SampleRecord rec = run_sweep_sample(spec, b, 3);
   ASSERT_TRUE(rec.final_error && r.dae_metrics.final_error);
   EXPECT_EQ(*rec.final_error, *r.dae_metrics.final_error);

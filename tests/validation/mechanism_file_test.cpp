@@ -208,7 +208,7 @@ TEST(MechanismFile, TheFreeFiveBarCrossesItsSingularityOnTheDaeAndStopsTheOde) {
   o.t_end = 1.5;
   int crossings = 0;
   double last = 0.0;
-  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
     if (plant != "dae") return;
     const double s = std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3));
     if (last != 0.0 && s * last < 0.0) ++crossings;
@@ -279,7 +279,7 @@ TEST(MechanismFile, TheGeneralPlantsSpendTheirStepBudgetAsAStepLimitStop) {
   MechanismRunOptions o;
   o.t_end = 2.0;
   o.max_steps = 20;
-  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const Row&) {});
   EXPECT_EQ(r.dae_status, "step_limit") << r.dae_reason;
   EXPECT_EQ(r.ode_status, "step_limit") << r.ode_reason;
   EXPECT_EQ(r.verdict, "aborted");
@@ -295,7 +295,7 @@ TEST(MechanismFile, AnInterruptStopsBothGeneralPlantsAtTheirNextStepWithTheRowsS
   o.t_end = 1.0;
   o.interrupt = &flag;
   int dae_rows = 0, ode_rows = 0;
-  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow&) {
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row&) {
     if (plant == "dae" && ++dae_rows == 10) flag = true;
     if (plant == "ode") ++ode_rows;
   });
@@ -309,7 +309,7 @@ TEST(MechanismFile, AnInterruptStopsBothGeneralPlantsAtTheirNextStepWithTheRowsS
   // a deadline already passed: stopped as timeout after the first rows
   o.interrupt = nullptr;
   o.timeout_s = 1e-9;
-  const MechanismRunResult t = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult t = run_mechanism(f, o, [](const std::string&, const Row&) {});
   EXPECT_EQ(t.dae_status, "timeout") << t.dae_reason;
   EXPECT_EQ(t.ode_status, "timeout") << t.ode_reason;
   EXPECT_LE(t.rows, 2);
@@ -327,8 +327,8 @@ TEST(MechanismFile, AnInputThatTurnsNonFiniteStopsBothGeneralPlantsAsDivergedWit
     (*u)(0) = t < 0.05 ? 0.1 : std::numeric_limits<double>::quiet_NaN();
   };
   bool finite = true;
-  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string&, const MechanismRow& row) {
-    finite = finite && row.q.allFinite() && row.v.allFinite() && std::isfinite(row.energy) && std::isfinite(row.work);
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string&, const Row& row) {
+    finite = finite && row.q.allFinite() && row.dq.allFinite() && std::isfinite(row.energy) && std::isfinite(row.work);
   });
   EXPECT_EQ(r.dae_status, "diverged") << r.dae_reason;
   EXPECT_EQ(r.ode_status, "diverged") << r.ode_reason;
@@ -396,9 +396,9 @@ TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoe
     MechanismRunOptions o;
     o.t_end = 3.0;
     o.pd = MechanismPd{{30, 30}, {3, 3}, target, gravity};
-    MechanismRow last_dae, last_ode;
+    Row last_dae, last_ode;
     double settled_from = -1.0;  // the DAE rows' own settling time, counted here
-    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
       (plant == "dae" ? last_dae : last_ode) = row;
       if (plant != "dae") return;
       const double e = std::max(std::abs(row.q(0) - target[0]), std::abs(row.q(1) - target[1]));
@@ -423,11 +423,11 @@ TEST(MechanismFile, PdWithTheStaticLoadSettlesTheFiveBarOnItsTargetAndPdAloneDoe
       VecX load;
       ASSERT_TRUE(model::calc_static_load(*f.mechanism, last_dae.q, *d, &terms, &load));
       for (int k = 0; k < 2; ++k) {
-        const double pull = 30.0 * (target[static_cast<std::size_t>(k)] - last_dae.q(k)) - 3.0 * last_dae.v(k);
+        const double pull = 30.0 * (target[static_cast<std::size_t>(k)] - last_dae.q(k)) - 3.0 * last_dae.dq(k);
         EXPECT_NEAR(pull, load(k), 1e-8 * load.cwiseAbs().maxCoeff()) << k;
       }
     }
-    for (const MechanismRow* row : {&last_dae, &last_ode}) {
+    for (const Row* row : {&last_dae, &last_ode}) {
       const double error = std::max(std::abs(row->q(0) - target[0]), std::abs(row->q(1) - target[1]));
       if (gravity) {
         EXPECT_LT(error, 1e-6);
@@ -463,13 +463,13 @@ TEST(MechanismFile, TheCompensatorMovesTheFourBarAndTheSliderCrankOntoTheirTarge
     EXPECT_THAT(mechanism_csv_header(f, o, true), ::testing::EndsWith(",velocity_closure,lambda1,lambda2\n"));
     EXPECT_THAT(mechanism_csv_header(f, o, false), ::testing::EndsWith(",velocity_closure\n"));
     double worst_rate_estimate_late = 0.0, peak_rate = 0.0;
-    MechanismRow last;
-    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
-      ASSERT_EQ(row.xi.size(), 2);
+    Row last;
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
+      ASSERT_EQ(row.xi.size(), 2u);
       if (plant != "ode") return;
       last = row;
-      peak_rate = std::max(peak_rate, std::abs(row.v(a)));
-      if (row.t >= 1.0) worst_rate_estimate_late = std::max(worst_rate_estimate_late, std::abs(row.xi(1) - row.v(a)));
+      peak_rate = std::max(peak_rate, std::abs(row.dq(a)));
+      if (row.t >= 1.0) worst_rate_estimate_late = std::max(worst_rate_estimate_late, std::abs(row.xi[1] - row.dq(a)));
     });
     EXPECT_EQ(r.verdict, "pass") << name;
     for (const MechanismMetrics* m : {&r.dae_metrics, &r.ode_metrics}) {
@@ -479,7 +479,7 @@ TEST(MechanismFile, TheCompensatorMovesTheFourBarAndTheSliderCrankOntoTheirTarge
     }
     EXPECT_GT(peak_rate, 0.1) << name;  // the move is made
     EXPECT_LT(worst_rate_estimate_late, 1e-2 * peak_rate) << name;
-    EXPECT_NEAR(last.xi(0), last.q(a) - c.target[0], 1e-4) << name;  // z1hat: the measured error
+    EXPECT_NEAR(last.xi[0], last.q(a) - c.target[0], 1e-4) << name;  // z1hat: the measured error
   }
 }
 
@@ -494,7 +494,7 @@ TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict
   o.t_end = 1.0;
   o.compensator = MechanismCompensatorSpec{{f.configuration(a) + 0.1}, {}};
   double peak = 0.0, settled = -1.0;
-  run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+  run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
     if (plant != "dae") return;
     peak = std::max(peak, std::abs(row.u(0)));
     const double e = std::abs(row.q(a) - o.compensator->target[0]);
@@ -504,7 +504,7 @@ TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict
   ASSERT_GT(settled, 0.0);
   for (const double scale : {1.0, 1.0 - 1e-9}) {
     o.requirements = {settled * scale, std::nullopt, peak * scale};
-    const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+    const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const Row&) {});
     const bool met = scale == 1.0;
     EXPECT_EQ(r.controller_verdict, met ? "pass" : "fail");
     EXPECT_EQ(r.verdict, met ? "pass" : "fail");
@@ -519,14 +519,14 @@ TEST(MechanismFile, RequirementsJudgeTheDaePlantsMetricsIntoTheControllerVerdict
   // never settled within 0.05 s: +inf, a failed requirement
   o.t_end = 0.05;
   o.requirements = {0.05, 1e-3, std::nullopt};
-  const MechanismRunResult early = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult early = run_mechanism(f, o, [](const std::string&, const Row&) {});
   EXPECT_EQ(early.controller_verdict, "fail");
   EXPECT_TRUE(std::isinf(early.checks[early.checks.size() - 2].value));
   EXPECT_TRUE(make_mechanism_summary(f, o, early)["checks"][early.checks.size() - 2]["value"].is_null());
   // a DAE plant that stops early: settling and the final error are not checked
   o.t_end = 1.0;
   o.max_steps = 20;
-  const MechanismRunResult stopped = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult stopped = run_mechanism(f, o, [](const std::string&, const Row&) {});
   ASSERT_EQ(stopped.dae_status, "solver_failure");
   EXPECT_EQ(stopped.controller_verdict, "not_checked");
   EXPECT_EQ(stopped.checks.back().status, "not_checked");
@@ -552,9 +552,9 @@ TEST(MechanismRun, OnePlantAloneGivesItsRowsOfTheBothPlantRunAndLeavesTheOthersC
   o.compensator = MechanismCompensatorSpec{{f.configuration(a) + 0.1}, {}};
   o.requirements.max_input = 1e6;
   std::map<std::string, std::vector<VecX>> rows;
-  auto record = [&](const std::string& plant, const MechanismRow& row) {
+  auto record = [&](const std::string& plant, const Row& row) {
     VecX x(2 * row.q.size());
-    x << row.q, row.v;
+    x << row.q, row.dq;
     rows[plant].push_back(x);
   };
   const MechanismRunResult both = run_mechanism(f, o, record);
@@ -637,7 +637,7 @@ TEST(MechanismFile, AnInputLawThatGivesUpStopsTheRunOnBothPlants) {
   long rows = 0;
   double last_row = 0.0;
   EXPECT_THAT([&] {
-    run_mechanism(f, o, [&](const std::string&, const MechanismRow& row) {
+    run_mechanism(f, o, [&](const std::string&, const Row& row) {
       ++rows;
       last_row = std::max(last_row, row.t);
     });
@@ -665,12 +665,12 @@ TEST(MechanismFile, EveryDaeFormCrossesTheFiveBarsSingularity) {
     o.formulation = form;
     int crossings = 0;
     double last = 0.0, drift = 0.0;
-    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+    const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
       if (plant != "dae") return;
       const double s = std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3));
       if (last != 0.0 && s * last < 0.0) ++crossings;
       last = s;
-      drift = std::max(drift, row.closure);
+      drift = std::max(drift, row.closure());
     });
     EXPECT_EQ(r.dae_status, "complete") << dae::to_string(form) << ": " << r.dae_reason;
     EXPECT_EQ(r.ode_status, "singular") << dae::to_string(form);
@@ -697,7 +697,7 @@ TEST(MechanismFile, ThePlantsIntegrateTheWorkOfAPdLawAndADamperForTheEnergyBalan
   o.rtol = 1e-9;
   o.pd = MechanismPd{{0.5}, {0.05}, {std::numbers::pi / 2}};
   double largest_change = 0.0, largest_work = 0.0, e0 = std::nan("");
-  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
     if (plant != "dae") return;
     if (std::isnan(e0)) e0 = row.energy;
     largest_change = std::max(largest_change, std::abs(row.energy - e0));
@@ -724,7 +724,7 @@ TEST(MechanismRun, AShortPassiveRunFromRestHoldsItsEnergyBalance) {
   EXPECT_NEAR(f.mechanism->energy_reference(), 0.6 * 0.35 * (9.81 + 0.175), 1e-12);
   MechanismRunOptions o;
   o.t_end = 0.002;
-  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const MechanismRow&) {});
+  const MechanismRunResult r = run_mechanism(f, o, [](const std::string&, const Row&) {});
   EXPECT_EQ(r.verdict, "pass");
   for (const MechanismCheck& c : r.checks) {
     if (c.name.rfind("energy_balance", 0) != 0) continue;
@@ -747,7 +747,7 @@ TEST(MechanismFile, TheSingularityThresholdOfTheFileStopsTheOdeWhereItSays) {
   double measure_at_stop = -1.0;
   MechanismRunResult r;
   std::vector<std::pair<double, double>> dae_measure;
-  r = run_mechanism(f, o, [&](const std::string& plant, const MechanismRow& row) {
+  r = run_mechanism(f, o, [&](const std::string& plant, const Row& row) {
     if (plant == "dae") dae_measure.emplace_back(row.t, std::abs(std::sin(row.q(0) + row.q(2) - row.q(1) - row.q(3))));
   });
   EXPECT_EQ(r.ode_status, "singular") << r.ode_reason;
@@ -840,6 +840,61 @@ TEST(MechanismFile, RefusesBadFilesWithLineColumnAndKeyPath) {
       EXPECT_NE(msg.find(cases[i].what), std::string::npos) << "case " << i << ": " << msg;
     }
   }
+}
+
+}  // namespace
+}  // namespace fivebar::validation
+
+namespace fivebar::validation {
+namespace {
+
+/// A hanging chain of n pendulum links, every joint free (nc = 0).
+std::string chain_text(int n) {
+  std::ostringstream bodies, joints, free, q;
+  bodies << "bodies:\n";
+  joints << "joints:\n";
+  free << "free: [";
+  q << "configuration: {q_deg: [";
+  for (int i = 0; i < n; ++i) {
+    bodies << "  - {name: b" << i << ", mass: 1, com: [0.05, 0], inertia: 1e-3}\n";
+    joints << "  - {name: j" << i << ", parent: ";
+    if (i == 0) {
+      joints << "ground, child: b0}\n";
+    } else {
+      joints << "b" << i - 1 << ", child: b" << i << ", parent_point: [0.1, 0]}\n";
+    }
+    free << (i ? ", j" : "j") << i;
+    q << (i ? ", 1" : "-80");
+  }
+  return "kind: linkage\ngravity: 9.81\n" + bodies.str() + joints.str() + free.str() + "]\n" + q.str() + "]}\n";
+}
+
+TEST(MechanismFile, AMechanismOfMoreCoordinatesThanARowHoldsIsRefusedWhereItsJointsAre) {
+  // the rows hold plant::kRowCapacity coordinates inline: that many run,
+  // one more is refused by the reader at the joints list (its first item: line n + 5)
+  const int n = plant::kRowCapacity + 1;
+  try {
+    parse_mechanism_text(chain_text(n), "chain.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    const std::string expected = "chain.yaml:" + std::to_string(n + 5) + ":3: joints: 17 coordinates exceed the 16";
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+  const MechanismFile f = parse_mechanism_text(chain_text(plant::kRowCapacity), "chain.yaml");
+  ASSERT_EQ(f.mechanism->nq(), plant::kRowCapacity);
+  MechanismRunOptions o;
+  o.t_end = 0.01;
+  o.output_dt = 0.005;
+  int rows = 0;
+  const MechanismRunResult r = run_mechanism(f, o, [&](const std::string&, const Row& row) {
+    ++rows;
+    EXPECT_EQ(row.q.size(), plant::kRowCapacity);
+    EXPECT_EQ(row.dq.size(), plant::kRowCapacity);
+    EXPECT_EQ(row.phi.size(), 0);  // no loop
+  });
+  EXPECT_EQ(r.dae_status, "complete") << r.dae_reason;
+  EXPECT_EQ(r.ode_status, "complete") << r.ode_reason;
+  EXPECT_EQ(rows, 6);  // t = 0, 0.005, 0.01 for each plant
 }
 
 }  // namespace

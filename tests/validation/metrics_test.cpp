@@ -28,6 +28,8 @@ std::vector<Row> rows_at_rest(const Scenario& s, int n) {
     Row& r = rows[static_cast<std::size_t>(k)];
     r.t = 0.01 * k;
     r.q = Vec4(s.q0(0), s.q0(1), 0.3, -0.2);
+    r.dq = Vec4::Zero();
+    r.u = r.lambda = r.phi = r.dphi = Vec2::Zero();  // a DAE's row, sized as the five-bar's
     r.energy = 2.5;
     r.margin = 0.7;
   }
