@@ -10,11 +10,10 @@
 /// one contiguous array with every field at a fixed offset (the Python
 /// module's columns are strided views over it), and copying a row costs no
 /// allocation. A mechanism with more coordinates, constraints or inputs than
-/// that is refused when it is loaded (check_row_capacity).
+/// that is refused when it is loaded (row_capacity_error).
 
 #include <Eigen/Core>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,13 +67,11 @@ inline std::string nonfinite_field(const Row& r) {
   return {};
 }
 
-/// Throws std::invalid_argument naming what (e.g. "a mechanism of 20
-/// coordinates") when n exceeds kRowCapacity.
-inline void check_row_capacity(int n, const std::string& what) {
-  if (n > kRowCapacity) {
-    throw std::invalid_argument(what + " has " + std::to_string(n) + ", more than the " + std::to_string(kRowCapacity) +
-                                " a run's output rows hold (plant::kRowCapacity)");
-  }
+/// Empty when n entries of a kind (what: "coordinates") fit a row, else
+/// what is wrong: "17 coordinates exceed the 16 a run's output rows hold".
+inline std::string row_capacity_error(int n, const char* what) {
+  if (n <= kRowCapacity) return {};
+  return std::to_string(n) + " " + what + " exceed the " + std::to_string(kRowCapacity) + " a run's output rows hold";
 }
 
 }  // namespace fivebar::plant

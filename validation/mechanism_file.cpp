@@ -65,10 +65,7 @@ class MechanismReader {
     for (const auto& [key, n, what] : {std::tuple{"joints", file.mechanism->nq(), "coordinates"},
                                        {"closures", file.mechanism->nc(), "closure constraints"},
                                        {"actuated", file.mechanism->nu(), "actuators"}}) {
-      if (n > plant::kRowCapacity) {
-        r_.fail(root_[key], key, std::to_string(n) + " " + what + " exceed the " + std::to_string(plant::kRowCapacity) +
-                                     " a run's output rows hold");
-      }
+      if (const std::string error = plant::row_capacity_error(n, what); !error.empty()) r_.fail(root_[key], key, error);
     }
     read_configuration(&file);
     if (const YAML::Node t = root_["singularity_threshold"]) {

@@ -194,9 +194,10 @@ void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions
     throw std::invalid_argument("a run takes one input law: the PD, the compensator or a law of its own");
   }
   // a mechanism built in code, not read from a file (whose reader says where)
-  plant::check_row_capacity(file.mechanism->nq(), file.source + ": the mechanism's coordinates");
-  plant::check_row_capacity(file.mechanism->nc(), file.source + ": the mechanism's closure constraints");
-  plant::check_row_capacity(file.mechanism->nu(), file.source + ": the mechanism's actuators");
+  for (const auto& [n, what] : {std::pair{file.mechanism->nq(), "coordinates"}, {file.mechanism->nc(), "closure constraints"},
+                                {file.mechanism->nu(), "actuators"}}) {
+    if (const std::string error = plant::row_capacity_error(n, what); !error.empty()) throw std::invalid_argument(file.source + ": " + error);
+  }
   const auto nu = static_cast<std::size_t>(file.mechanism->nu());
   if (o.compensator) {
     const auto ni = file.mechanism->independent().size();

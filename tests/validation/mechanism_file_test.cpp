@@ -897,5 +897,38 @@ TEST(MechanismFile, AMechanismOfMoreCoordinatesThanARowHoldsIsRefusedWhereItsJoi
   EXPECT_EQ(rows, 6);  // t = 0, 0.005, 0.01 for each plant
 }
 
+TEST(MechanismFile, ARunOfAMechanismBuiltInCodeWithMoreCoordinatesThanARowHoldsIsRefusedBeforeItStarts) {
+  // no file reader in between: run_mechanism's own check names the source
+  model::LinkageDescription d;
+  d.gravity = 0.0;
+  const auto named = [](const char* prefix, int i) {
+    std::string name(prefix);
+    name += std::to_string(i);
+    return name;
+  };
+  for (int i = 0; i <= plant::kRowCapacity; ++i) {
+    d.bodies.push_back({named("b", i), 1.0, Vec2(0.05, 0.0), 1e-3});
+    model::LinkageJoint j;
+    j.name = named("j", i);
+    j.parent = i == 0 ? model::kGround : i - 1;
+    j.child = i;
+    j.parent_point = i == 0 ? Vec2::Zero() : Vec2(0.1, 0.0);
+    d.joints.push_back(j);
+    d.free.push_back(i);
+  }
+  MechanismFile f;
+  f.source = "code";
+  f.mechanism = std::make_shared<const model::PlanarLinkage>(std::move(d));
+  f.configuration = model::VecX::Zero(f.mechanism->nq());
+  bool called = false;
+  try {
+    run_mechanism(f, MechanismRunOptions{}, [&](const std::string&, const Row&) { called = true; });
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("code: 17 coordinates exceed the 16 a run's output rows hold"));
+  }
+  EXPECT_FALSE(called);
+}
+
 }  // namespace
 }  // namespace fivebar::validation
