@@ -145,6 +145,7 @@ void DaePlant::reset(const Vec2& q, const Vec2& dq, double t0) {
   // driver keeps the bound per advance_to, with IDA's flag name for it
   check_ida(IDASetMaxNumSteps(mem, options_.max_steps), "IDASetMaxNumSteps");
   check_ida(IDASetInitStep(mem, h0), "IDASetInitStep");
+  check_ida(IDASetNonlinConvCoef(mem, options_.newton_coefficient_in_force()), "IDASetNonlinConvCoef");
   // A start exactly at the threshold would be a root at t0; reset refused it
   // already through rho, so the margin is above the threshold here.
   before_restart_ = {};

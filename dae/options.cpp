@@ -1,5 +1,6 @@
 #include "dae/options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,6 +24,8 @@ Formulation parse_formulation(const std::string& name) {
   throw std::invalid_argument("unknown DAE formulation '" + name + "': expected ggl, index1 or index3");
 }
 
+double newton_coefficient_for(double rtol) { return std::clamp(1e-11 / rtol, 0.02, 0.33); }
+
 void DaeOptions::validate() const {
   require_field("DaeOptions", std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
   require_field("DaeOptions", std::isfinite(atol) && atol > 0.0, "atol", atol, "finite and > 0");
@@ -35,6 +38,8 @@ void DaeOptions::validate() const {
           "baumgarte_alpha", baumgarte_alpha, "0 unless formulation is index1 (Baumgarte terms apply to index1 only)");
   require_field("DaeOptions", std::isfinite(initial_step) && initial_step >= 0.0, "initial_step", initial_step, "finite and >= 0 (0: automatic)");
   require_field("DaeOptions", max_steps > 0, "max_steps", max_steps, "> 0");
+  require_field("DaeOptions", std::isfinite(newton_coefficient) && newton_coefficient >= 0.0 && newton_coefficient <= 1.0,
+                "newton_coefficient", newton_coefficient, "in (0, 1], or 0 for newton_coefficient_for(rtol)");
 }
 
 }  // namespace fivebar::dae

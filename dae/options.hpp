@@ -17,6 +17,16 @@ std::string to_string(Formulation f);
 /// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
 Formulation parse_formulation(const std::string& name);
 
+/// The Newton coefficient the plant uses when DaeOptions::newton_coefficient
+/// is 0: 1e-11 / rtol within [0.02, 0.33]. A corrector converged further
+/// than IDA's default (0.33) leaves less noise in BDF's error estimate, so
+/// the step controller takes longer steps (measured: 1.3x to 1.7x fewer
+/// steps at rtol 1e-8, errors no larger); the product with rtol is kept
+/// at 1e-11 or above, 30 times the level the paper's L = 800 start
+/// converges to in double arithmetic (at rtol 1e-12 a coefficient of 0.2
+/// fails there, 0.33 does not).
+double newton_coefficient_for(double rtol);
+
 struct DaeOptions {
   /// Constraint formulation; ggl by default, the one that keeps both phi and
   /// Phi_q dq' on the manifold without tuning (docs/dae.md).
@@ -52,6 +62,12 @@ struct DaeOptions {
   /// Newton cannot converge; a fixed 1e-8 s fails the error test at rtol
   /// 1e-10 (the work W has W'' ~ 1e17 J/s^2 there). docs/dae.md.
   double initial_step = 0.0;
+  /// IDA's Newton convergence coefficient (IDASetNonlinConvCoef): an
+  /// iterate is accepted when its estimated distance to the solution is
+  /// below this fraction of the local error tolerance. 0 (default):
+  /// newton_coefficient_for(rtol), tighter than IDA's own 0.33 where double
+  /// arithmetic allows it (docs/dae.md, "Newton's convergence test").
+  double newton_coefficient = 0.0;
   /// Use the analytic Jacobian (true) or IDA's internal difference quotients.
   bool analytic_jacobian = true;
   /// Run IDA on fivebar's vector operations and dense LU (true), compiled
@@ -60,6 +76,9 @@ struct DaeOptions {
   /// Debian's SUNDIALS is built without optimisation, which makes the
   /// second 2 to 3 times slower (dae/kernels.hpp, docs/benchmarks.md).
   bool fivebar_kernels = true;
+
+  /// newton_coefficient, or newton_coefficient_for(rtol) where it is 0.
+  double newton_coefficient_in_force() const { return newton_coefficient > 0.0 ? newton_coefficient : newton_coefficient_for(rtol); }
 
   /// Throws std::invalid_argument naming the field ("DaeOptions::rtol = -1: must be > 0").
   void validate() const;

@@ -76,7 +76,8 @@ json scenario_echo(const Scenario& s) {
                      {"dae", {{"formulation", dae::to_string(s.dae.formulation)}, {"rtol", s.dae.rtol}, {"atol", s.dae.atol},
                               {"algebraic_atol", s.dae.algebraic_atol}, {"baumgarte_alpha", s.dae.baumgarte_alpha},
                               {"baumgarte_beta", s.dae.baumgarte_beta}, {"initial_step", s.dae.initial_step},
-                              {"max_steps", s.dae.max_steps}}},
+                              {"max_steps", s.dae.max_steps},
+                              {"newton_coefficient", s.dae.newton_coefficient_in_force()}}},
                      {"ode", {{"stepper", ode::to_string(s.ode.stepper)}, {"jacobian", ode::to_string(s.ode.jacobian)}, {"rtol", s.ode.rtol}, {"atol", s.ode.atol},
                               {"initial_dt", s.ode.initial_dt}, {"max_steps", s.ode.max_steps}}}};
   const Requirements& q = s.requirements;

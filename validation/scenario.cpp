@@ -171,7 +171,8 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     r.fail(n["output_dt"] ? n["output_dt"] : n, "simulation.output_dt", os.str());
   }
   if (const YAML::Node d = n["dae"]) {
-    r.require_map(d, "simulation.dae", {"formulation", "rtol", "atol", "baumgarte_alpha", "baumgarte_beta", "max_steps", "initial_step"});
+    r.require_map(d, "simulation.dae", {"formulation", "rtol", "atol", "baumgarte_alpha", "baumgarte_beta", "max_steps", "initial_step",
+                                          "newton_coefficient"});
     if (d["formulation"]) {
       try {
         s->dae.formulation = dae::parse_formulation(r.text(d["formulation"], "simulation.dae.formulation"));
@@ -185,6 +186,7 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     if (d["baumgarte_beta"]) s->dae.baumgarte_beta = r.nonnegative(d["baumgarte_beta"], "simulation.dae.baumgarte_beta");
     if (d["max_steps"]) s->dae.max_steps = r.count(d["max_steps"], "simulation.dae.max_steps", kMaxStepCount);
     if (d["initial_step"]) s->dae.initial_step = r.positive(d["initial_step"], "simulation.dae.initial_step");
+    if (d["newton_coefficient"]) s->dae.newton_coefficient = r.positive(d["newton_coefficient"], "simulation.dae.newton_coefficient");
     try {
       s->dae.validate();
     } catch (const std::invalid_argument& e) {

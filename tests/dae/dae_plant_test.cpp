@@ -96,7 +96,8 @@ TEST(DaePlant, PlainIndex1DriftsMoreThanGglAndBaumgarteBoundsIt) {
               ggl.max_dphi, plain.max_dphi, baum.max_dphi);
   // index1 integrates only the acceleration constraint: position drift grows
   // with the integration error, unchecked. ggl enforces phi itself.
-  // Measured: phi 3.9e-8 vs 2.4e-9 m (16x), dphi 2.8e-7 vs 5.3e-8 m/s (5x).
+  // Measured (Newton coefficient 0.02 from rtol): phi 2.5e-7 vs 5.6e-10 m
+  // (440x), dphi 8.0e-7 vs 2.4e-8 m/s (34x); with IDA's 0.33, 16x and 5x.
   EXPECT_EQ(plain.status, PlantStatus::ok);
   EXPECT_GT(plain.max_phi, 10.0 * ggl.max_phi);
   EXPECT_GT(plain.max_dphi, 3.0 * ggl.max_dphi);
@@ -128,6 +129,34 @@ TEST(DaePlant, TighterToleranceConvergesToTheReference) {
     EXPECT_LT(err, 1e3 * rtol);  // global error within ~1000 x rtol
     previous = err;
   }
+}
+
+TEST(DaePlant, TheAutomaticNewtonTestTakesFewerStepsThanIdasDefaultAtNoLargerError) {
+  // At rtol 1e-8 the rule gives 1e-11 / 1e-8 -> 0.02 (clamped), against
+  // IDA's own 0.33: a corrector converged further leaves less noise in the
+  // error estimate, so the step controller may take longer steps. The
+  // reference is rtol 1e-12, where the rule gives IDA's 0.33 itself.
+  const RunSummary ref = free_fall(make_options(Formulation::ggl, 1e-12));
+  DaeOptions idas = make_options(Formulation::ggl, 1e-8);
+  idas.newton_coefficient = 0.33;
+  const DaeOptions automatic = make_options(Formulation::ggl, 1e-8);
+  ASSERT_DOUBLE_EQ(automatic.newton_coefficient_in_force(), 0.02);
+  ASSERT_DOUBLE_EQ(make_options(Formulation::ggl, 1e-12).newton_coefficient_in_force(), 0.33);
+  const RunSummary a = free_fall(idas);
+  const RunSummary b = free_fall(automatic);
+  const double err_a = (a.last.q - ref.last.q).cwiseAbs().maxCoeff();
+  const double err_b = (b.last.q - ref.last.q).cwiseAbs().maxCoeff();
+  std::printf("ggl free fall rtol 1e-8: Newton coefficient 0.33: %ld steps, error %.2e rad; 0.02: %ld steps, error %.2e rad\n",
+              a.stats.steps, err_a, b.stats.steps, err_b);
+  EXPECT_EQ(b.status, PlantStatus::ok);
+  // docs/dae.md: 232 -> 153 steps measured; the test asks for 20 % fewer
+  EXPECT_LT(static_cast<double>(b.stats.steps), 0.8 * static_cast<double>(a.stats.steps));
+  // and an error no larger than IDA's default gives, both within the
+  // global-error bound of TighterToleranceConvergesToTheReference
+  EXPECT_LE(err_b, err_a);
+  EXPECT_LT(err_b, 1e3 * 1e-8);
+  // the constraints are still held to the same level as with 0.33
+  EXPECT_LT(b.max_phi, 1e-7);
 }
 
 TEST(DaePlant, FormulationsAgreeAtTightTolerance) {
@@ -235,6 +264,19 @@ TEST(DaePlant, RejectsNonPositiveTolerance) {
   o.rtol = 0.0;
   EXPECT_THAT([&] { DaePlant(model::Parameters{}, o, std::make_unique<controller::NoTorque>()); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("DaeOptions::rtol = 0")));
+}
+
+TEST(DaePlant, RejectsANewtonCoefficientOutsideZeroToOne) {
+  for (double c : {-0.1, 1.5, static_cast<double>(NAN)}) {
+    DaeOptions o;
+    o.newton_coefficient = c;
+    EXPECT_THAT([&] { DaePlant(model::Parameters{}, o, std::make_unique<controller::NoTorque>()); },
+                ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("DaeOptions::newton_coefficient")));
+  }
+  DaeOptions given;
+  given.newton_coefficient = 1.0;  // the top of the range is accepted and used as given
+  EXPECT_NO_THROW(given.validate());
+  EXPECT_DOUBLE_EQ(given.newton_coefficient_in_force(), 1.0);
 }
 
 TEST(DaePlant, TooManyStepsIsASolverErrorWithTimeAndState) {

@@ -145,6 +145,9 @@ TEST(Runner, AScenarioWithoutAStepperRunsAutoAndSaysWhatItChose) {
   const nlohmann::json j = make_summary(r);
   EXPECT_EQ(j["scenario"]["simulation"]["ode"]["stepper"], "auto");
   EXPECT_EQ(j["scenario"]["simulation"]["ode"]["jacobian"], "analytic");
+  // the Newton coefficient in force, from the rule when the file names none
+  EXPECT_DOUBLE_EQ(j["scenario"]["simulation"]["dae"]["newton_coefficient"].get<double>(),
+                   dae::newton_coefficient_for(r.scenario.dae.rtol));
   EXPECT_EQ(j["solver"]["ode"]["method"], "dopri5");
   EXPECT_THAT(j["solver"]["ode"]["method_choice"].get<std::string>(), ::testing::HasSubstr(": dopri5"));
   // a stepper named in the file runs as named, with no choice recorded

@@ -127,7 +127,7 @@ controller: {type: pd_filtered, kp: [10, 12], kd: [1, 2], filter_tau: 0.02, torq
 simulation:
   t_end: 2
   output_dt: 0.01
-  dae: {formulation: index1, rtol: 1e-6, atol: 1e-8, baumgarte_alpha: 5, baumgarte_beta: 5}
+  dae: {formulation: index1, rtol: 1e-6, atol: 1e-8, baumgarte_alpha: 5, baumgarte_beta: 5, newton_coefficient: 0.1}
   ode: {stepper: dopri5, jacobian: finite_difference, rtol: 1e-7, atol: 1e-9}
 checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
 )", "full.yaml");
@@ -138,6 +138,7 @@ checks: {max_constraint_drift: 1e-5, settle_tolerance: 1e-2}
   EXPECT_DOUBLE_EQ(*s.controller.period, 0.002);
   EXPECT_EQ(s.controller.seed, 9u);
   EXPECT_EQ(s.dae.formulation, dae::Formulation::index1);
+  EXPECT_DOUBLE_EQ(s.dae.newton_coefficient_in_force(), 0.1);
   EXPECT_EQ(s.ode.stepper, ode::Stepper::dopri5);
   EXPECT_EQ(s.ode.jacobian, ode::Jacobian::finite_difference);
   EXPECT_DOUBLE_EQ(limits_in_force(s).max_constraint_drift, 1e-5);
@@ -203,6 +204,9 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "simulation: {t_end: 1, output_dt: 2}"), "must not exceed simulation.t_end"},
         Rejection{with("controller: {type: none}", "simulation: {dae: {rtol: -1}}"), "simulation.dae.rtol: must be > 0"},
         Rejection{with("controller: {type: none}", "simulation: {dae: {formulation: index2}}"), "unknown DAE formulation 'index2'"},
+        Rejection{with("controller: {type: none}", "simulation: {dae: {newton_coefficient: 0}}"), "simulation.dae.newton_coefficient: must be > 0"},
+        Rejection{with("controller: {type: none}", "simulation: {dae: {newton_coefficient: 2}}"),
+                  "simulation.dae: DaeOptions::newton_coefficient = 2: must be in (0, 1]"},
         Rejection{with("controller: {type: none}", "simulation: {ode: {stepper: rk45}}"), "unknown ODE stepper 'rk45'"},
         Rejection{with("controller: {type: none}", "simulation: {ode: {jacobian: exact}}"), "unknown ODE Jacobian 'exact'"},
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 1, com: 0.5, inertia: 1}]}"),
