@@ -24,7 +24,9 @@ Formulation parse_formulation(const std::string& name) {
   throw std::invalid_argument("unknown DAE formulation '" + name + "': expected ggl, index1 or index3");
 }
 
-double newton_coefficient_for(double rtol) { return std::clamp(1e-11 / rtol, 0.02, 0.33); }
+double newton_coefficient_for(Formulation f, double rtol) {
+  return f == Formulation::ggl ? std::clamp(1e-11 / rtol, 0.02, 0.33) : kIdaNewtonCoefficient;
+}
 
 void DaeOptions::validate() const {
   require_field("DaeOptions", std::isfinite(rtol) && rtol > 0.0 && rtol < 1.0, "rtol", rtol, "in (0, 1)");
@@ -39,7 +41,7 @@ void DaeOptions::validate() const {
   require_field("DaeOptions", std::isfinite(initial_step) && initial_step >= 0.0, "initial_step", initial_step, "finite and >= 0 (0: automatic)");
   require_field("DaeOptions", max_steps > 0, "max_steps", max_steps, "> 0");
   require_field("DaeOptions", std::isfinite(newton_coefficient) && newton_coefficient >= 0.0 && newton_coefficient <= 1.0,
-                "newton_coefficient", newton_coefficient, "in (0, 1], or 0 for newton_coefficient_for(rtol)");
+                "newton_coefficient", newton_coefficient, "in (0, 1], or 0 for newton_coefficient_for(formulation, rtol)");
 }
 
 }  // namespace fivebar::dae

@@ -17,15 +17,18 @@ std::string to_string(Formulation f);
 /// Inverse of to_string; std::invalid_argument listing the valid names otherwise.
 Formulation parse_formulation(const std::string& name);
 
+/// IDA's own Newton convergence coefficient (its default for IDASetNonlinConvCoef).
+inline constexpr double kIdaNewtonCoefficient = 0.33;
+
 /// The Newton coefficient the plant uses when DaeOptions::newton_coefficient
-/// is 0: 1e-11 / rtol within [0.02, 0.33]. A corrector converged further
-/// than IDA's default (0.33) leaves less noise in BDF's error estimate, so
-/// the step controller takes longer steps (measured: 1.3x to 1.7x fewer
-/// steps at rtol 1e-8, errors no larger); the product with rtol is kept
-/// at 1e-11 or above, 30 times the level the paper's L = 800 start
-/// converges to in double arithmetic (at rtol 1e-12 a coefficient of 0.2
-/// fails there, 0.33 does not).
-double newton_coefficient_for(double rtol);
+/// is 0: for ggl 1e-11 / rtol within [0.02, 0.33], for index1 and index3
+/// IDA's 0.33. A corrector converged further than IDA's default leaves
+/// less noise in BDF's error estimate, so the step controller takes longer
+/// steps: measured on ggl 1.3x to 1.7x fewer steps at rtol 1e-8, errors no
+/// larger; index1 and index3 gained nothing on average. The product with
+/// rtol is kept at 1e-11 or above: at rtol 1e-12 a coefficient of 0.2
+/// fails on the paper's L = 800 start, 0.33 does not (docs/dae.md).
+double newton_coefficient_for(Formulation f, double rtol);
 
 struct DaeOptions {
   /// Constraint formulation; ggl by default, the one that keeps both phi and
@@ -65,8 +68,8 @@ struct DaeOptions {
   /// IDA's Newton convergence coefficient (IDASetNonlinConvCoef): an
   /// iterate is accepted when its estimated distance to the solution is
   /// below this fraction of the local error tolerance. 0 (default):
-  /// newton_coefficient_for(rtol), tighter than IDA's own 0.33 where double
-  /// arithmetic allows it (docs/dae.md, "Newton's convergence test").
+  /// newton_coefficient_for(formulation, rtol), tighter than IDA's own
+  /// 0.33 for ggl where double arithmetic allows it (docs/dae.md, "Newton's convergence test").
   double newton_coefficient = 0.0;
   /// Use the analytic Jacobian (true) or IDA's internal difference quotients.
   bool analytic_jacobian = true;
@@ -77,8 +80,10 @@ struct DaeOptions {
   /// second 2 to 3 times slower (dae/kernels.hpp, docs/benchmarks.md).
   bool fivebar_kernels = true;
 
-  /// newton_coefficient, or newton_coefficient_for(rtol) where it is 0.
-  double newton_coefficient_in_force() const { return newton_coefficient > 0.0 ? newton_coefficient : newton_coefficient_for(rtol); }
+  /// newton_coefficient, or newton_coefficient_for(formulation, rtol) where it is 0.
+  double newton_coefficient_in_force() const {
+    return newton_coefficient > 0.0 ? newton_coefficient : newton_coefficient_for(formulation, rtol);
+  }
 
   /// Throws std::invalid_argument naming the field ("DaeOptions::rtol = -1: must be > 0").
   void validate() const;

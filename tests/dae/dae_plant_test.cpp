@@ -96,8 +96,8 @@ TEST(DaePlant, PlainIndex1DriftsMoreThanGglAndBaumgarteBoundsIt) {
               ggl.max_dphi, plain.max_dphi, baum.max_dphi);
   // index1 integrates only the acceleration constraint: position drift grows
   // with the integration error, unchecked. ggl enforces phi itself.
-  // Measured (Newton coefficient 0.02 from rtol): phi 2.5e-7 vs 5.6e-10 m
-  // (440x), dphi 8.0e-7 vs 2.4e-8 m/s (34x); with IDA's 0.33, 16x and 5x.
+  // Measured: phi 1.2e-7 vs 5.6e-10 m (210x), dphi 4.2e-7 vs 2.4e-8 m/s (18x);
+  // ggl at Newton coefficient 0.02, index1 at IDA's 0.33 (docs/dae.md).
   EXPECT_EQ(plain.status, PlantStatus::ok);
   EXPECT_GT(plain.max_phi, 10.0 * ggl.max_phi);
   EXPECT_GT(plain.max_dphi, 3.0 * ggl.max_dphi);
@@ -142,6 +142,9 @@ TEST(DaePlant, TheAutomaticNewtonTestTakesFewerStepsThanIdasDefaultAtNoLargerErr
   const DaeOptions automatic = make_options(Formulation::ggl, 1e-8);
   ASSERT_DOUBLE_EQ(automatic.newton_coefficient_in_force(), 0.02);
   ASSERT_DOUBLE_EQ(make_options(Formulation::ggl, 1e-12).newton_coefficient_in_force(), 0.33);
+  // index1 and index3 keep IDA's own coefficient at every rtol
+  ASSERT_DOUBLE_EQ(make_options(Formulation::index1, 1e-8).newton_coefficient_in_force(), kIdaNewtonCoefficient);
+  ASSERT_DOUBLE_EQ(make_options(Formulation::index3, 1e-8).newton_coefficient_in_force(), kIdaNewtonCoefficient);
   const RunSummary a = free_fall(idas);
   const RunSummary b = free_fall(automatic);
   const double err_a = (a.last.q - ref.last.q).cwiseAbs().maxCoeff();

@@ -147,7 +147,7 @@ TEST(Runner, AScenarioWithoutAStepperRunsAutoAndSaysWhatItChose) {
   EXPECT_EQ(j["scenario"]["simulation"]["ode"]["jacobian"], "analytic");
   // the Newton coefficient in force, from the rule when the file names none
   EXPECT_DOUBLE_EQ(j["scenario"]["simulation"]["dae"]["newton_coefficient"].get<double>(),
-                   dae::newton_coefficient_for(r.scenario.dae.rtol));
+                   dae::newton_coefficient_for(r.scenario.dae.formulation, r.scenario.dae.rtol));
   EXPECT_EQ(j["solver"]["ode"]["method"], "dopri5");
   EXPECT_THAT(j["solver"]["ode"]["method_choice"].get<std::string>(), ::testing::HasSubstr(": dopri5"));
   // a stepper named in the file runs as named, with no choice recorded
