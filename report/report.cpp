@@ -214,6 +214,13 @@ class Page {
     return os.str();
   }
 
+  /// ", Newton coefficient 0.02" where the summary records it (summaries
+  /// written before 2026-12-22 do not: nothing is shown for them).
+  static std::string newton_coefficient_text(const json& dae) {
+    if (!dae.contains("newton_coefficient") || !dae.at("newton_coefficient").is_number()) return "";
+    return ", Newton coefficient " + num(dae.at("newton_coefficient").get<double>(), "%g");
+  }
+
   void scenario() {
     const json& sim = sc_.at("simulation");
     o_ << "<section id=\"scenario\">\n<h2>Scenario</h2>\n<table>\n"
@@ -224,7 +231,8 @@ class Page {
        << "<tr><th>simulation</th><td>t_end = " << num(sim.at("t_end").get<double>(), "%g") << " s, output every "
        << num(sim.at("output_dt").get<double>() * 1e3, "%g") << " ms</td></tr>\n"
        << "<tr><th>DAE plant</th><td>IDA, " << esc(sim.at("dae").at("formulation").get<std::string>()) << ", rtol "
-       << num(sim.at("dae").at("rtol").get<double>(), "%g") << ", atol " << num(sim.at("dae").at("atol").get<double>(), "%g") << "</td></tr>\n"
+       << num(sim.at("dae").at("rtol").get<double>(), "%g") << ", atol " << num(sim.at("dae").at("atol").get<double>(), "%g")
+       << newton_coefficient_text(sim.at("dae")) << "</td></tr>\n"
        << "<tr><th>ODE plant</th><td>Boost.Odeint " << esc(sim.at("ode").at("stepper").get<std::string>()) << ", rtol "
        << num(sim.at("ode").at("rtol").get<double>(), "%g") << ", atol " << num(sim.at("ode").at("atol").get<double>(), "%g") << "</td></tr>\n"
        << "</table>\n</section>\n";

@@ -111,6 +111,9 @@ TEST(ReportPage, IsWellFormedAndHoldsTheVerdictTheTablesAndEveryFigure) {
   // two plant columns and a threshold column, one row per metric
   EXPECT_GE(xml.count("//h:table[@id='metric-table']/h:tr"), 15);
   EXPECT_EQ(xml.count("//h:table[@id='solver-table']/h:tr"), 3);
+  // the scenario table names the DAE's Newton coefficient in force (ggl at
+  // rtol 1e-8: the rule's 0.02, docs/dae.md)
+  EXPECT_THAT(xml.text("//h:section[@id='scenario']"), HasSubstr("ggl, rtol 1e-08, atol 1e-10, Newton coefficient 0.02"));
 
   const std::vector<FigureSpec> specs = figure_specs(read_run(dir));
   std::vector<std::string> ids;
