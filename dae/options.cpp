@@ -25,7 +25,7 @@ Formulation parse_formulation(const std::string& name) {
 }
 
 double newton_coefficient_for(Formulation f, double rtol) {
-  return f == Formulation::ggl ? std::clamp(1e-11 / rtol, 0.02, 0.33) : kIdaNewtonCoefficient;
+  return f == Formulation::ggl ? std::clamp(1e-11 / rtol, 0.02, kIdaNewtonCoefficient) : kIdaNewtonCoefficient;
 }
 
 void DaeOptions::validate() const {

@@ -133,8 +133,8 @@ TEST(DaePlant, TighterToleranceConvergesToTheReference) {
 
 TEST(DaePlant, TheAutomaticNewtonTestTakesFewerStepsThanIdasDefaultAtNoLargerError) {
   // At rtol 1e-8 the rule gives 1e-11 / 1e-8 -> 0.02 (clamped), against
-  // IDA's own 0.33: a corrector converged further leaves less noise in the
-  // error estimate, so the step controller may take longer steps. The
+  // IDA's own 0.33; docs/dae.md measured fewer steps with it (the likely
+  // reason: less of Newton's remainder in BDF's error estimate). The
   // reference is rtol 1e-12, where the rule gives IDA's 0.33 itself.
   const RunSummary ref = free_fall(make_options(Formulation::ggl, 1e-12));
   DaeOptions idas = make_options(Formulation::ggl, 1e-8);
@@ -158,8 +158,8 @@ TEST(DaePlant, TheAutomaticNewtonTestTakesFewerStepsThanIdasDefaultAtNoLargerErr
   // global-error bound of TighterToleranceConvergesToTheReference
   EXPECT_LE(err_b, err_a);
   EXPECT_LT(err_b, 1e3 * 1e-8);
-  // the constraints are still held to the same level as with 0.33
-  EXPECT_LT(b.max_phi, 1e-7);
+  // the closure still within the drift check's default limit, 10 x rtol
+  EXPECT_LT(b.max_phi, 10.0 * 1e-8);
 }
 
 TEST(DaePlant, FormulationsAgreeAtTightTolerance) {

@@ -146,8 +146,10 @@ TEST(Runner, AScenarioWithoutAStepperRunsAutoAndSaysWhatItChose) {
   EXPECT_EQ(j["scenario"]["simulation"]["ode"]["stepper"], "auto");
   EXPECT_EQ(j["scenario"]["simulation"]["ode"]["jacobian"], "analytic");
   // the Newton coefficient in force, from the rule when the file names none
-  EXPECT_DOUBLE_EQ(j["scenario"]["simulation"]["dae"]["newton_coefficient"].get<double>(),
-                   dae::newton_coefficient_for(r.scenario.dae.formulation, r.scenario.dae.rtol));
+  // (ggl at the default rtol 1e-8: 0.02, docs/dae.md)
+  ASSERT_EQ(r.scenario.dae.formulation, dae::Formulation::ggl);
+  ASSERT_DOUBLE_EQ(r.scenario.dae.rtol, 1e-8);
+  EXPECT_DOUBLE_EQ(j["scenario"]["simulation"]["dae"]["newton_coefficient"].get<double>(), 0.02);
   EXPECT_EQ(j["solver"]["ode"]["method"], "dopri5");
   EXPECT_THAT(j["solver"]["ode"]["method_choice"].get<std::string>(), ::testing::HasSubstr(": dopri5"));
   // a stepper named in the file runs as named, with no choice recorded
