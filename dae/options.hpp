@@ -22,10 +22,10 @@ inline constexpr double kIdaNewtonCoefficient = 0.33;
 
 /// The Newton coefficient the plant uses when DaeOptions::newton_coefficient
 /// is 0: for ggl 1e-11 / rtol within [0.02, 0.33], for index1 and index3
-/// IDA's 0.33. A corrector converged further than IDA's default leaves
-/// less noise in BDF's error estimate, so the step controller takes longer
-/// steps: measured on ggl 1.3x to 1.7x fewer steps at rtol 1e-8, errors no
-/// larger; index1 and index3 gained nothing on average. The product with
+/// IDA's 0.33. Measured, not derived: ggl takes 1.3x to 1.7x fewer steps
+/// at rtol 1e-8 with it, errors no larger (likely less of Newton's
+/// remainder in BDF's error estimate); index1 and index3 gained nothing on
+/// average. The product with
 /// rtol is kept at 1e-11 or above: at rtol 1e-12 a coefficient of 0.2
 /// fails on the paper's L = 800 start, 0.33 does not (docs/dae.md).
 double newton_coefficient_for(Formulation f, double rtol);
