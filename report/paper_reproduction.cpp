@@ -265,7 +265,8 @@ int main(int argc, char** argv) {
           "configuration within reasonable tolerances\". It gives neither a, b nor c1 of the compensator; fivebar uses a = "
        << s3.controller.gains.a << ", b = " << s3.controller.gains.b << ", c1 = " << s3.controller.gains.c1
        << " (docs/controller.md) and varies them below. Both plants run at rtol " << s3.dae.rtol
-       << " (DAE: IDA, " << dae::to_string(s3.dae.formulation) << "; ODE: " << ode::to_string(s3.ode.stepper)
+       << " (DAE: IDA, " << dae::to_string(s3.dae.formulation) << ", Newton coefficient " << s3.dae.newton_coefficient_in_force()
+       << ", docs/dae.md; ODE: " << ode::to_string(s3.ode.stepper)
        << "); settling means |q_i - q_d,i| < " << tol << " rad for good.\n\n";
 
     md << "## The two runs\n\n| | Fig. 3: q^i to q^f | Fig. 4: q^f to q^i |\n|---|---|---|\n";
