@@ -186,7 +186,13 @@ void read_simulation(const Reader& r, const YAML::Node& n, Scenario* s) {
     if (d["baumgarte_beta"]) s->dae.baumgarte_beta = r.nonnegative(d["baumgarte_beta"], "simulation.dae.baumgarte_beta");
     if (d["max_steps"]) s->dae.max_steps = r.count(d["max_steps"], "simulation.dae.max_steps", kMaxStepCount);
     if (d["initial_step"]) s->dae.initial_step = r.positive(d["initial_step"], "simulation.dae.initial_step");
-    if (d["newton_coefficient"]) s->dae.newton_coefficient = r.positive(d["newton_coefficient"], "simulation.dae.newton_coefficient");
+    if (d["newton_coefficient"]) {
+      s->dae.newton_coefficient = r.positive(d["newton_coefficient"], "simulation.dae.newton_coefficient");
+      if (s->dae.newton_coefficient > 1.0) {
+        r.fail(d["newton_coefficient"], "simulation.dae.newton_coefficient",
+               "must be <= 1 (a fraction of the error test's tolerance; leave the key out for the rule of docs/dae.md)");
+      }
+    }
     try {
       s->dae.validate();
     } catch (const std::invalid_argument& e) {

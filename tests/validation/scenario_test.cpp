@@ -206,7 +206,7 @@ INSTANTIATE_TEST_SUITE_P(
         Rejection{with("controller: {type: none}", "simulation: {dae: {formulation: index2}}"), "unknown DAE formulation 'index2'"},
         Rejection{with("controller: {type: none}", "simulation: {dae: {newton_coefficient: 0}}"), "simulation.dae.newton_coefficient: must be > 0"},
         Rejection{with("controller: {type: none}", "simulation: {dae: {newton_coefficient: 2}}"),
-                  "simulation.dae: DaeOptions::newton_coefficient = 2: must be in (0, 1]"},
+                  "bad.yaml:5:40: simulation.dae.newton_coefficient: must be <= 1"},
         Rejection{with("controller: {type: none}", "simulation: {ode: {stepper: rk45}}"), "unknown ODE stepper 'rk45'"},
         Rejection{with("controller: {type: none}", "simulation: {ode: {jacobian: exact}}"), "unknown ODE Jacobian 'exact'"},
         Rejection{with("controller: {type: none}", "robot: {links: [{mass: 1, length: 1, com: 0.5, inertia: 1}]}"),
