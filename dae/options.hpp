@@ -25,9 +25,9 @@ inline constexpr double kIdaNewtonCoefficient = 0.33;
 /// IDA's 0.33. Measured, not derived: ggl takes 1.3x to 1.7x fewer steps
 /// at rtol 1e-8 with it, errors no larger (likely less of Newton's
 /// remainder in BDF's error estimate); index1 and index3 gained nothing on
-/// average. The product with
-/// rtol is kept at 1e-11 or above: at rtol 1e-12 a coefficient of 0.2
-/// fails on the paper's L = 800 start, 0.33 does not (docs/dae.md).
+/// average. The product with rtol is kept at 1e-11 or above: at rtol 1e-12
+/// a coefficient of 0.2 fails on the paper's L = 800 start, 0.33 does not
+/// (docs/dae.md).
 double newton_coefficient_for(Formulation f, double rtol);
 
 struct DaeOptions {
