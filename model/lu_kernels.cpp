@@ -9,7 +9,10 @@ namespace {
 
 // The loops of both kernels with the order n as a template argument: N > 0
 // fixes it at compile time (the loops unrolled: at a mechanism's n of 2 to
-// 4, the generic loops' bookkeeping cost several times their arithmetic),
+// 4, the generic loops' bookkeeping cost several times their arithmetic; the
+// five-bar ODE has 5 unknowns under a static law and 9 under the paper's
+// compensator, where the fixed order takes a quarter off the kernels'
+// instructions: docs/benchmarks.md),
 // N = 0 takes it from n. The operations and their order are the same for
 // every N, so the numbers are too (tests/ode/lu_kernels_test.cpp).
 template <std::size_t N>
@@ -74,6 +77,11 @@ std::size_t lu_factorize_in_place(double* a, std::size_t n, std::size_t* pivot) 
     case 2: return factorize<2>(a, n, pivot);
     case 3: return factorize<3>(a, n, pivot);
     case 4: return factorize<4>(a, n, pivot);
+    case 5: return factorize<5>(a, n, pivot);
+    case 6: return factorize<6>(a, n, pivot);
+    case 7: return factorize<7>(a, n, pivot);
+    case 8: return factorize<8>(a, n, pivot);
+    case 9: return factorize<9>(a, n, pivot);
     default: return factorize<0>(a, n, pivot);
   }
 }
@@ -84,6 +92,11 @@ void lu_substitute_in_place(const double* lu, const std::size_t* pivot, std::siz
     case 2: return substitute<2>(lu, pivot, n, b);
     case 3: return substitute<3>(lu, pivot, n, b);
     case 4: return substitute<4>(lu, pivot, n, b);
+    case 5: return substitute<5>(lu, pivot, n, b);
+    case 6: return substitute<6>(lu, pivot, n, b);
+    case 7: return substitute<7>(lu, pivot, n, b);
+    case 8: return substitute<8>(lu, pivot, n, b);
+    case 9: return substitute<9>(lu, pivot, n, b);
     default: return substitute<0>(lu, pivot, n, b);
   }
 }

@@ -71,12 +71,13 @@ void check(const Case& c, std::size_t n) {
 
 TEST(LuKernels, SameBitsAsUblasOnRandomSystems) {
   // the sizes rosenbrock4 meets (5 + controller states: 5 to 13), those of
-  // a mechanism's dependent block (1 to 4: the kernels' unrolled orders) and more;
+  // a mechanism's dependent block (1 to 4), every order the kernels fix at
+  // compile time (1 to 9) and beyond it;
   // entries over twelve decades, as in I / (gamma h) - J of the L = 800 run
   std::mt19937_64 rng(20261217);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> decade(-6, 6);
-  for (std::size_t n : {1u, 2u, 3u, 4u, 5u, 9u, 13u, 20u}) {
+  for (std::size_t n : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u, 13u, 20u}) {
     for (int trial = 0; trial < 200; ++trial) {
       Case c;
       for (std::size_t k = 0; k < n * n; ++k) c.a.push_back(mantissa(rng) * std::pow(10.0, decade(rng)));
