@@ -89,13 +89,7 @@ void calc_reduced_acceleration_jacobian(const Parameters& p, const ReducedTerms&
   const bool at_rest = c.dq_full.isZero(0.0);
   const Eigen::LLT<Mat2> mass(terms.mass);
   out->acceleration = mass.solve(u - terms.coriolis_torque - terms.gravity);
-  // D^{-1} in closed form: Eigen's LLT solve with a matrix right-hand side
-  // runs its blocked dynamic-size kernels even at 2 x 2, which cost more than
-  // the rest of this function (callgrind, docs/benchmarks.md). The
-  // derivatives enter only rosenbrock4's linear solves; the ODE plant's
-  // accelerations themselves are the LLT's.
-  const Mat2 mass_inv = terms.mass.inverse();
-  out->d_u = mass_inv;
+  out->d_u = mass.solve(Mat2::Identity());
 
   // the full acceleration and the multipliers of the constrained model
   const Vec4 a = c.rho * out->acceleration + c.rho_dot_dq;
@@ -120,7 +114,7 @@ void calc_reduced_acceleration_jacobian(const Parameters& p, const ReducedTerms&
     return out_s;
   };
   if (at_rest) {
-    out->d_q = -mass_inv * (c.rho.transpose() * (a_q * c.rho + d_serial * lift(b_q * c.rho)));
+    out->d_q = -mass.solve(c.rho.transpose() * (a_q * c.rho + d_serial * lift(b_q * c.rho)));
     out->d_dq.setZero();
     return;
   }
@@ -131,7 +125,7 @@ void calc_reduced_acceleration_jacobian(const Parameters& p, const ReducedTerms&
   auto move = [&](const Mat42& dqf, const Mat42& dvf) -> Mat2 {
     const Mat42 r1 = a_q * dqf + a_v * dvf;
     const Mat42 s2 = lift(b_q * dqf + b_v * dvf);
-    return -mass_inv * (c.rho.transpose() * (r1 + d_serial * s2));
+    return -mass.solve(c.rho.transpose() * (r1 + d_serial * s2));
   };
   out->d_q = move(c.rho, dv_dq);
   out->d_dq = move(Mat42::Zero(), c.rho);
