@@ -52,6 +52,21 @@ namespace odeint = boost::numeric::odeint;
 using State = boost::numeric::ublas::vector<double>;
 using Matrix = boost::numeric::ublas::matrix<double>;
 
+/// odeint's rosenbrock4 coefficients with d4 mended. In a Rosenbrock method
+/// the factor d_i of h df/dt in stage i is gamma_i, the i-th row sum of the
+/// method's Gamma; with C_ij = delta_ij / gamma - (Gamma^-1)_ij those sums
+/// satisfy d_i = gamma (1 + sum_{j<i} C_ij d_j) (Hairer and Wanner, Solving
+/// Ordinary Differential Equations II, Sec. IV.7). The recurrence gives
+/// odeint's own d1, d2 and d3 and d4 = -0.0362, the value of Hairer and
+/// Wanner's RODAS code; Boost 1.74 has +0.0362, which leaves the method of
+/// first order on a system that depends on t (a time-varying controller, the
+/// replay's torque history): docs/ode.md, tests/ode/dense_stepper_test.cpp.
+/// Everything else is odeint's; df/dt = 0 makes d4 irrelevant.
+struct RodasCoefficients : odeint::default_rosenbrock_coefficients<double> {
+  RodasCoefficients() : d4(gamma * (1.0 + c41 * d1 + c42 * d2 + c43 * d3)) {}
+  const double d4;  ///< hides the base's, which rosenbrock4 would read otherwise
+};
+
 /// x' = f(t, x) in odeint's calling convention.
 struct Rhs {
   const OdeFunctions* f;
@@ -95,7 +110,7 @@ class Impl final : public DenseStepper {
 std::unique_ptr<DenseStepper> DenseStepper::make(DenseStepperKind kind, double atol, double rtol, int size,
                                                  const OdeFunctions* functions) {
   if (kind == DenseStepperKind::rosenbrock4) {
-    auto dense = odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double>());
+    auto dense = odeint::make_dense_output(atol, rtol, odeint::rosenbrock4<double, RodasCoefficients>());
     auto system = std::make_pair(Rhs{functions}, Jacobian{functions});
     return std::make_unique<Impl<decltype(dense), decltype(system)>>(std::move(dense), system, size);
   }

@@ -32,6 +32,7 @@ add_executable(fivebar_tests
   validation/linkage_scenario_test.cpp
   validation/linkage_sweep_test.cpp
   report/report_test.cpp
+  ode/dense_stepper_test.cpp
   bench/work_precision_test.cpp)
 target_include_directories(fivebar_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The LU kernels' test includes uBLAS, which Boost 1.74 cannot compile as

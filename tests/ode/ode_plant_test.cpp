@@ -292,6 +292,25 @@ TEST(OdePlant, BothJacobiansGiveTheSameTrajectoryOnThePaperLoop) {
   EXPECT_THROW(parse_jacobian("numeric"), std::invalid_argument);
 }
 
+TEST(OdePlant, Rosenbrock4AgreesWithDopri5UnderATimeVaryingLaw) {
+  // The swept torque makes the plant depend on t, so rosenbrock4's stages
+  // weigh h df/dt by d_i; dopri5 needs no df/dt, an independent route. Both
+  // at the same rtol 1e-8 (atol 1e-10) for 1 s: each meets ~rtol, so they
+  // agree to a small multiple of it; 1e-7 rad (10 x rtol) is the bound.
+  // Boost 1.74's d4 made rosenbrock4 of first order in t here
+  // (ode/dense_stepper.cpp): 8.6e-6 rad off dopri5, in 4697 steps (459 now).
+  OdeRun r[2];
+  for (int k = 0; k < 2; ++k) {
+    r[k] = run(make_options(k == 0 ? Stepper::rosenbrock4 : Stepper::dopri5, 1e-8), std::make_unique<SweptTorque>(),
+               Vec2(110.0 * kDeg, 125.0 * kDeg), 1.0);
+    ASSERT_EQ(r[k].status, PlantStatus::ok);
+  }
+  double gap = 0.0;
+  for (std::size_t i = 0; i < r[0].samples.size(); ++i) gap = std::max(gap, (r[0].samples[i].q - r[1].samples[i].q).cwiseAbs().maxCoeff());
+  std::printf("rosenbrock4 against dopri5 under a swept torque: %.2e rad, %ld and %ld steps\n", gap, r[0].stats.steps, r[1].stats.steps);
+  EXPECT_LT(gap, 1e-7);
+}
+
 /// The compensator's closed loop linearised at the set point at rest, by
 /// hand from (27), (30), (31): there u = D v + g cancels the robot to
 /// ddq = v, so each joint is the 4-state linear system (e, de, z1hat, z2hat),
