@@ -141,6 +141,11 @@ class TorqueReplay final : public controller::Controller {
   /// history: the DAE rows so far (the replay reads the last two)
   TorqueReplay(const std::vector<std::pair<double, Vec2>>* history, bool hold) : history_(history), hold_(hold) {}
   std::string name() const override { return "replay"; }
+  /// Held, the torque is constant between the DAE rows, where the replay
+  /// restarts (as a sampled controller's): no df/dt. A difference in t
+  /// would straddle the next row's jump near its end and read it as a
+  /// derivative of (jump) / sqrt(eps).
+  bool time_invariant() const override { return hold_; }
   Vec2 torque(double t, std::span<const double> /*xi*/, const controller::Measurement& /*y*/) const override {
     const std::vector<std::pair<double, Vec2>>& h = *history_;
     if (h.size() == 1 || t >= h.back().first) return h.back().second;
@@ -336,7 +341,7 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
     if (!replay_plant) {
       // The replay is an open-loop motion that amplifies integration error:
       // with `auto` it runs rosenbrock4, whose error there is the smaller
-      // (sampled-1khz at rtol 1e-8: 2.8e-5 rad against dopri5's 9.3e-4)
+      // (sampled-1khz at rtol 1e-8: 4.2e-5 rad against dopri5's 1.0e-3)
       ode::OdeOptions replay_ode = s.ode;
       if (replay_ode.stepper == ode::Stepper::automatic) replay_ode.stepper = ode::Stepper::rosenbrock4;
       replay_plant.emplace(options.ode_robot.value_or(s.robot), replay_ode,
