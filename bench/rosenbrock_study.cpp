@@ -8,9 +8,11 @@
 /// bounds and predictive rule, with the exponent 1 / (embedded order + 1)):
 ///
 /// - `rodas4`: the coefficients of odeint's rosenbrock4 (Hairer and
-///   Wanner's RODAS, 6 stages, order 4(3)). Driven by this loop it takes the
-///   very steps the ODE plant takes (881 accepted and 10 rejected at rtol
-///   1e-8), which checks the loop against odeint;
+///   Wanner's RODAS, 6 stages, order 4(3); d4 = -0.0362 as the plant mends
+///   it, docs/ode.md, irrelevant here: the compensator does not depend on
+///   t). Driven by this loop it takes the very steps the ODE plant takes
+///   (881 accepted and 10 rejected at rtol 1e-8), which checks the loop
+///   against odeint;
 /// - `rodas5`: Di Marzo's RODAS5 (8 stages, order 5(4); G. A. Di Marzo,
 ///   RODAS5(4), University of Geneva, 1993; the coefficients as tabulated in
 ///   OrdinaryDiffEq.jl's Rodas5 tableau).
@@ -78,7 +80,7 @@ Method make(std::string name, int stages, int explicit_stages, int embedded_orde
 }
 
 Method rodas4() {
-  return make("rodas4", 6, 5, 3, 0.25, {0, 0.386, 0.21, 0.63, 1, 1}, {0.25, -0.1043, 0.1035, 0.03620000000000023, 0, 0},
+  return make("rodas4", 6, 5, 3, 0.25, {0, 0.386, 0.21, 0.63, 1, 1}, {0.25, -0.1043, 0.1035, -0.0362, 0, 0},
               {1.544, 0.9466785280815826, 0.2557011698983284, 3.314825187068521, 2.896124015972201, 0.9986419139977817,
                1.221224509226641, 6.019134481288629, 12.53708332932087, -0.6878860361058950},
               {-5.6688, -2.430093356833875, -0.2063599157091915, -0.1073529058151375, -9.594562251023355, -20.47028614809616,

@@ -49,23 +49,21 @@ Outcome integrate(DenseStepperKind kind, double lambda, double tol) {
 
 TEST(DenseStepper, Rosenbrock4MeetsItsToleranceWhenTheSystemDependsOnTime) {
   // With Boost 1.74's d4 (+0.0362 instead of the method's own gamma_4 =
-  // -0.0362, ode/dense_stepper.cpp) rosenbrock4 is of first order here: at
-  // tol 1e-8 it took 2522 steps and ended 4.4e-5 off. A 4th-order method
-  // under error control stays within a small multiple of tol (atol = rtol
-  // = tol, |x| <= 2): 10 x tol is the bound. The steps are an order-4
-  // method's, a few hundred at most (75 at 1e-8 and lambda = -5; the order-1
-  // method took 2522 there and 25251 at 1e-10): the bound is 1000.
-  // lambda = -5: not stiff at these steps. (At lambda = -500 RODAS shows the
-  // order reduction Rosenbrock methods have on stiff Prothero-Robinson
-  // problems, which Steinebach's Rodas4P was designed against: 1767 steps
-  // at 1e-10. That is the method's, not d4's.)
-  for (const double lambda : {-5.0}) {
-    for (const double tol : {1e-6, 1e-8, 1e-10}) {
-      const Outcome r = integrate(DenseStepperKind::rosenbrock4, lambda, tol);
-      std::printf("lambda %g, tol %g: %ld steps, max error %.2e\n", lambda, tol, r.steps, r.error);
-      EXPECT_LT(r.error, 10.0 * tol) << "lambda " << lambda << ", tol " << tol;
-      EXPECT_LT(r.steps, 1000) << "lambda " << lambda << ", tol " << tol;
-    }
+  // -0.0362, ode/dense_stepper.cpp) rosenbrock4 is of first order here: it
+  // took 251, 2522 and 25251 steps at tol 1e-6, 1e-8 and 1e-10 and ended
+  // 4.5e-4, 4.4e-5 and 4.4e-6 off. A 4th-order method under error control
+  // stays within a small multiple of tol (atol = rtol = tol, |x| <= 2): 10 x
+  // tol is the bound; and its steps number a few hundred at most (25, 75
+  // and 232): the bound is 1000. lambda = -5 is not stiff at these steps. At
+  // lambda = -500 RODAS shows the order reduction Rosenbrock methods have on
+  // stiff Prothero-Robinson problems (1767 steps at 1e-10), which
+  // Steinebach's Rodas4P was designed against: the method's, not d4's.
+  const double lambda = -5.0;
+  for (const double tol : {1e-6, 1e-8, 1e-10}) {
+    const Outcome r = integrate(DenseStepperKind::rosenbrock4, lambda, tol);
+    std::printf("tol %g: %ld steps, max error %.2e\n", tol, r.steps, r.error);
+    EXPECT_LT(r.error, 10.0 * tol) << "tol " << tol;
+    EXPECT_LT(r.steps, 1000) << "tol " << tol;
   }
 }
 
