@@ -8,9 +8,10 @@
 /// bounds and predictive rule, with the exponent 1 / (embedded order + 1)):
 ///
 /// - `rodas4`: the coefficients of odeint's rosenbrock4 (Hairer and
-///   Wanner's RODAS, 6 stages, order 4(3); d4 = -0.0362 as the plant mends
-///   it, docs/ode.md, irrelevant here: the compensator does not depend on
-///   t). Driven by this loop it takes the very steps the ODE plant takes
+///   Wanner's RODAS, 6 stages, order 4(3)), written out because odeint's
+///   header needs uBLAS, which does not build as C++20; d4 = -0.0362 as the
+///   plant mends it (docs/ode.md), irrelevant here: the compensator does not
+///   depend on t. Driven by this loop it takes the very steps the ODE plant takes
 ///   (881 accepted and 10 rejected at rtol 1e-8), which checks the loop
 ///   against odeint;
 /// - `rodas5`: Di Marzo's RODAS5 (8 stages, order 5(4); G. A. Di Marzo,
@@ -51,6 +52,11 @@ namespace model = fivebar::model;
 namespace ode = fivebar::ode;
 using Vector = Eigen::VectorXd;
 using Matrix = Eigen::MatrixXd;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+/// The paper's move (scenarios/paper-fig3.yaml): from q^i at rest to q^f.
+const Vec2 kStart(90 * kDeg, 100 * kDeg);
+const Vec2 kTarget(150 * kDeg, 160 * kDeg);
 
 /// A Rosenbrock method in Hairer and Wanner's form: stages i < explicit_stages
 /// start from x + sum_j a_ij k_j, each later stage from the previous one's
@@ -117,8 +123,7 @@ Run integrate(const Method& m, const ode::OdeSystem& sys, double t_end, double r
   Vector x(n), x_new(n), err(n), f(n), dfdt(n), r(n), point(n);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jac(n, n);
   std::vector<Vector> k(static_cast<std::size_t>(m.stages), Vector(n));
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  sys.initial_state(Vec2(90 * kDeg, 100 * kDeg), Vec2::Zero(), x.data());
+  sys.initial_state(kStart, Vec2::Zero(), x.data());
   Run run;
   double t = 0.0, h = 1e-4, err_old = 0.0, h_old = 0.0;
   bool first = true, last_rejected = false;
@@ -197,10 +202,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const model::Parameters p;
-  constexpr double kDeg = std::numbers::pi / 180.0;
   controller::OutputFeedbackGains g;
   g.L = L;
-  const controller::OutputFeedback c(p, Vec2(150 * kDeg, 160 * kDeg), g);
+  const controller::OutputFeedback c(p, kTarget, g);
   const ode::OdeSystem sys(p, c);
   const double t_end = 1.0;
   if (check) {
@@ -211,8 +215,8 @@ int main(int argc, char** argv) {
       o.stepper = ode::Stepper::rosenbrock4;
       o.rtol = rtol;
       o.atol = rtol / 100;
-      ode::OdePlant plant(p, o, std::make_unique<controller::OutputFeedback>(p, Vec2(150 * kDeg, 160 * kDeg), g));
-      plant.reset(Vec2(90 * kDeg, 100 * kDeg), Vec2::Zero());
+      ode::OdePlant plant(p, o, std::make_unique<controller::OutputFeedback>(p, kTarget, g));
+      plant.reset(kStart, Vec2::Zero());
       plant.advance_to(t_end);
       const long plant_steps = plant.stats().steps;
       const bool same = plant_steps == run.accepted;
