@@ -2,10 +2,10 @@
 /// wall time, steps and residual evaluations. Results: docs/benchmarks.md.
 
 #include <memory>
-#include <numbers>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/paper_move.hpp"
 #include "controller/baselines.hpp"
 #include "dae/dae_plant.hpp"
 
@@ -16,9 +16,8 @@ namespace controller = fivebar::controller;
 namespace dae = fivebar::dae;
 namespace model = fivebar::model;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-const Vec2 kInitial(90.0 * kDeg, 100.0 * kDeg);
-const Vec2 kFinal(150.0 * kDeg, 160.0 * kDeg);
+using fivebar::bench::kFinal;
+using fivebar::bench::kInitial;
 
 enum class Scenario { free_fall, pd_move };
 

@@ -3,10 +3,10 @@
 
 #include <cmath>
 #include <memory>
-#include <numbers>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/paper_move.hpp"
 #include "controller/baselines.hpp"
 #include "controller/output_feedback.hpp"
 #include "ode/ode_plant.hpp"
@@ -18,10 +18,8 @@ namespace controller = fivebar::controller;
 namespace model = fivebar::model;
 namespace ode = fivebar::ode;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-const Vec2 kInitial(90.0 * kDeg, 100.0 * kDeg);
-const Vec2 kFinal(150.0 * kDeg, 160.0 * kDeg);
+using fivebar::bench::kFinal;
+using fivebar::bench::kInitial;
 
 /// One simulated second from q^i at rest on the 1 ms output grid, a new
 /// plant per iteration; the last run's solver counters as counters.

@@ -33,13 +33,13 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Dense>
 
+#include "bench/paper_move.hpp"
 #include "controller/output_feedback.hpp"
 #include "ode/ode_plant.hpp"
 #include "ode/system.hpp"
@@ -53,10 +53,8 @@ namespace ode = fivebar::ode;
 using Vector = Eigen::VectorXd;
 using Matrix = Eigen::MatrixXd;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-/// The paper's move (scenarios/paper-fig3.yaml): from q^i at rest to q^f.
-const Vec2 kStart(90 * kDeg, 100 * kDeg);
-const Vec2 kTarget(150 * kDeg, 160 * kDeg);
+using fivebar::bench::kFinal;
+using fivebar::bench::kInitial;
 
 /// A Rosenbrock method in Hairer and Wanner's form: stages i < explicit_stages
 /// start from x + sum_j a_ij k_j, each later stage from the previous one's
@@ -123,7 +121,7 @@ Run integrate(const Method& m, const ode::OdeSystem& sys, double t_end, double r
   Vector x(n), x_new(n), err(n), f(n), dfdt(n), r(n), point(n);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> jac(n, n);
   std::vector<Vector> k(static_cast<std::size_t>(m.stages), Vector(n));
-  sys.initial_state(kStart, Vec2::Zero(), x.data());
+  sys.initial_state(kInitial, Vec2::Zero(), x.data());
   Run run;
   double t = 0.0, h = 1e-4, err_old = 0.0, h_old = 0.0;
   bool first = true, last_rejected = false;
@@ -204,7 +202,7 @@ int main(int argc, char** argv) {
   const model::Parameters p;
   controller::OutputFeedbackGains g;
   g.L = L;
-  const controller::OutputFeedback c(p, kTarget, g);
+  const controller::OutputFeedback c(p, kFinal, g);
   const ode::OdeSystem sys(p, c);
   const double t_end = 1.0;
   if (check) {
@@ -215,8 +213,8 @@ int main(int argc, char** argv) {
       o.stepper = ode::Stepper::rosenbrock4;
       o.rtol = rtol;
       o.atol = rtol / 100;
-      ode::OdePlant plant(p, o, std::make_unique<controller::OutputFeedback>(p, kTarget, g));
-      plant.reset(kStart, Vec2::Zero());
+      ode::OdePlant plant(p, o, std::make_unique<controller::OutputFeedback>(p, kFinal, g));
+      plant.reset(kInitial, Vec2::Zero());
       plant.advance_to(t_end);
       const long plant_steps = plant.stats().steps;
       const bool same = plant_steps == run.accepted;
