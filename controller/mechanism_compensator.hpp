@@ -51,6 +51,8 @@ class MechanismCompensator final : public model::MechanismLaw {
   void initial_state(const model::VecX& q0, const model::VecX& v0, model::VecX* xi) const override;
   void input(double t, const model::VecX& xi, const model::VecX& q, const model::VecX& v, model::VecX* u) override;
   void derivative(double t, const model::VecX& xi, const model::VecX& q, const model::VecX& v, model::VecX* dxi) override;
+  /// the set point is constant: t is not read
+  bool time_invariant() const override { return true; }
   std::unique_ptr<model::MechanismLaw> clone() const override { return std::make_unique<MechanismCompensator>(*this); }
 
   const OutputFeedbackGains& gains() const { return gains_; }

@@ -72,6 +72,12 @@ class MechanismLaw {
   virtual void input(double t, const VecX& xi, const VecX& q, const VecX& v, VecX* u) = 0;
   /// xi' into *dxi (state_size() entries, already sized); nothing by default.
   virtual void derivative(double t, const VecX& xi, const VecX& q, const VecX& v, VecX* dxi);
+  /// True if input() and derivative() do not read t: the ODE plant's
+  /// rosenbrock4 then takes df/dt = 0 instead of differencing in t (one
+  /// right-hand side fewer per Jacobian, and no difference of the
+  /// right-hand side's rounding). False by default: a law that reads t must
+  /// not say true.
+  virtual bool time_invariant() const { return false; }
   /// An independent copy with its own workspace.
   virtual std::unique_ptr<MechanismLaw> clone() const = 0;
 };

@@ -1,5 +1,6 @@
 #include "ode/mechanism_ode.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -155,6 +156,10 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     if (u_.size() > 0 && !u_.allFinite()) os << " (the input u is not finite)";
     throw plant::NonFiniteError(os.str());
   }
+  last_x_ = Eigen::Map<const VecX>(x, nx_);
+  last_f_ = Eigen::Map<const VecX>(dxdt, nx_);
+  last_t_ = t;
+  last_valid_ = true;
 }
 
 void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -163,7 +168,11 @@ void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt
   // zero, without an evaluation
   const int n = nx_;
   const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-  rhs(t, x, f0_.data());
+  if (last_valid_ && last_t_ == t && std::equal(x, x + n, last_x_.data())) {
+    f0_ = last_f_;  // the stepper evaluated f here just before
+  } else {
+    rhs(t, x, f0_.data());
+  }
   const int nd = 2 * ni_ + ns_;  // the columns x' depends on
   for (int j = 0; j < nd; ++j) {
     x_probe_ = Eigen::Map<const VecX>(x, n);
@@ -175,7 +184,12 @@ void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt
   for (int j = nd; j < n; ++j) {
     for (int i = 0; i < n; ++i) jac[i * n + j] = 0.0;
   }
-  // a time-dependent input would need df/dt; the difference in t covers it
+  // a time-dependent input needs df/dt, which the difference in t gives; a
+  // law that says it ignores t (and no law) has none
+  if (!law_ || law_->time_invariant()) {
+    std::fill(dfdt, dfdt + n, 0.0);
+    return;
+  }
   const double ht = root_eps * std::max(1.0, std::abs(t));
   rhs(t + ht, x, f1_.data());
   for (int i = 0; i < n; ++i) dfdt[i] = (f1_(i) - f0_(i)) / ht;
@@ -192,6 +206,7 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
   }
   if (with_work_) x_(nx_ - 1) = 0.0;  // W from t0
   anchor_.resize(0);
+  last_valid_ = false;
   tangent_ready_ = false;  // q0's own dependent values pick the branch
   complete(x_.data());
   if (!(measure_ >= options_.singularity_threshold)) {

@@ -120,7 +120,10 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper, public p
   const double* stepper_state() const override { return stepper_->current_state(); }
   void step(double t_goal, bool stop) override;
   void interpolate(double t, double* x) override { stepper_->calc_state(t, x); }
-  void restart(double t, const double* x) override { stepper_->initialize(x, t, stepper_->current_time_step()); }
+  void restart(double t, const double* x) override {
+    last_valid_ = false;  // a law's held input may change at an unchanged (t, x)
+    stepper_->initialize(x, t, stepper_->current_time_step());
+  }
   /// the measure at x (0 where Newton cannot assemble there)
   double margin(const double* x) const override;
   double speed(const double* x) const override;
@@ -155,6 +158,11 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper, public p
   mutable MechanismOdeStats stats_;
   /// the data's factors of Phi_d are those of q_ (the last evaluation completed)
   mutable bool tangent_ready_ = false;
+  /// the last rhs() call's (t, x) and x': rosenbrock4 asks for f and then
+  /// for the Jacobian at the same point, whose differences reuse that f
+  mutable model::VecX last_x_, last_f_;
+  mutable double last_t_ = 0.0;
+  mutable bool last_valid_ = false;
   model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, xi_out_, x_;
   plant::RunWatch own_watch_;

@@ -55,6 +55,7 @@ class PdLaw final : public model::MechanismLaw {
     *u += load_;
   }
   std::unique_ptr<model::MechanismLaw> clone() const override { return std::make_unique<PdLaw>(*this); }
+  bool time_invariant() const override { return true; }
 
  private:
   const model::Mechanism* m_;

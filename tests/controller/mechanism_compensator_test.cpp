@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -163,6 +165,85 @@ TEST(MechanismCompensator, OnTheLinkageFollowsTheFiveBarsOwnClosedLoop) {
   // and the move is made: within 1e-2 rad of qd at 0.4 s (a check that the
   // comparison is of a loop that works)
   EXPECT_LT((ode.q().head<2>() - VecX(qd)).cwiseAbs().maxCoeff(), 1e-2);
+}
+
+// rosenbrock4 needs df/dt. The compensator does not read t and says so
+// (time_invariant()): the linkage ODE's Jacobian then has df/dt = 0 exactly
+// and costs f and one difference per column x' depends on, none in t. A law
+// that reads t gets df/dt by a forward difference in t. That is checked
+// against a second route: with u(t) = A sin(w t) d, f is affine in u, so
+// df/dt = (f[u = d] - f[u = 0]) A w cos(w t), from two plants with constant
+// inputs. The difference's error: its truncation, ht w / 2 relative (3e-7
+// here), and the right-hand side's rounding over ht: the assembly's Newton
+// leaves x' to 1e-12 of its scale (tests/ode/mechanism_ode_test.cpp), so
+// 2e-12 max|f| / ht.
+TEST(MechanismCompensator, TheLinkageOdeDifferencesInTOnlyForALawThatReadsT) {
+  const model::Parameters p;
+  const model::PlanarLinkage linkage(model::make_five_bar_linkage(p));
+  const VecX q0 = full(model::calc_sigma(p, testing::paper_initial()));
+  const VecX v0 = VecX::Zero(4);
+  const double t = 0.3;
+  ode::MechanismOdeOptions oo;
+  oo.stepper = ode::DenseStepperKind::rosenbrock4;
+
+  const MechanismCompensator law(linkage, VecX(testing::paper_final()), gains_with(20.0));
+  ASSERT_TRUE(law.time_invariant());
+  ode::MechanismOde compensated(linkage, oo, &law);
+  compensated.reset(0.0, q0, v0);
+  // x = (q_i, v_i, xi, W), nine entries
+  const std::vector<double> xc{q0(0), q0(1), 0.3, -0.2, -1.0, -1.0, 2.0, 3.0, 0.0};
+  std::vector<double> jac(81), dfdt(9, 1.0);
+  const long before = compensated.stats().rhs;
+  compensated.jacobian(t, xc.data(), jac.data(), dfdt.data());
+  EXPECT_EQ(compensated.stats().rhs - before, 1 + 8);
+  for (double d : dfdt) EXPECT_EQ(d, 0.0);
+  // as rosenbrock4 calls them: f, then the Jacobian at the same point, which reuses that f
+  std::vector<double> f_here(9), jac_again(81);
+  compensated.rhs(t, xc.data(), f_here.data());
+  const long before_pair = compensated.stats().rhs;
+  compensated.jacobian(t, xc.data(), jac_again.data(), dfdt.data());
+  EXPECT_EQ(compensated.stats().rhs - before_pair, 8);
+  // the same columns, to the right-hand side's rounding over the difference
+  // step (the assembly leaves x' to 1e-12 of its scale; measured: bitwise equal)
+  double f_max = 0.0;
+  for (double v : f_here) f_max = std::max(f_max, std::abs(v));
+  const double column_noise = 2e-12 * f_max / std::sqrt(std::numeric_limits<double>::epsilon());
+  for (std::size_t i = 0; i < 81; ++i) EXPECT_NEAR(jac_again[i], jac[i], column_noise) << "entry " << i;
+
+  const double A = 50.0, w = 10.0;
+  const Vec2 dir(1.0, 0.5);
+  auto swept = [&](double time, const VecX&, const VecX&, VecX* u) { *u = VecX(std::sin(w * time) * A * dir); };
+  auto constant = [](const Vec2& value) { return [value](double, const VecX&, const VecX&, VecX* u) { *u = VecX(value); }; };
+  ode::MechanismOde timed(linkage, oo, swept);
+  ode::MechanismOde along_d(linkage, oo, constant(dir));
+  ode::MechanismOde at_rest(linkage, oo, constant(Vec2::Zero()));
+  for (ode::MechanismOde* plant : {&timed, &along_d, &at_rest}) plant->reset(0.0, q0, v0);
+  const std::vector<double> x{q0(0), q0(1), 0.3, -0.2, 0.0};  // (q_i, v_i, W)
+  std::vector<double> j5(25), dfdt5(5), f(5), f_d(5), f_0(5);
+  const long before_timed = timed.stats().rhs;
+  timed.jacobian(t, x.data(), j5.data(), dfdt5.data());
+  EXPECT_EQ(timed.stats().rhs - before_timed, 1 + 4 + 1);
+  timed.rhs(t, x.data(), f.data());
+  along_d.rhs(t, x.data(), f_d.data());
+  at_rest.rhs(t, x.data(), f_0.data());
+  const double ht = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, t);
+  double f_scale = 0.0, expected_scale = 0.0;
+  std::vector<double> expected(5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    expected[i] = (f_d[i] - f_0[i]) * A * w * std::cos(w * t);
+    f_scale = std::max(f_scale, std::abs(f[i]));
+    expected_scale = std::max(expected_scale, std::abs(expected[i]));
+  }
+  ASSERT_GT(expected_scale, 0.0);
+  const double tolerance = ht * w / 2 * expected_scale + 2e-12 * f_scale / ht;
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(dfdt5[i], expected[i], tolerance) << "entry " << i;
+  std::printf("df/dt by the difference in t against the second route: largest gap %.2e, tolerance %.2e, scale %.2e\n",
+              [&] {
+                double gap = 0.0;
+                for (std::size_t i = 0; i < 5; ++i) gap = std::max(gap, std::abs(dfdt5[i] - expected[i]));
+                return gap;
+              }(),
+              tolerance, expected_scale);
 }
 
 TEST(MechanismGainDesign, KPhiOfTheFiveBarLinkageIsTheClosedFormsEstimate) {
