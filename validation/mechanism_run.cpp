@@ -15,6 +15,7 @@
 #include "controller/mechanism_compensator.hpp"
 #include "dae/mechanism_dae.hpp"
 #include "ode/mechanism_ode.hpp"
+#include "validation/output_grid.hpp"
 
 namespace fivebar::validation {
 namespace {
@@ -309,7 +310,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   // the DAE's, the ODE's where the DAE does not run
   const bool scales_from_dae = o.plants != Plants::ode_only;
   for (long k = 0; k <= rows; ++k) {
-    const double t = static_cast<double>(k) * o.output_dt;
+    const double t = output_time(k, o.output_dt);
     Row a, b;
     // one plant to t: its row at t (true), or its stop (off, with the
     // status, the reason and the time it stopped: a singular crossing as

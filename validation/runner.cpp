@@ -16,6 +16,7 @@
 #include "model/serial_dynamics.hpp"
 #include "ode/ode_plant.hpp"
 #include "validation/metrics.hpp"
+#include "validation/output_grid.hpp"
 
 namespace fivebar::validation {
 namespace {
@@ -357,7 +358,7 @@ Result run_with(const Scenario& s, const controller::Controller& prototype, cons
   pair_rows();
   const auto steps = static_cast<long>(std::ceil(s.t_end / s.output_dt - 1e-9));
   for (long k = 1; k <= steps && running; ++k) {
-    const double t = std::min(static_cast<double>(k) * s.output_dt, s.t_end);
+    const double t = std::min(output_time(k, s.output_dt), s.t_end);
     // lockstep: the comparison ends where either plant stops
     if (dae_loop) running = dae_loop->advance_to(t) && running;
     if (ode_loop) running = ode_loop->advance_to(t) && running;
