@@ -3,11 +3,11 @@
 /// forward-difference Jacobian, with the PD-plus-gravity controller and
 /// with the paper's compensator in the loop. Results: docs/benchmarks.md.
 
-#include <numbers>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/paper_move.hpp"
 #include "controller/baselines.hpp"
 #include "controller/output_feedback.hpp"
 #include "dae/system.hpp"
@@ -21,18 +21,19 @@ namespace dae = fivebar::dae;
 namespace model = fivebar::model;
 namespace ode = fivebar::ode;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using fivebar::bench::kDeg;
+using fivebar::bench::kFinal;
+/// a state on the way of the paper's move, in motion
 const Vec2 kQ(120.0 * kDeg, 130.0 * kDeg);
 const Vec2 kDq(0.7, -0.4);
-const Vec2 kTarget(150.0 * kDeg, 160.0 * kDeg);
 
 /// Arg 0: PD plus gravity; 1: the paper's compensator (L = 800).
 std::unique_ptr<controller::Controller> make_controller(long which) {
   const model::Parameters p;
-  if (which == 0) return std::make_unique<controller::PdGravity>(p, kTarget, controller::PdGravityGains{});
+  if (which == 0) return std::make_unique<controller::PdGravity>(p, kFinal, controller::PdGravityGains{});
   controller::OutputFeedbackGains g;
   g.L = 800.0;
-  return std::make_unique<controller::OutputFeedback>(p, kTarget, g);
+  return std::make_unique<controller::OutputFeedback>(p, kFinal, g);
 }
 
 void BM_DaeResidual(benchmark::State& bench) {
