@@ -28,6 +28,7 @@ add_executable(fivebar_tests
   validation/runner_test.cpp
   validation/metrics_test.cpp
   validation/output_grid_test.cpp
+  validation/replay_test.cpp
   validation/sweep_test.cpp
   validation/mechanism_file_test.cpp
   validation/linkage_scenario_test.cpp
