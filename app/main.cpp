@@ -234,6 +234,8 @@ int main(int argc, char** argv) {
   mechanism->add_option("--max-steps", mech_args.max_steps, "each plant's budget of accepted steps (the run stops past it)")->capture_default_str();
   mechanism->add_option("--timeout", mech_args.timeout_s, "wall-clock limit [s]: the run stops cleanly there, files written (exit 3)");
   mechanism->add_option("--formulation", mech_args.formulation, "the DAE plant's form: ggl, index1 or index3")->capture_default_str();
+  mechanism->add_option("--stepper", mech_args.stepper,
+                        "the ODE plant's stepper: dopri5 or rosenbrock4 (default: rosenbrock4 with --compensator, else dopri5)");
   mechanism->add_option("--plants", mech_args.plants, "the plants to run: both, dae or ode (one alone: the other's checks not checked)")
       ->capture_default_str();
   mechanism->add_option("--kp", mech_args.kp, "PD on the actuated joints: stiffness per actuator [N m/rad or N/m]")->delimiter(',');

@@ -44,6 +44,19 @@ void print_description(const json& j) {
   }
 }
 
+/// --stepper for a linkage's ODE plant: dopri5 or rosenbrock4 (it has no
+/// automatic choice: the five-bar's rule reads the closed form's poles).
+ode::DenseStepperKind parse_stepper_option(const std::string& name) {
+  if (name == "auto") {
+    throw std::invalid_argument("--stepper auto is for the five-bar's scenarios: a linkage's ODE plant takes dopri5 or rosenbrock4");
+  }
+  try {
+    return ode::parse_dense_stepper(name);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--stepper: ") + e.what());
+  }
+}
+
 }  // namespace
 
 int run_mechanism_command(const MechanismArgs& args) {
@@ -62,6 +75,7 @@ int run_mechanism_command(const MechanismArgs& args) {
   o.max_steps = args.max_steps;
   o.timeout_s = args.timeout_s;
   o.formulation = dae::parse_formulation(args.formulation);
+  if (!args.stepper.empty()) o.ode_stepper = parse_stepper_option(args.stepper);
   const std::optional<validation::Plants> plants = validation::parse_plants(args.plants);
   if (!plants) throw std::invalid_argument("--plants must be both, dae or ode, got '" + args.plants + "'");
   o.plants = *plants;
@@ -87,9 +101,11 @@ int run_mechanism_command(const MechanismArgs& args) {
 }
 
 int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
-                         const std::optional<double>& rtol, const std::optional<double>& timeout_s) {
+                         const std::optional<std::string>& stepper, const std::optional<double>& rtol,
+                         const std::optional<double>& timeout_s) {
   validation::LinkageScenario s = validation::parse_linkage_scenario_file(path);
   if (formulation) s.options.formulation = dae::parse_formulation(*formulation);
+  if (stepper) s.options.ode_stepper = parse_stepper_option(*stepper);
   if (rtol) s.options.rtol = *rtol;
   if (timeout_s) s.options.timeout_s = timeout_s;
   return write_and_print(s.mechanism, s.options, out.empty() ? "runs/" + s.name : out, force, false);

@@ -20,6 +20,7 @@ struct MechanismArgs {
   long max_steps = 200000;
   std::optional<double> timeout_s;  ///< --timeout: wall-clock limit [s]
   std::string formulation = "ggl";  ///< the DAE plant's form
+  std::string stepper;              ///< the ODE plant's: dopri5 or rosenbrock4 (empty: validation::ode_stepper_of's default)
   std::string plants = "both";      ///< both, dae or ode (one plant alone)
   std::vector<double> kp, kd, target_deg;
   bool gravity = false;  ///< PD plus the static load (fully actuated mechanisms)
@@ -36,8 +37,9 @@ int run_mechanism_command(const MechanismArgs& args);
 
 /// `fivebar validate SCENARIO` for a scenario on a linkage
 /// (validation/linkage_scenario.hpp): its run into out (empty: runs/<name>),
-/// with --formulation and --rtol applied; exit codes as for mechanism.
+/// with --formulation, --stepper and --rtol applied; exit codes as for mechanism.
 int run_linkage_scenario(const std::string& path, const std::string& out, bool force, const std::optional<std::string>& formulation,
-                         const std::optional<double>& rtol, const std::optional<double>& timeout_s);
+                         const std::optional<std::string>& stepper, const std::optional<double>& rtol,
+                         const std::optional<double>& timeout_s);
 
 }  // namespace fivebar::app

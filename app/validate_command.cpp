@@ -212,9 +212,8 @@ bool interrupted(const validation::Result& r) { return r.dae.status == "interrup
 
 int run_validate(const ValidateArgs& args) {
   if (!args.scenario.empty() && validation::is_linkage_scenario(args.scenario)) {
-    if (args.stepper) throw std::invalid_argument("--stepper is not for a scenario on a linkage (its ODE plant picks its own)");
     check_rtol_option(args);
-    return run_linkage_scenario(args.scenario, args.out, args.force, args.formulation, args.rtol, args.timeout_s);
+    return run_linkage_scenario(args.scenario, args.out, args.force, args.formulation, args.stepper, args.rtol, args.timeout_s);
   }
   const validation::Scenario s = load(args);
   validation::preflight(s);

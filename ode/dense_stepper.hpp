@@ -8,6 +8,7 @@
 /// nothing newer, so that the rest of fivebar stays C++20.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace fivebar::ode {
@@ -24,6 +25,16 @@ class OdeFunctions {
 
 /// Which stepper: see OdeOptions::stepper.
 enum class DenseStepperKind { rosenbrock4, dopri5 };
+
+/// "rosenbrock4", "dopri5".
+inline std::string to_string(DenseStepperKind k) { return k == DenseStepperKind::rosenbrock4 ? "rosenbrock4" : "dopri5"; }
+
+/// Inverse of to_string; std::invalid_argument naming the valid names otherwise.
+inline DenseStepperKind parse_dense_stepper(const std::string& name) {
+  if (name == "rosenbrock4") return DenseStepperKind::rosenbrock4;
+  if (name == "dopri5") return DenseStepperKind::dopri5;
+  throw std::invalid_argument("unknown ODE stepper '" + name + "': expected dopri5 or rosenbrock4");
+}
 
 class DenseStepper {
  public:

@@ -384,8 +384,15 @@ std::shared_ptr<MechanismRunPy> run_mechanism(const validation::MechanismFile& f
                                               const std::shared_ptr<validation::MechanismFile>& controller_model,
                                               const py::object& controller,
                                               const std::string& out, bool force, bool with_report, const std::string& plants,
-                                              std::optional<double> timeout) {
+                                              std::optional<double> timeout, const std::string& stepper) {
   validation::MechanismRunOptions o;
+  if (!stepper.empty()) {
+    try {
+      o.ode_stepper = ode::parse_dense_stepper(stepper);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(std::string("run_mechanism: stepper: ") + e.what());
+    }
+  }
   o.plants = plants_from(plants);
   o.timeout_s = timeout;
   if (controller_model) o.controller_model = controller_model->mechanism;
@@ -590,7 +597,7 @@ names the key that is wrong.)")
   }, "text"_a, "source"_a);
   m.def("_run_mechanism", &run_mechanism, "mechanism"_a, "t_end"_a, "output_dt"_a, "rtol"_a, "max_steps"_a, "formulation"_a, "kp"_a, "kd"_a, "target"_a,
         "gravity"_a, "compensator"_a, "requirements"_a, "controller_model"_a, "controller"_a, "out"_a, "force"_a, "report"_a,
-        "plants"_a, "timeout"_a);
+        "plants"_a, "timeout"_a, "stepper"_a);
   m.def("_run_linkage_scenario", &run_linkage_scenario, "path"_a, "out"_a, "force"_a, "report"_a);
 
   py::class_<MechanismRows>(m, "MechanismPlantRun")

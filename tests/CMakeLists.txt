@@ -147,6 +147,9 @@ fivebar_cli_rejects(mechanism_unknown_formulation "unknown DAE formulation .inde
 fivebar_cli_rejects(mechanism_gravity_needs_the_pd_law "--gravity needs the PD law it adds to" mechanism ${robots}/four-bar.yaml --t-end 0.1 --gravity --out ${cli_runs}/mech-g --force)
 fivebar_cli_rejects(mechanism_pd_needs_a_gain_per_actuator "kp .--kp. needs 2 values, one per actuated joint; got 1" mechanism ${robots}/five-bar.yaml --t-end 1 --kp 30 --kd 3,3 --target-deg 150,160 --out ${cli_runs}/mech-x --force)
 fivebar_cli_rejects(mechanism_run_needs_out "--t-end needs --out" mechanism ${robots}/four-bar.yaml --t-end 1)
+# --stepper names the ODE plant's stepper: a stiff PD (kd = 1000) passes on rosenbrock4; auto is the five-bar's rule only
+fivebar_cli_exits(mechanism_stiff_pd_passes_on_rosenbrock4 0 mechanism ${robots}/four-bar.yaml --t-end 0.5 --kp 100 --kd 1000 --target-deg 70 --gravity --max-steps 20000 --stepper rosenbrock4 --out ${cli_runs}/mech-stiff --force)
+fivebar_cli_rejects(mechanism_stepper_auto_is_the_five_bars "--stepper auto is for the five-bar's scenarios: a linkage's ODE plant takes dopri5 or rosenbrock4" mechanism ${robots}/four-bar.yaml --t-end 0.1 --stepper auto --out ${cli_runs}/mech-s --force)
 # the gain design on the five-bar written as a linkage: the closed form's k_phi over the same box and grid
 add_test(NAME cli.gains_on_the_five_bar_linkage_give_the_closed_forms_k_phi
   COMMAND sh -c "a=$($<TARGET_FILE:fivebar> gains | grep 'k_phi estimate') && b=$($<TARGET_FILE:fivebar> gains --mechanism ${robots}/five-bar.yaml --box-min 80,90 --box-max 160,170 --grid 41 | grep 'k_phi estimate') && echo \"$a\" && [ \"$a\" = \"$b\" ]")
@@ -161,6 +164,7 @@ set_tests_properties(cli.mechanism_compensator_run_passes_and_names_its_law PROP
 set(linkages ${PROJECT_SOURCE_DIR}/scenarios/linkages)
 fivebar_cli_exits(validate_linkage_compensator_scenario_passes 0 validate ${linkages}/five-bar-compensator.yaml --out ${cli_runs}/ls-comp --force)
 fivebar_cli_exits(validate_linkage_pd_gravity_scenario_passes 0 validate ${linkages}/slider-crank-pd-gravity.yaml --out ${cli_runs}/ls-pdg --force)
+fivebar_cli_rejects(validate_linkage_stepper_unknown "--stepper: unknown ODE stepper .rk4.: expected dopri5 or rosenbrock4" validate ${linkages}/slider-crank-pd-gravity.yaml --stepper rk4 --out ${cli_runs}/ls-s --force)
 add_test(NAME cli.linkage_scenario_is_the_mechanism_commands_run
   COMMAND sh -c "$<TARGET_FILE:fivebar> validate ${linkages}/five-bar-compensator.yaml --out ${cli_runs}/ls-a --force >/dev/null && $<TARGET_FILE:fivebar> mechanism ${robots}/five-bar.yaml --t-end 1 --compensator --L 20 --target-deg 150,160 --settle-within 1 --final-error 1e-4 --out ${cli_runs}/ls-b --force >/dev/null && cmp ${cli_runs}/ls-a/dae.csv ${cli_runs}/ls-b/dae.csv && cmp ${cli_runs}/ls-a/ode.csv ${cli_runs}/ls-b/ode.csv && echo same-rows")
 set_tests_properties(cli.linkage_scenario_is_the_mechanism_commands_run PROPERTIES PASS_REGULAR_EXPRESSION "same-rows")

@@ -168,7 +168,7 @@ LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::s
   if (target && type == "none") r.fail(root["target"], "target", "a target needs a controller that drives to it (pd, pd_gravity or output_feedback)");
   // the run
   if (const YAML::Node sim = root["simulation"]) {
-    r.require_map(sim, "simulation", {"t_end", "output_dt", "rtol", "formulation", "max_steps"});
+    r.require_map(sim, "simulation", {"t_end", "output_dt", "rtol", "formulation", "stepper", "max_steps"});
     if (sim["t_end"]) o.t_end = r.positive(sim["t_end"], "simulation.t_end");
     if (sim["output_dt"]) o.output_dt = r.positive(sim["output_dt"], "simulation.output_dt");
     if (sim["rtol"]) o.rtol = r.positive(sim["rtol"], "simulation.rtol");
@@ -178,6 +178,13 @@ LinkageScenario parse_linkage_scenario_node(const YAML::Node& root, const std::s
         o.formulation = dae::parse_formulation(r.text(sim["formulation"], "simulation.formulation"));
       } catch (const std::invalid_argument& e) {
         r.fail(sim["formulation"], "simulation.formulation", e.what());
+      }
+    }
+    if (sim["stepper"]) {
+      try {
+        o.ode_stepper = ode::parse_dense_stepper(r.text(sim["stepper"], "simulation.stepper"));
+      } catch (const std::invalid_argument& e) {
+        r.fail(sim["stepper"], "simulation.stepper", e.what());
       }
     }
   } else {

@@ -8,7 +8,8 @@
 ///   initial: {q_deg: [60]}    # optional: the independent coordinates
 ///   target: {q_deg: [70]}     # one per actuated coordinate
 ///   controller: {type: output_feedback, L: 20}           # or pd, pd_gravity {kp, kd}; none
-///   simulation: {t_end: 2, output_dt: 0.001, rtol: 1.0e-8, formulation: ggl, max_steps: 200000}
+///   simulation: {t_end: 2, output_dt: 0.001, rtol: 1.0e-8, formulation: ggl, max_steps: 200000,
+///                stepper: rosenbrock4}   # the ODE plant's; default: ode_stepper_of
 ///   requirements: {settle_within: 1.5, final_error: 1.0e-4, max_input: 50}
 ///
 /// Angles in degrees (q_deg) are converted for revolute coordinates only;

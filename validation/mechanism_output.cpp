@@ -140,7 +140,7 @@ std::string mechanism_csv_header(const MechanismFile& f, const MechanismRunOptio
 json make_mechanism_summary(const MechanismFile& f, const MechanismRunOptions& o, const MechanismRunResult& r) {
   json summary = describe_mechanism(f);
   summary["run"] = {{"t_end", o.t_end}, {"output_dt", o.output_dt}, {"rtol", o.rtol}, {"rows", r.rows},
-                    {"formulation", dae::to_string(o.formulation)}};
+                    {"formulation", dae::to_string(o.formulation)}, {"ode_stepper", ode::to_string(ode_stepper_of(o))}};
   // the input law, in SI units (rad or m for the targets)
   if (o.pd) {
     summary["input"] = {{"law", o.pd->gravity ? "pd_gravity" : "pd"}, {"kp", o.pd->kp}, {"kd", o.pd->kd}, {"target", o.pd->target}};

@@ -183,6 +183,11 @@ void judge_requirements(const MechanismRunOptions& o, MechanismRunResult* r) {
 
 }  // namespace
 
+ode::DenseStepperKind ode_stepper_of(const MechanismRunOptions& o) {
+  if (o.ode_stepper) return *o.ode_stepper;
+  return o.compensator ? ode::DenseStepperKind::rosenbrock4 : ode::DenseStepperKind::dopri5;
+}
+
 void validate_mechanism_run(const MechanismFile& file, const MechanismRunOptions& o) {
   if (!(std::isfinite(o.t_end) && o.t_end > 0.0)) throw std::invalid_argument("t_end (--t-end) must be a positive number of seconds");
   if (!(std::isfinite(o.output_dt) && o.output_dt > 0.0)) throw std::invalid_argument("output_dt (--dt) must be a positive number of seconds");
@@ -285,8 +290,7 @@ MechanismRunResult run_mechanism(const MechanismFile& file, const MechanismRunOp
   oo.atol = o.rtol / 100.0;
   oo.max_steps = o.max_steps;
   oo.singularity_threshold = file.singularity_threshold;
-  // the compensator's observer poles grow with L (L a, L^2 b): stiff
-  if (o.compensator) oo.stepper = ode::DenseStepperKind::rosenbrock4;
+  oo.stepper = ode_stepper_of(o);
   ode::MechanismOde ode(m, oo, law.get());
   bool dae_on = o.plants != Plants::ode_only, ode_on = o.plants != Plants::dae_only;
   if (dae_on) dae.reset(0.0, q0, v0);

@@ -18,6 +18,7 @@
 #include "dae/options.hpp"
 #include "model/mechanism.hpp"
 #include "model/planar_linkage.hpp"
+#include "ode/dense_stepper.hpp"
 #include "plant/row.hpp"
 #include "validation/mechanism_file.hpp"
 #include "validation/plants.hpp"
@@ -58,6 +59,13 @@ struct MechanismRequirements {
   bool any() const { return settle_within || final_error || max_input; }
 };
 
+struct MechanismRunOptions;
+
+/// The ODE plant's stepper for these options: the one named, else
+/// rosenbrock4 under the compensator (its observer's poles grow as L a and
+/// L^2 b: stiff) and dopri5 otherwise.
+ode::DenseStepperKind ode_stepper_of(const MechanismRunOptions& o);
+
 struct MechanismRunOptions {
   double t_end = 1.0;       ///< [s]
   double output_dt = 1e-3;  ///< [s]
@@ -77,6 +85,9 @@ struct MechanismRunOptions {
   Plants plants = Plants::both;
   /// the DAE plant's form: ggl (default), index1 or index3 (dae::MechanismDaeOptions)
   dae::Formulation formulation = dae::Formulation::ggl;
+  /// The ODE plant's stepper (a scenario's `simulation.stepper`, `--stepper`);
+  /// none: ode_stepper_of's default.
+  std::optional<ode::DenseStepperKind> ode_stepper;
   std::optional<MechanismPd> pd;
   /// the paper's compensator instead of the PD (not with pd or input)
   std::optional<MechanismCompensatorSpec> compensator;

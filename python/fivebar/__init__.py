@@ -185,7 +185,7 @@ def _gains(name, value):
 
 def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=200000, formulation="ggl", kp=None, kd=None,
                   target=None, gravity=False, compensator=None, requirements=None, controller_model=None, controller=None,
-                  out=None, force=False, report=True, plants="both", timeout=None):
+                  out=None, force=False, report=True, plants="both", timeout=None, stepper=None):
     """Runs a mechanism on both general plants (IDA on the constrained DAE,
     odeint on the reduced ODE) from rest at its configuration to t_end [s],
     and judges the run as `fivebar mechanism` does; returns a
@@ -193,7 +193,9 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
 
     mechanism: a fivebar.Mechanism or the path of a mechanism file.
     formulation: the DAE plant's form, "ggl", "index1" or "index3"
-    (docs/mechanisms.md). Passive (u = 0) unless kp, kd and target are
+    (docs/mechanisms.md). stepper: the ODE plant's, "dopri5" or
+    "rosenbrock4" (None: rosenbrock4 under the compensator, dopri5
+    otherwise; name rosenbrock4 for a stiff law of your own). Passive (u = 0) unless kp, kd and target are
     given: the joint PD law u = kp (target - q_a) - kd v_a on the actuated
     coordinates, one value
     per actuator, targets in radians (metres for a prismatic joint);
@@ -265,6 +267,8 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
                         f"initial_state, derivative and input, got {type(controller).__name__}")
     if not isinstance(formulation, str):
         raise TypeError(f"run_mechanism: formulation must be a str, got {type(formulation).__name__}")
+    if stepper is not None and not isinstance(stepper, str):
+        raise TypeError(f"run_mechanism: stepper must be a str or None, got {type(stepper).__name__}")
     if out is not None and not isinstance(out, (str, _os.PathLike)):
         raise TypeError(f"run_mechanism: out must be a str, os.PathLike or None, got {type(out).__name__}")
     return _core._run_mechanism(mechanism, float(t_end), float(output_dt), float(rtol), int(max_steps), formulation,
@@ -274,4 +278,5 @@ def run_mechanism(mechanism, t_end, *, output_dt=1e-3, rtol=1e-8, max_steps=2000
                                 None if requirements is None else {str(k): float(v) for k, v in requirements.items()},
                                 controller_model, controller,
                                 "" if out is None else _os.fspath(out),
-                                bool(force), bool(report), str(plants), _timeout("run_mechanism", timeout))
+                                bool(force), bool(report), str(plants), _timeout("run_mechanism", timeout),
+                                "" if stepper is None else stepper)

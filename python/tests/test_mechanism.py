@@ -125,6 +125,24 @@ def test_a_pd_run_applies_the_documented_law_and_balances_its_work():
     assert r.verdict == "pass", r.failed_checks
 
 
+def test_a_stiff_law_runs_on_the_stepper_named():
+    # kd = 1000 on the four-bar's crank: a pole that holds dopri5 (the
+    # default for a PD law) near 1e-5 s steps; it spends a 20000-step budget
+    # before t = 0.25 s (tests/validation/linkage_scenario_test.cpp), where
+    # rosenbrock4 finishes the move and the run passes
+    kw = dict(kp=[100.0], kd=[1000.0], target=[np.radians(70.0)], gravity=True, max_steps=20000)
+    stiff = fivebar.run_mechanism(FOUR_BAR, 0.5, stepper="rosenbrock4", **kw)
+    assert stiff.ode.status == "complete" and stiff.verdict == "pass", stiff.failed_checks
+    assert stiff.summary["run"]["ode_stepper"] == "rosenbrock4"
+    plain = fivebar.run_mechanism(FOUR_BAR, 0.5, **kw)
+    assert plain.ode.status == "step_limit"
+    assert plain.summary["run"]["ode_stepper"] == "dopri5"
+    with pytest.raises(ValueError, match="stepper: unknown ODE stepper 'auto': expected dopri5 or rosenbrock4"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, stepper="auto", **kw)
+    with pytest.raises(TypeError, match="stepper must be a str or None"):
+        fivebar.run_mechanism(FOUR_BAR, 0.1, stepper=4, **kw)
+
+
 def test_one_plant_alone_gives_its_rows_of_the_both_plant_run(tmp_path):
     # neither plant reads the other: the rows of a plant run alone are its
     # rows of the both-plant run, to the bit

@@ -154,6 +154,8 @@ TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {
        "target.q: expected a list of 1 numbers, one per actuated coordinate"},
       {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {dt: 1}\n",
        "simulation.dt: unknown key 'dt'"},
+      {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1, stepper: auto}\n",
+       "simulation.stepper: unknown ODE stepper 'auto': expected dopri5 or rosenbrock4"},
       {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\nrequirements: {max_torque: 1}\n",
        "requirements.max_torque: unknown key 'max_torque': a linkage's inputs are torques or forces: the key is max_input"},
       {head + "  bodies:\n    - {name: bar, mass: 1, inertia: 0.1}\n" + pendulum + "simulation: {t_end: 1}\nrequirements: {final_error: 1}\n",
@@ -177,6 +179,34 @@ TEST(LinkageScenario, RefusesBadFilesWithLineAndKeyPath) {
     EXPECT_THAT([&] { parse_linkage_scenario_file(path); }, ::testing::ThrowsMessage<ScenarioError>(::testing::HasSubstr(c.message)))
         << c.text;
   }
+}
+
+// A stiff law on a linkage: PD with kd = 1000 N m s on the four-bar's crank
+// puts a pole near kd / (the reduced inertia) into the loop, and dopri5's
+// stability interval (about 3.3 / h) then holds its step near 1e-5 s
+// whatever the tolerance: it spends a budget of 20000 steps by t = 0.2 s
+// (measured 0.195 s). rosenbrock4, L-stable, finishes the 0.5 s move within
+// it and agrees with the DAE plant (the run passes its checks). The
+// scenario's `simulation.stepper` names the stepper; without it the ODE
+// plant runs dopri5 for a PD law.
+TEST(LinkageScenario, AStiffLawRunsOnRosenbrock4WhenTheScenarioNamesIt) {
+  const std::string text = "name: stiff\nrobot: {kind: linkage, file: " + std::string(FIVEBAR_SCENARIO_DIR) +
+                           "/robots/four-bar.yaml}\ntarget: {q_deg: [70]}\n"
+                           "controller: {type: pd_gravity, kp: [100], kd: [1000]}\n";
+  const std::string sim = "simulation: {t_end: 0.5, max_steps: 20000";
+  const LinkageScenario named = parse_linkage_scenario_file(write_temp("stiff.yaml", text + sim + ", stepper: rosenbrock4}\n"));
+  ASSERT_TRUE(named.options.ode_stepper.has_value());
+  EXPECT_EQ(*named.options.ode_stepper, ode::DenseStepperKind::rosenbrock4);
+  const LinkageScenario plain = parse_linkage_scenario_file(write_temp("stiff.yaml", text + sim + "}\n"));
+  EXPECT_FALSE(plain.options.ode_stepper.has_value());
+  EXPECT_EQ(ode_stepper_of(plain.options), ode::DenseStepperKind::dopri5);
+  const auto no_rows = [](const std::string&, const Row&) {};
+  const MechanismRunResult stiff = run_mechanism(named.mechanism, named.options, no_rows);
+  EXPECT_EQ(stiff.ode_status, "complete") << stiff.ode_reason;
+  EXPECT_EQ(stiff.verdict, "pass");
+  const MechanismRunResult explicit_run = run_mechanism(plain.mechanism, plain.options, no_rows);
+  EXPECT_EQ(explicit_run.ode_status, "step_limit") << explicit_run.ode_reason;
+  EXPECT_LT(explicit_run.ode_t, 0.25);
 }
 
 }  // namespace
