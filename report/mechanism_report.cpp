@@ -270,7 +270,8 @@ class Page {
     o_ << verdict_heading(s_.at("verdict").get<std::string>(), name())
        << "<p>" << plants_run() << " from rest at the file's configuration to t = " << num(run.at("t_end").get<double>(), "%g")
        << " s, rtol " << num(run.at("rtol").get<double>(), "%g") << ", a row every " << num(run.at("output_dt").get<double>(), "%g")
-       << " s. <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early."
+       << " s" << (ran("ode") && run.contains("ode_stepper") ? ", the ODE plant on " + esc(run.at("ode_stepper").get<std::string>()) : std::string())
+       << ". <b>pass</b>: every check held; <b>fail</b>: a check failed; <b>aborted</b>: a plant stopped early."
        << (s_.value("controller_verdict", "none") == "none"
                ? std::string()
                : " The requirements (kind controller, on the " + std::string(ran("dae") ? "DAE" : "ODE") +
