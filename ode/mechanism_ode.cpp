@@ -156,10 +156,7 @@ void MechanismOde::rhs(double t, const double* x, double* dxdt) const {
     if (u_.size() > 0 && !u_.allFinite()) os << " (the input u is not finite)";
     throw plant::NonFiniteError(os.str());
   }
-  last_x_ = Eigen::Map<const VecX>(x, nx_);
-  last_f_ = Eigen::Map<const VecX>(dxdt, nx_);
-  last_t_ = t;
-  last_valid_ = true;
+  last_rhs_.remember(t, x, dxdt, static_cast<std::size_t>(nx_));
 }
 
 void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -168,8 +165,8 @@ void MechanismOde::jacobian(double t, const double* x, double* jac, double* dfdt
   // zero, without an evaluation
   const int n = nx_;
   const double root_eps = std::sqrt(std::numeric_limits<double>::epsilon());
-  if (last_valid_ && last_t_ == t && std::equal(x, x + n, last_x_.data())) {
-    f0_ = last_f_;  // the stepper evaluated f here just before
+  if (const double* f = last_rhs_.at(t, x, static_cast<std::size_t>(n))) {
+    f0_ = Eigen::Map<const VecX>(f, n);  // the stepper evaluated f here just before
   } else {
     rhs(t, x, f0_.data());
   }
@@ -206,7 +203,7 @@ void MechanismOde::reset(double t0, const VecX& q0, const VecX& v0) {
   }
   if (with_work_) x_(nx_ - 1) = 0.0;  // W from t0
   anchor_.resize(0);
-  last_valid_ = false;
+  last_rhs_.forget();
   tangent_ready_ = false;  // q0's own dependent values pick the branch
   complete(x_.data());
   if (!(measure_ >= options_.singularity_threshold)) {

@@ -46,6 +46,7 @@
 
 #include "model/mechanism.hpp"
 #include "ode/dense_stepper.hpp"
+#include "ode/last_rhs.hpp"
 #include "plant/driver.hpp"
 
 namespace fivebar::ode {
@@ -121,7 +122,7 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper, public p
   void step(double t_goal, bool stop) override;
   void interpolate(double t, double* x) override { stepper_->calc_state(t, x); }
   void restart(double t, const double* x) override {
-    last_valid_ = false;  // a law's held input may change at an unchanged (t, x)
+    last_rhs_.forget();
     stepper_->initialize(x, t, stepper_->current_time_step());
   }
   /// the measure at x (0 where Newton cannot assemble there)
@@ -158,11 +159,7 @@ class MechanismOde final : public OdeFunctions, private plant::Stepper, public p
   mutable MechanismOdeStats stats_;
   /// the data's factors of Phi_d are those of q_ (the last evaluation completed)
   mutable bool tangent_ready_ = false;
-  /// the last rhs() call's (t, x) and x': rosenbrock4 asks for f and then
-  /// for the Jacobian at the same point, whose differences reuse that f
-  mutable model::VecX last_x_, last_f_;
-  mutable double last_t_ = 0.0;
-  mutable bool last_valid_ = false;
+  mutable LastRhs last_rhs_;
   model::VecX anchor_;  ///< q at the last accepted step
   model::VecX q_out_, v_out_, xi_out_, x_;
   plant::RunWatch own_watch_;

@@ -74,11 +74,7 @@ void OdeSystem::rhs(double t, const double* x, double* dxdt) const {
   if (const int bad = plant::first_nonfinite(dxdt, l.size); bad >= 0 && plant::first_nonfinite(x, l.size) < 0) {
     throw plant::NonFiniteError(plant::describe_nonfinite(t, u(0), u(1), "right-hand side component", bad));
   }
-  const auto size = static_cast<std::size_t>(l.size);
-  last_x_.assign(x, x + size);
-  last_f_.assign(dxdt, dxdt + size);
-  last_t_ = t;
-  last_valid_ = true;
+  last_rhs_.remember(t, x, dxdt, static_cast<std::size_t>(l.size));
 }
 
 void OdeSystem::jacobian(double t, const double* x, double* jac, double* dfdt) const {
@@ -152,8 +148,8 @@ void OdeSystem::difference_jacobian(double t, const double* x, double* jac, doub
   const auto size = static_cast<std::size_t>(layout_.size);
   const auto work = static_cast<std::size_t>(layout_.work);
   std::copy(x, x + layout_.size, x_scratch_.begin());
-  if (last_valid_ && last_t_ == t && std::equal(x, x + layout_.size, last_x_.begin())) {
-    f0_scratch_ = last_f_;  // the stepper evaluated f here just before
+  if (const double* f = last_rhs_.at(t, x, size)) {
+    f0_scratch_.assign(f, f + size);  // the stepper evaluated f here just before
   } else {
     rhs(t, x_scratch_.data(), f0_scratch_.data());
   }

@@ -20,6 +20,7 @@
 #include "model/reduced_dynamics.hpp"
 #include "model/types.hpp"
 #include "ode/dense_stepper.hpp"
+#include "ode/last_rhs.hpp"
 #include "ode/options.hpp"
 
 namespace fivebar::ode {
@@ -98,7 +99,7 @@ class OdeSystem final : public OdeFunctions {
   /// Drops the remembered last rhs (jacobian() reuses f at the point the
   /// stepper evaluated just before): call when the controller's held input
   /// may have changed at an unchanged (t, x), i.e. at a restart.
-  void forget_last_rhs() const { last_valid_ = false; }
+  void forget_last_rhs() const { last_rhs_.forget(); }
 
  private:
   model::Parameters params_;      ///< as given: energy, sampling
@@ -113,12 +114,7 @@ class OdeSystem final : public OdeFunctions {
   mutable std::vector<double> x_scratch_;
   mutable std::vector<double> f0_scratch_;
   mutable std::vector<double> f1_scratch_;
-  // the last rhs evaluated: rosenbrock4 asks for f(t, x) and then for the
-  // Jacobian at the same (t, x), whose forward differences need f there
-  mutable std::vector<double> last_x_;
-  mutable std::vector<double> last_f_;
-  mutable double last_t_ = 0.0;
-  mutable bool last_valid_ = false;
+  mutable LastRhs last_rhs_;
 };
 
 }  // namespace fivebar::ode
