@@ -59,13 +59,6 @@ struct MechanismRequirements {
   bool any() const { return settle_within || final_error || max_input; }
 };
 
-struct MechanismRunOptions;
-
-/// The ODE plant's stepper for these options: the one named, else
-/// rosenbrock4 under the compensator (its observer's poles grow as L a and
-/// L^2 b: stiff) and dopri5 otherwise.
-ode::DenseStepperKind ode_stepper_of(const MechanismRunOptions& o);
-
 struct MechanismRunOptions {
   double t_end = 1.0;       ///< [s]
   double output_dt = 1e-3;  ///< [s]
@@ -109,6 +102,11 @@ struct MechanismRunOptions {
   /// run's mechanism itself.
   std::shared_ptr<const model::PlanarLinkage> controller_model;
 };
+
+/// The ODE plant's stepper for these options: the one named, else
+/// rosenbrock4 under the compensator (its observer's poles grow as L a and
+/// L^2 b: stiff) and dopri5 otherwise.
+ode::DenseStepperKind ode_stepper_of(const MechanismRunOptions& o);
 
 struct MechanismCheck {
   std::string name, label;

@@ -236,13 +236,12 @@ TEST(MechanismCompensator, TheLinkageOdeDifferencesInTOnlyForALawThatReadsT) {
   }
   ASSERT_GT(expected_scale, 0.0);
   const double tolerance = ht * w / 2 * expected_scale + 2e-12 * f_scale / ht;
-  for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(dfdt5[i], expected[i], tolerance) << "entry " << i;
-  std::printf("df/dt by the difference in t against the second route: largest gap %.2e, tolerance %.2e, scale %.2e\n",
-              [&] {
-                double gap = 0.0;
-                for (std::size_t i = 0; i < 5; ++i) gap = std::max(gap, std::abs(dfdt5[i] - expected[i]));
-                return gap;
-              }(),
+  double gap = 0.0;
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_NEAR(dfdt5[i], expected[i], tolerance) << "entry " << i;
+    gap = std::max(gap, std::abs(dfdt5[i] - expected[i]));
+  }
+  std::printf("df/dt by the difference in t against the second route: largest gap %.2e, tolerance %.2e, scale %.2e\n", gap,
               tolerance, expected_scale);
 }
 
