@@ -151,6 +151,28 @@ int run_and_report(const validation::SweepSpec& spec, validation::SweepRunOption
 }
 
 #ifdef FIVEBAR_HAVE_MPI
+/// Every rank refuses the sweep before it starts. A launcher ends the job at
+/// the first rank that exits non-zero and may kill rank 0 before it has
+/// printed why (seen once in CI: the message lost). So rank 0 prints the
+/// error itself (root_error, as main() would print it), and every rank then
+/// passes one more collective before any of them returns. Returns the exit
+/// code: main()'s for that error on rank 0, bad input on the others.
+int refuse_on_every_rank(const validation::mpi::Session& session, const std::exception_ptr& root_error) {
+  int code = kExitBadInput;
+  if (session.rank() == 0) {
+    try {
+      std::rethrow_exception(root_error);
+    } catch (const std::invalid_argument& e) {  // ScenarioError, SweepError
+      std::cerr << "fivebar: " << e.what() << std::endl;
+    } catch (const std::exception& e) {
+      std::cerr << "fivebar: internal error: " << e.what() << std::endl;
+      code = kExitAborted;
+    }
+  }
+  session.all(true);
+  return code;
+}
+
 /// Under an MPI launcher: every rank reads the sweep file; rank 0 runs the
 /// directory and deals the samples (validation/sweep_mpi.hpp); every rank
 /// computes them with --jobs threads (default 1).
@@ -167,21 +189,24 @@ int run_sweep_mpi(const SweepArgs& args) {
   // rank 0 reports a bad file; another rank only what rank 0 did not see
   const bool root_read = session.broadcast(error ? "failed" : "read") == "read";
   if (!session.all(error == nullptr)) {
-    if (session.rank() == 0 && error) std::rethrow_exception(error);
-    if (session.rank() == 0) throw validation::SweepError(args.file + ": another rank could not read the sweep file (see its message)");
-    if (error && root_read) {
+    if (session.rank() == 0 && !error) {
+      error = std::make_exception_ptr(
+          validation::SweepError(args.file + ": another rank could not read the sweep file (see its message)"));
+    }
+    if (session.rank() != 0 && error && root_read) {
       try {
         std::rethrow_exception(error);
       } catch (const std::exception& e) {
-        std::cerr << "fivebar (rank " << session.rank() << "): " << e.what() << "\n";
+        std::cerr << "fivebar (rank " << session.rank() << "): " << e.what() << std::endl;
       }
     }
-    return kExitBadInput;
+    return refuse_on_every_rank(session, error);
   }
   const std::string root_fingerprint = session.broadcast(spec->fingerprint);
   if (!session.all(root_fingerprint == spec->fingerprint)) {
-    if (session.rank() != 0) return kExitBadInput;
-    throw validation::SweepError(args.file + ": the ranks read different sweeps (their fingerprints differ): is the file the same on every node?");
+    return refuse_on_every_rank(session, std::make_exception_ptr(validation::SweepError(
+                                             args.file + ": the ranks read different sweeps (their fingerprints differ): is the file "
+                                                         "the same on every node?")));
   }
   const unsigned jobs = args.jobs > 0 ? args.jobs : 1;
   const StopSignals signals;
